@@ -1,0 +1,59 @@
+"""mprrt: kinodynamically feasible paths from motion primitives and a Rapidly-exploring Random Tree.
+
+The public API is re-exported here; importing :mod:`mprrt` loads neither numba nor matplotlib.
+
+Examples
+--------
+>>> import mprrt
+>>> world = mprrt.load_map("maze_small")
+>>> problem = mprrt.Problem(world, mprrt.builtin_set("CAR1"), world.start, world.goal)
+>>> mprrt.plan(problem, seed=0).found
+True
+"""
+
+from .errors import InvalidInputError, MapFormatError, MprrtError, PrimitiveError
+from .planning import Goal, Path, PlanResult, PlanStats, Problem, Status, Tree, plan
+from .primitives import (
+    BUILTIN_SETS,
+    MotionPrimitive,
+    PrimitiveSet,
+    builtin_set,
+    car_set,
+    load_primitive_set,
+    resolve_primitive_set,
+    save_primitive_set,
+    turtle_set,
+)
+from .world import BUILTIN_MAPS, Wall, World, load_map, save_map
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "BUILTIN_MAPS",
+    "BUILTIN_SETS",
+    "Goal",
+    "InvalidInputError",
+    "MapFormatError",
+    "MotionPrimitive",
+    "MprrtError",
+    "Path",
+    "PlanResult",
+    "PlanStats",
+    "PrimitiveError",
+    "PrimitiveSet",
+    "Problem",
+    "Status",
+    "Tree",
+    "Wall",
+    "World",
+    "__version__",
+    "builtin_set",
+    "car_set",
+    "load_map",
+    "load_primitive_set",
+    "plan",
+    "resolve_primitive_set",
+    "save_map",
+    "save_primitive_set",
+    "turtle_set",
+]

@@ -1,0 +1,188 @@
+"""A planning problem: world, primitives, start pose, goal region and robot size."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._checks import finite_array, finite_float, positive_float
+from ..errors import InvalidInputError
+from ..primitives import PrimitiveSet
+from ..se2 import wrap_angle
+from ..world import World
+
+__all__ = ["DEFAULT_HEADING_TOLERANCE", "Goal", "Problem"]
+
+#: Heading tolerance used when a goal heading is given without one, radians (15 degrees).
+DEFAULT_HEADING_TOLERANCE = math.radians(15.0)
+
+
+@dataclass(frozen=True, eq=False)
+class Goal:
+    """A goal region: a disc around a position, optionally with a heading window.
+
+    Parameters
+    ----------
+    position : array_like, shape (2,)
+    tolerance : float
+        Radius of the goal disc, > 0.
+    yaw : float, optional
+        Goal heading in radians.
+    yaw_tolerance : float, optional
+        Largest heading error in radians, in (0, pi]; defaults to 15 degrees when ``yaw`` is set.
+
+    Examples
+    --------
+    >>> g = Goal([1.0, 0.0], tolerance=0.5, yaw=0.0)
+    >>> g.contains(np.array([[1.2, 0.0, 0.1], [1.2, 0.0, 1.0]])).tolist()
+    [True, False]
+    """
+
+    position: np.ndarray
+    tolerance: float = 0.5
+    yaw: float | None = None
+    yaw_tolerance: float | None = None
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "position", finite_array(self.position, "goal position", (2,)))
+        object.__setattr__(self, "tolerance", positive_float(self.tolerance, "goal tolerance"))
+        if self.yaw is None:
+            if self.yaw_tolerance is not None:
+                raise InvalidInputError(
+                    "a heading tolerance needs a goal heading (give the goal as x,y,yaw)"
+                )
+            return
+        object.__setattr__(self, "yaw", float(wrap_angle(finite_float(self.yaw, "goal heading"))))
+        tol = DEFAULT_HEADING_TOLERANCE if self.yaw_tolerance is None else self.yaw_tolerance
+        tol = positive_float(tol, "heading tolerance")
+        if tol > math.pi:
+            raise InvalidInputError(
+                f"heading tolerance must be at most 180 degrees, got {math.degrees(tol):g}"
+            )
+        object.__setattr__(self, "yaw_tolerance", tol)
+
+    @classmethod
+    def from_array(
+        cls, goal: object, tolerance: float = 0.5, yaw_tolerance: float | None = None
+    ) -> Goal:
+        """From ``[x, y]`` or ``[x, y, yaw]``."""
+        g = finite_array(goal, "goal", (None,))
+        if len(g) not in (2, 3):
+            raise InvalidInputError(f"goal must be [x, y] or [x, y, yaw], got {goal!r}")
+        return cls(g[:2], tolerance, float(g[2]) if len(g) == 3 else None, yaw_tolerance)
+
+    def contains(self, poses: np.ndarray) -> np.ndarray:
+        """True for each pose inside the goal region.
+
+        Parameters
+        ----------
+        poses : numpy.ndarray, shape (N, 3)
+
+        Returns
+        -------
+        numpy.ndarray of bool, shape (N,)
+        """
+        poses = np.asarray(poses, dtype=np.float64).reshape(-1, 3)
+        dx = poses[:, 0] - self.position[0]
+        dy = poses[:, 1] - self.position[1]
+        inside = dx * dx + dy * dy <= self.tolerance * self.tolerance
+        if self.yaw is not None:
+            inside &= np.abs(wrap_angle(poses[:, 2] - self.yaw)) <= self.yaw_tolerance
+        return inside
+
+    def to_dict(self) -> dict:
+        """The goal in the path-file field names."""
+        return {
+            "position": self.position.tolist(),
+            "tolerance": self.tolerance,
+            "yaw": self.yaw,
+            "yaw_tolerance": self.yaw_tolerance,
+        }
+
+
+class Problem:
+    """Everything a planner needs: where, what the robot can do, from where, to where.
+
+    Parameters
+    ----------
+    world : World
+    primitives : PrimitiveSet
+    start : array_like, shape (3,)
+        Start pose ``[x, y, yaw]``.
+    goal : Goal or array_like, shape (2,) or (3,)
+    robot_radius : float
+        Radius of the robot's disc, > 0.
+
+    Raises
+    ------
+    InvalidInputError
+        For a NaN or infinite number, or a radius or tolerance that is not positive. A start or
+        goal in collision is not an error: planners report it as a status.
+
+    Examples
+    --------
+    >>> from mprrt.world import load_map
+    >>> from mprrt.primitives import builtin_set
+    >>> p = Problem(load_map("maze_small"), builtin_set("CAR1"), [-8, -8, 0], [8, -8])
+    >>> p.check()
+    (None, '')
+    """
+
+    def __init__(
+        self,
+        world: World,
+        primitives: PrimitiveSet,
+        start: object,
+        goal: Goal | object,
+        robot_radius: float = 0.5,
+    ) -> None:
+        if not isinstance(world, World):
+            raise InvalidInputError(f"world must be a World, got {type(world).__name__}")
+        if not isinstance(primitives, PrimitiveSet):
+            raise InvalidInputError(
+                f"primitives must be a PrimitiveSet, got {type(primitives).__name__}"
+            )
+        self.world = world
+        self.primitives = primitives
+        start_arr = finite_array(start, "start", (3,))
+        start_arr[2] = wrap_angle(start_arr[2])
+        self.start = start_arr
+        self.goal = goal if isinstance(goal, Goal) else Goal.from_array(goal)
+        self.robot_radius = positive_float(robot_radius, "robot radius")
+
+    @property
+    def margin(self) -> float:
+        """Clearance required at every sample: ``r + s/2`` certifies the motion between samples.
+
+        Clearance is 1-Lipschitz, and every point of a motion lies within ``s/2`` (along the
+        motion) of a sample when samples are at most ``s`` apart, so a clearance of ``r + s/2`` at
+        the samples keeps the disc of radius ``r`` clear everywhere in between.
+        """
+        return self.robot_radius + 0.5 * self.primitives.max_step
+
+    def check(self) -> tuple[str | None, str]:
+        """Return ``(status, message)`` if the start or goal is unusable, else ``(None, "")``.
+
+        The status is ``"invalid_start"`` or ``"invalid_goal"``.
+        """
+        r = self.robot_radius
+        xmin, xmax, ymin, ymax = self.world.bounds
+        for status, what, xy in (
+            ("invalid_start", "start", self.start[:2]),
+            ("invalid_goal", "goal", self.goal.position),
+        ):
+            x, y = float(xy[0]), float(xy[1])
+            if not (xmin <= x <= xmax and ymin <= y <= ymax):
+                return (
+                    status,
+                    f"{what} ({x:g}, {y:g}) is outside the map bounds {self.world.bounds.tolist()}",
+                )
+            c = float(self.world.clearance(np.array([[x, y]]))[0])
+            if c < r:
+                return status, (
+                    f"{what} ({x:g}, {y:g}) is in collision: clearance {c:.3f} is less than the "
+                    f"robot radius {r:g}"
+                )
+        return None, ""

@@ -1,0 +1,195 @@
+"""What planners return: a status, the path, the tree as arrays, and statistics."""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..primitives import PrimitiveSet
+from ..se2 import compose
+from .problem import Goal
+
+__all__ = ["Path", "PlanResult", "PlanStats", "Status", "Tree"]
+
+
+class Status(str, enum.Enum):
+    """Outcome of a planning run. Failing to find a path is a status, never an exception."""
+
+    FOUND = "found"
+    NOT_FOUND = "not_found"
+    INVALID_START = "invalid_start"
+    INVALID_GOAL = "invalid_goal"
+
+    def __str__(self) -> str:
+        return self.value
+
+
+@dataclass(frozen=True, eq=False)
+class Tree:
+    """A search tree as flat arrays. Node 0 is the root (the start); its parent is -1.
+
+    Attributes
+    ----------
+    poses : numpy.ndarray, shape (N, 3)
+    parents : numpy.ndarray of int, shape (N,)
+    primitives : numpy.ndarray of int, shape (N,)
+        Index of the primitive that reached each node from its parent (-1 for the root).
+    costs : numpy.ndarray, shape (N,)
+        Cost from the root.
+    """
+
+    poses: np.ndarray
+    parents: np.ndarray
+    primitives: np.ndarray
+    costs: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.poses)
+
+    def branch(self, node: int) -> list[int]:
+        """Node indices from the root to ``node``, inclusive."""
+        chain = []
+        while node >= 0:
+            chain.append(int(node))
+            node = int(self.parents[node])
+        return chain[::-1]
+
+    def edge_samples(self, primitives: PrimitiveSet) -> list[np.ndarray]:
+        """World-frame sample polylines of every edge (parent pose first), for drawing."""
+        out = []
+        for i in range(1, len(self.poses)):
+            p = self.primitives[i]
+            parent = self.poses[self.parents[i]]
+            local = primitives.samples[p, : primitives.counts[p]]
+            out.append(np.vstack([parent, compose(parent, local)]))
+        return out
+
+
+@dataclass(frozen=True, eq=False)
+class Path:
+    """A chain of primitives from a start pose.
+
+    Attributes
+    ----------
+    start : numpy.ndarray, shape (3,)
+    primitive_set : PrimitiveSet
+    indices : numpy.ndarray of int, shape (K,)
+        Primitive index of each segment, in order.
+    nodes : numpy.ndarray, shape (K + 1, 3)
+        Poses at the segment boundaries: the start, then each segment's end.
+    """
+
+    start: np.ndarray
+    primitive_set: PrimitiveSet
+    indices: np.ndarray
+    nodes: np.ndarray
+
+    @classmethod
+    def from_indices(cls, start: np.ndarray, primitive_set: PrimitiveSet, indices) -> Path:
+        """Chain ``indices`` from ``start`` by composing each primitive's end pose."""
+        start = np.asarray(start, dtype=np.float64)
+        idx = np.asarray(indices, dtype=np.int64).reshape(-1)
+        nodes = [start]
+        for i in idx:
+            nodes.append(compose(nodes[-1], primitive_set.ends[i]))
+        return cls(start, primitive_set, idx, np.array(nodes).reshape(-1, 3))
+
+    def __len__(self) -> int:
+        return len(self.indices)
+
+    @property
+    def end(self) -> np.ndarray:
+        """Final pose, shape (3,)."""
+        return self.nodes[-1]
+
+    @property
+    def cost(self) -> float:
+        """Sum of the primitives' costs."""
+        return float(self.primitive_set.costs[self.indices].sum())
+
+    @property
+    def length(self) -> float:
+        """Distance travelled by the robot's centre."""
+        return float(self.primitive_set.lengths[self.indices].sum())
+
+    def segments(self) -> list[dict]:
+        """Segments as ``{"primitive", "start", "end"}`` dicts, in the path-file layout."""
+        return [
+            {
+                "primitive": int(p),
+                "start": self.nodes[k].tolist(),
+                "end": self.nodes[k + 1].tolist(),
+            }
+            for k, p in enumerate(self.indices)
+        ]
+
+    def poses(self) -> np.ndarray:
+        """The whole motion from the start, samples at most the set's spacing apart, shape (M, 3)."""
+        ps = self.primitive_set
+        parts = [self.start[None, :]]
+        for k, p in enumerate(self.indices):
+            parts.append(compose(self.nodes[k], ps.samples[p, : ps.counts[p]]))
+        return np.vstack(parts)
+
+
+@dataclass
+class PlanStats:
+    """Counters of a planning run."""
+
+    planner: str
+    seed: int | None
+    iterations: int = 0
+    nodes: int = 0
+    collision_checks: int = 0
+    time_s: float = 0.0
+
+    def to_dict(self) -> dict:
+        return {
+            "planner": self.planner,
+            "seed": self.seed,
+            "iterations": self.iterations,
+            "nodes": self.nodes,
+            "collision_checks": self.collision_checks,
+            "time_s": self.time_s,
+        }
+
+
+@dataclass(eq=False)
+class PlanResult:
+    """The outcome of :func:`mprrt.plan`.
+
+    Attributes
+    ----------
+    status : Status
+    path : Path or None
+        The path found (``None`` unless ``status`` is ``FOUND``).
+    tree : Tree
+    stats : PlanStats
+    goal : Goal
+    message : str
+        Why the start or goal is invalid, or a short summary.
+    """
+
+    status: Status
+    path: Path | None
+    tree: Tree
+    stats: PlanStats
+    goal: Goal
+    message: str = ""
+
+    @property
+    def found(self) -> bool:
+        """True when a path reaching the goal was found."""
+        return self.status is Status.FOUND
+
+    def summary(self) -> str:
+        """One line: status, cost, segments, iterations, nodes and time."""
+        s = self.stats
+        head = f"{self.status.value}"
+        if self.path is not None:
+            head += f": cost {self.path.cost:.3f}, length {self.path.length:.3f}, {len(self.path)} primitives"
+        elif self.message:
+            head += f": {self.message}"
+        return f"{head}; {s.planner}, {s.iterations} iterations, {s.nodes} nodes, {s.time_s:.3f} s"

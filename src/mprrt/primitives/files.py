@@ -1,0 +1,185 @@
+"""Reading and writing primitive sets as YAML files.
+
+The format (see the README)::
+
+    name: my_car                # optional, defaults to the file's stem
+    spacing: 0.05               # optional: largest distance between samples
+    primitives:
+      - {name: straight, kind: arc, curvature: 0.0, length: 0.8}
+      - {name: left, kind: arc, radius: 1.0, angle_deg: 45}      # or curvature + length
+      - {name: back, kind: arc, curvature: 0.0, length: 0.5, direction: -1, cost: 1.0}
+      - {name: spin, kind: turn_then_straight, turn_deg: 90, length: 1.0}  # or turn (radians)
+      - {name: wiggle, kind: sampled, samples: [[0.5, 0.1, 0.2], [1.0, 0.0, 0.0]]}
+
+``cost`` is optional everywhere (defaults: the length for arcs and sampled motions,
+``length + |turn| / pi`` for turn-then-straight).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from pathlib import Path
+
+import yaml
+
+from .._atomic import atomic_write_text
+from .._checks import finite_float
+from ..errors import PrimitiveError
+from .primitive import DEFAULT_SPACING, MotionPrimitive
+from .primitive_set import PrimitiveSet
+
+__all__ = [
+    "load_primitive_set",
+    "primitive_from_dict",
+    "primitive_set_from_dict",
+    "save_primitive_set",
+]
+
+_KNOWN = {
+    "arc": {
+        "name",
+        "kind",
+        "curvature",
+        "length",
+        "radius",
+        "angle_deg",
+        "direction",
+        "cost",
+        "end",
+        "samples",
+    },
+    "turn_then_straight": {
+        "name",
+        "kind",
+        "turn",
+        "turn_deg",
+        "length",
+        "direction",
+        "cost",
+        "end",
+        "samples",
+    },
+    "sampled": {
+        "name",
+        "kind",
+        "samples",
+        "direction",
+        "cost",
+        "end",
+        "length",
+        "curvature",
+        "turn",
+    },
+}
+
+
+def primitive_from_dict(
+    entry: object, where: str, *, spacing: float = DEFAULT_SPACING
+) -> MotionPrimitive:
+    """Build one primitive from its file description; ``where`` prefixes every error message."""
+    if not isinstance(entry, dict):
+        raise PrimitiveError(f"{where}: expected a mapping with name and kind, got {entry!r}")
+    kind = entry.get("kind")
+    if kind not in _KNOWN:
+        raise PrimitiveError(f"{where}: field 'kind' must be one of {sorted(_KNOWN)}, got {kind!r}")
+    unknown = sorted(set(entry) - _KNOWN[kind])
+    if unknown:
+        raise PrimitiveError(f"{where}: unknown field(s) {unknown} for kind {kind!r}")
+    name = str(entry.get("name", where))
+
+    def number(field: str) -> float:
+        if field not in entry:
+            raise PrimitiveError(f"{where}: missing field {field!r}")
+        return finite_float(entry[field], f"{where}: field {field!r}", error=PrimitiveError)
+
+    direction = entry.get("direction", 1)
+    if direction not in (1, -1):
+        raise PrimitiveError(f"{where}: field 'direction' must be 1 or -1, got {direction!r}")
+    cost = number("cost") if "cost" in entry else None
+    try:
+        if kind == "arc":
+            if "radius" in entry or "angle_deg" in entry:
+                radius, angle = number("radius"), number("angle_deg")
+                if radius <= 0:
+                    raise PrimitiveError(
+                        f"{where}: field 'radius' must be greater than 0, got {radius}"
+                    )
+                curvature = math.copysign(1.0 / radius, angle)
+                length = radius * math.radians(abs(angle))
+            else:
+                curvature, length = number("curvature"), number("length")
+            return MotionPrimitive.arc(
+                name, curvature, length, direction=int(direction), cost=cost, spacing=spacing
+            )
+        if kind == "turn_then_straight":
+            turn = math.radians(number("turn_deg")) if "turn_deg" in entry else number("turn")
+            return MotionPrimitive.turn_then_straight(
+                name, turn, number("length"), direction=int(direction), cost=cost, spacing=spacing
+            )
+        if "samples" not in entry:
+            raise PrimitiveError(f"{where}: missing field 'samples'")
+        return MotionPrimitive.sampled(
+            name, entry["samples"], cost=cost, direction=int(direction), spacing=spacing
+        )
+    except PrimitiveError as exc:
+        msg = str(exc)
+        raise PrimitiveError(msg if msg.startswith(where) else f"{where}: {msg}") from None
+
+
+def primitive_set_from_dict(doc: object, source: str, default_name: str = "custom") -> PrimitiveSet:
+    """Build a set from a parsed primitive file (or a path file's ``primitive_set``)."""
+    if not isinstance(doc, dict):
+        raise PrimitiveError(f"{source}: expected a mapping with a 'primitives' list")
+    entries = doc.get("primitives")
+    if not isinstance(entries, list):
+        raise PrimitiveError(f"{source}: field 'primitives' must be a list of primitives")
+    if not entries:
+        raise PrimitiveError(f"{source}: field 'primitives' is empty: give at least one primitive")
+    spacing = doc.get("spacing", DEFAULT_SPACING)
+    spacing = finite_float(spacing, f"{source}: field 'spacing'", error=PrimitiveError)
+    if spacing <= 0:
+        raise PrimitiveError(f"{source}: field 'spacing' must be greater than 0, got {spacing}")
+    prims = [
+        primitive_from_dict(e, f"{source}: primitives[{i}]", spacing=spacing)
+        for i, e in enumerate(entries)
+    ]
+    try:
+        return PrimitiveSet(prims, name=str(doc.get("name", default_name)))
+    except PrimitiveError as exc:
+        raise PrimitiveError(f"{source}: {exc}") from None
+
+
+def load_primitive_set(path: str | os.PathLike) -> PrimitiveSet:
+    """Load a primitive set from a YAML file.
+
+    Raises
+    ------
+    PrimitiveError
+        If the file is missing or malformed; the message names the file and the field.
+    """
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise PrimitiveError(f"{p}: cannot read primitive file ({exc.strerror})") from None
+    try:
+        doc = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise PrimitiveError(f"{p}: not valid YAML ({exc})") from None
+    return primitive_set_from_dict(doc, str(p), default_name=p.stem)
+
+
+def save_primitive_set(pset: PrimitiveSet, path: str | os.PathLike) -> None:
+    """Write ``pset`` as YAML, atomically; :func:`load_primitive_set` reads it back."""
+    entries = []
+    for p in pset:
+        d = p.describe()
+        if p.kind == "sampled":
+            d["samples"] = p.samples.tolist()
+        entries.append(d)
+    doc: dict = {"name": pset.name}
+    if pset.max_step > DEFAULT_SPACING + 1e-12:
+        doc["spacing"] = pset.max_step  # only sets sampled more coarsely than the default
+    doc["primitives"] = entries
+    atomic_write_text(path, yaml.safe_dump(doc, sort_keys=False))

@@ -1,0 +1,302 @@
+"""A single motion primitive: a short motion in the robot's frame, starting at the origin."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .._checks import finite_array, finite_float
+from ..errors import PrimitiveError
+from ..se2 import wrap_angle
+
+__all__ = ["DEFAULT_SPACING", "MotionPrimitive"]
+
+#: Largest distance between consecutive samples' positions, in map units.
+DEFAULT_SPACING = 0.05
+#: Largest heading change between consecutive samples of an in-place turn, in radians.
+DEFAULT_TURN_SPACING = math.radians(5.0)
+
+KINDS = ("arc", "turn_then_straight", "sampled")
+
+
+def arc_poses(curvature: float, s: np.ndarray) -> np.ndarray:
+    """Poses at signed arc lengths ``s`` along a motion of constant ``curvature`` from the origin.
+
+    ``x = sin(k s) / k``, ``y = (1 - cos(k s)) / k``, ``yaw = k s``; a straight line when k = 0.
+    """
+    s = np.asarray(s, dtype=np.float64)
+    if curvature == 0.0:
+        return np.stack([s, np.zeros_like(s), np.zeros_like(s)], axis=-1)
+    k = curvature
+    return np.stack([np.sin(k * s) / k, (1.0 - np.cos(k * s)) / k, wrap_angle(k * s)], axis=-1)
+
+
+@dataclass(frozen=True, eq=False)
+class MotionPrimitive:
+    """A precomputed motion that starts at the origin of the robot's frame.
+
+    Build one with :meth:`arc`, :meth:`turn_then_straight` or :meth:`sampled` rather than
+    directly.
+
+    Attributes
+    ----------
+    name : str
+        Label, unique within its set.
+    kind : {"arc", "turn_then_straight", "sampled"}
+        The analytic description, or ``"sampled"`` when there is only the samples.
+    samples : numpy.ndarray, shape (S, 3)
+        Local poses after the origin, ending at :attr:`end`, positions at most ``spacing`` apart.
+    cost : float
+        Cost of driving the primitive, > 0.
+    length : float
+        Distance travelled by the robot's centre (in-place turns add nothing).
+    direction : int
+        ``+1`` forward, ``-1`` reverse.
+    step : float
+        Longest stretch of motion between consecutive samples (the origin included), measured
+        along the motion, not as a chord: the collision margin is built on it.
+    curvature : float or None
+        Signed curvature of an ``"arc"`` (0 for a straight).
+    turn : float or None
+        In-place turn of a ``"turn_then_straight"``, radians, not wrapped (``pi`` is a left turn).
+    """
+
+    name: str
+    kind: str
+    samples: np.ndarray = field(repr=False)
+    cost: float
+    length: float
+    step: float
+    direction: int = 1
+    curvature: float | None = None
+    turn: float | None = None
+
+    def __post_init__(self) -> None:
+        if self.kind not in KINDS:
+            raise PrimitiveError(
+                f"primitive {self.name!r}: kind must be one of {KINDS}, got {self.kind!r}"
+            )
+        samples = finite_array(
+            self.samples, f"primitive {self.name!r} samples", (None, 3), error=PrimitiveError
+        )
+        if len(samples) == 0:
+            raise PrimitiveError(f"primitive {self.name!r} has no samples")
+        samples[:, 2] = wrap_angle(samples[:, 2])
+        samples.setflags(write=False)
+        object.__setattr__(self, "samples", samples)
+        end = samples[-1]
+        if np.hypot(end[0], end[1]) < 1e-9 and abs(end[2]) < 1e-9:
+            raise PrimitiveError(
+                f"primitive {self.name!r} does not move: its end pose is the origin"
+            )
+        cost = finite_float(self.cost, f"primitive {self.name!r} cost", error=PrimitiveError)
+        if cost <= 0.0:
+            raise PrimitiveError(
+                f"primitive {self.name!r} cost must be greater than 0, got {self.cost!r}"
+            )
+        object.__setattr__(self, "cost", cost)
+        if not (0.0 <= self.step < np.inf):
+            raise PrimitiveError(f"primitive {self.name!r} step must be a finite length >= 0")
+        if self.direction not in (1, -1):
+            raise PrimitiveError(
+                f"primitive {self.name!r} direction must be 1 or -1, got {self.direction!r}"
+            )
+
+    # --- constructors -------------------------------------------------------------------------
+
+    @classmethod
+    def arc(
+        cls,
+        name: str,
+        curvature: float,
+        length: float,
+        *,
+        direction: int = 1,
+        cost: float | None = None,
+        spacing: float = DEFAULT_SPACING,
+    ) -> MotionPrimitive:
+        """A constant-curvature motion of ``length`` (a straight when ``curvature`` is 0).
+
+        Parameters
+        ----------
+        name : str
+        curvature : float
+            Signed curvature 1/radius; positive turns left when driving forward.
+        length : float
+            Arc length driven, > 0.
+        direction : {1, -1}
+            Forward or reverse.
+        cost : float, optional
+            Defaults to ``length``.
+        spacing : float
+            Largest distance between consecutive samples.
+
+        Examples
+        --------
+        >>> p = MotionPrimitive.arc("left", 1.0, np.pi / 2)
+        >>> p.end.round(6).tolist()
+        [1.0, 1.0, 1.570796]
+        """
+        k = finite_float(curvature, f"primitive {name!r} curvature", error=PrimitiveError)
+        length = _positive(length, f"primitive {name!r} length")
+        spacing = _positive(spacing, "sample spacing")
+        n = max(1, math.ceil(length / spacing - 1e-9))
+        s = direction * length * np.arange(1, n + 1) / n
+        return cls(
+            name=name,
+            kind="arc",
+            samples=arc_poses(k, s),
+            cost=length if cost is None else cost,
+            length=length,
+            step=length / n,
+            direction=direction,
+            curvature=k,
+        )
+
+    @classmethod
+    def turn_then_straight(
+        cls,
+        name: str,
+        turn: float,
+        length: float,
+        *,
+        direction: int = 1,
+        cost: float | None = None,
+        spacing: float = DEFAULT_SPACING,
+        turn_spacing: float = DEFAULT_TURN_SPACING,
+    ) -> MotionPrimitive:
+        """Turn in place by ``turn`` radians, then drive ``length`` along the new heading.
+
+        Parameters
+        ----------
+        name : str
+        turn : float
+            Signed in-place rotation, radians; positive is counter-clockwise.
+        length : float
+            Straight distance after the turn, >= 0 (0 gives a pure in-place turn).
+        direction : {1, -1}
+            Drive the straight forward or in reverse.
+        cost : float, optional
+            Defaults to ``length + |turn| / pi``, the paper's turtlebot cost.
+        spacing, turn_spacing : float
+            Largest position step along the straight, largest heading step along the turn.
+
+        Examples
+        --------
+        >>> p = MotionPrimitive.turn_then_straight("left90", np.pi / 2, 1.0)
+        >>> p.end.round(6).tolist(), p.cost
+        ([0.0, 1.0, 1.570796], 1.5)
+        """
+        turn = finite_float(turn, f"primitive {name!r} turn", error=PrimitiveError)
+        length = finite_float(length, f"primitive {name!r} length", error=PrimitiveError)
+        if length < 0:
+            raise PrimitiveError(f"primitive {name!r} length must be >= 0, got {length!r}")
+        spacing = _positive(spacing, "sample spacing")
+        turn_spacing = _positive(turn_spacing, "turn sample spacing")
+        parts = []
+        step = 0.0  # turning in place moves the centre nowhere
+        if turn != 0.0:
+            m = max(1, math.ceil(abs(turn) / turn_spacing - 1e-9))
+            yaw = turn * np.arange(1, m + 1) / m
+            parts.append(np.stack([np.zeros(m), np.zeros(m), yaw], axis=-1))
+        if length > 0.0:
+            n = max(1, math.ceil(length / spacing - 1e-9))
+            d = direction * length * np.arange(1, n + 1) / n
+            step = length / n
+            parts.append(
+                np.stack([d * math.cos(turn), d * math.sin(turn), np.full(n, turn)], axis=-1)
+            )
+        samples = np.concatenate(parts) if parts else np.zeros((1, 3))
+        return cls(
+            name=name,
+            kind="turn_then_straight",
+            samples=samples,
+            cost=length + abs(turn) / math.pi if cost is None else cost,
+            length=length,
+            step=step,
+            direction=direction,
+            turn=turn,
+        )
+
+    @classmethod
+    def sampled(
+        cls,
+        name: str,
+        samples: np.ndarray,
+        *,
+        cost: float | None = None,
+        direction: int = 1,
+        spacing: float = DEFAULT_SPACING,
+    ) -> MotionPrimitive:
+        """A motion known only by its samples: the robot moves straight between them.
+
+        Parameters
+        ----------
+        name : str
+        samples : array_like, shape (S, 3)
+            Local poses after the origin (the origin itself must not be included).
+        cost : float, optional
+            Defaults to the translation length.
+        direction : {1, -1}
+        spacing : float
+            Gaps wider than this are filled by linear interpolation.
+        """
+        pts = finite_array(samples, f"primitive {name!r} samples", (None, 3), error=PrimitiveError)
+        if len(pts) == 0:
+            raise PrimitiveError(f"primitive {name!r} has no samples")
+        pts = _densify(pts, _positive(spacing, "sample spacing"))
+        steps = np.diff(np.vstack([np.zeros((1, 3)), pts])[:, :2], axis=0)
+        gaps = np.hypot(steps[:, 0], steps[:, 1])  # straight between samples: chord = motion
+        length = float(gaps.sum())
+        return cls(
+            name=name,
+            kind="sampled",
+            samples=pts,
+            cost=length if cost is None else cost,
+            length=length,
+            step=float(gaps.max()),
+            direction=direction,
+        )
+
+    # --- derived ------------------------------------------------------------------------------
+
+    @property
+    def end(self) -> np.ndarray:
+        """Local end pose, shape (3,)."""
+        return self.samples[-1]
+
+    def describe(self) -> dict:
+        """The primitive as a plain dict, in the path-file and primitive-file field names."""
+        out: dict = {"name": self.name, "kind": self.kind}
+        if self.kind == "arc":
+            out["curvature"] = self.curvature
+            out["length"] = self.length
+        elif self.kind == "turn_then_straight":
+            out["turn"] = self.turn
+            out["length"] = self.length
+        out["direction"] = self.direction
+        out["cost"] = self.cost
+        return out
+
+
+def _positive(value: object, what: str) -> float:
+    number = finite_float(value, what, error=PrimitiveError)
+    if number <= 0.0:
+        raise PrimitiveError(f"{what} must be greater than 0, got {value!r}")
+    return number
+
+
+def _densify(samples: np.ndarray, spacing: float) -> np.ndarray:
+    """Insert linearly interpolated poses wherever consecutive positions are too far apart."""
+    full = np.vstack([np.zeros((1, 3)), samples])
+    out = []
+    for a, b in zip(full[:-1], full[1:]):
+        gap = math.hypot(b[0] - a[0], b[1] - a[1])
+        n = max(1, math.ceil(gap / spacing - 1e-9))
+        dyaw = float(wrap_angle(b[2] - a[2]))
+        for i in range(1, n + 1):
+            t = i / n
+            out.append([a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]), a[2] + t * dyaw])
+    return np.array(out)

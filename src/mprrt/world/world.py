@@ -1,0 +1,222 @@
+"""The planning world: rectangular bounds, thick walls and solid polygons."""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import shapely
+
+from .._checks import finite_array, positive_float
+from ..errors import MapFormatError
+from .geometry import point_segment_distance, points_in_polygons
+
+__all__ = ["Wall", "World"]
+
+
+@dataclass(frozen=True, eq=False)
+class Wall:
+    """A polyline thickened by ``half_width`` on each side (round ends and joints).
+
+    Attributes
+    ----------
+    points : numpy.ndarray, shape (N, 2)
+        At least two vertices; repeated vertices (zero-length segments) are allowed.
+    half_width : float
+    """
+
+    points: np.ndarray
+    half_width: float
+
+    def __post_init__(self) -> None:
+        pts = finite_array(self.points, "wall points", (None, 2), error=MapFormatError)
+        if len(pts) < 2:
+            raise MapFormatError(f"a wall needs at least 2 points, got {len(pts)}")
+        pts.setflags(write=False)
+        object.__setattr__(self, "points", pts)
+        object.__setattr__(
+            self,
+            "half_width",
+            positive_float(self.half_width, "wall half_width", error=MapFormatError),
+        )
+
+    @property
+    def segments(self) -> np.ndarray:
+        """Rows ``[ax, ay, bx, by]``, shape (N - 1, 4)."""
+        return np.hstack([self.points[:-1], self.points[1:]])
+
+
+class World:
+    """Bounds plus obstacles. The robot's disc must stay clear of every obstacle and inside the bounds.
+
+    Parameters
+    ----------
+    bounds : sequence of 4 floats
+        ``[xmin, xmax, ymin, ymax]``; also the region the planners sample.
+    walls : iterable of Wall
+    polygons : iterable of array_like, shape (N, 2)
+        Solid obstacles, vertices in order (either orientation), at least 3, not self-intersecting.
+    name : str
+    start : array_like, shape (3,), optional
+        Default start pose.
+    goal : array_like, shape (2,) or (3,), optional
+        Default goal position, optionally with a heading.
+
+    Examples
+    --------
+    >>> w = World([0, 10, 0, 10], walls=[Wall([[5, 0], [5, 6]], 0.1)])
+    >>> w.clearance(np.array([[2.0, 5.0], [5.0, 8.0]])).round(3).tolist()
+    [2.0, 1.9]
+    """
+
+    def __init__(
+        self,
+        bounds: Sequence[float],
+        walls: Iterable[Wall] = (),
+        polygons: Iterable[object] = (),
+        *,
+        name: str = "world",
+        start: Sequence[float] | None = None,
+        goal: Sequence[float] | None = None,
+    ) -> None:
+        b = finite_array(bounds, "bounds", (4,), error=MapFormatError)
+        if not (b[0] < b[1] and b[2] < b[3]):
+            raise MapFormatError(
+                f"bounds must be [xmin, xmax, ymin, ymax] with min < max, got {b.tolist()}"
+            )
+        self.bounds = b
+        self.name = str(name)
+        self.walls = tuple(walls)
+        for w in self.walls:
+            if not isinstance(w, Wall):
+                raise MapFormatError(f"walls must be Wall objects, got {w!r}")
+        polys = []
+        for i, poly in enumerate(polygons):
+            pts = finite_array(poly, f"polygons[{i}]", (None, 2), error=MapFormatError)
+            if len(pts) > 1 and np.all(pts[0] == pts[-1]):
+                pts = pts[:-1]  # an explicitly closed ring
+            if len(pts) < 3:
+                raise MapFormatError(f"polygons[{i}] needs at least 3 vertices, got {len(pts)}")
+            shape = shapely.Polygon(pts)
+            if not shape.is_valid or shape.area <= 0:
+                reason = shapely.is_valid_reason(shape)
+                raise MapFormatError(f"polygons[{i}] is not a simple polygon with area ({reason})")
+            pts.setflags(write=False)
+            polys.append(pts)
+        self.polygons = tuple(polys)
+        self.start = (
+            None if start is None else finite_array(start, "start", (3,), error=MapFormatError)
+        )
+        self.goal = None
+        if goal is not None:
+            g = finite_array(goal, "goal", (None,), error=MapFormatError)
+            if len(g) not in (2, 3):
+                raise MapFormatError(f"goal must be [x, y] or [x, y, heading], got {goal!r}")
+            self.goal = g
+        self._build_arrays()
+
+    def _build_arrays(self) -> None:
+        segs = [w.segments for w in self.walls]
+        hws = [np.full(len(w.points) - 1, w.half_width) for w in self.walls]
+        self.wall_segments = np.vstack(segs) if segs else np.zeros((0, 4))
+        self.wall_half_widths = np.concatenate(hws) if hws else np.zeros(0)
+        edges, starts = [], []
+        for poly in self.polygons:
+            starts.append(sum(len(e) for e in edges))
+            edges.append(np.hstack([poly, np.roll(poly, -1, axis=0)]))
+        self.polygon_edges = np.vstack(edges) if edges else np.zeros((0, 4))
+        self.polygon_starts = np.array(starts, dtype=np.int64)
+        # Every obstacle edge with the distance to subtract from it, for one distance pass.
+        self._edges = np.vstack([self.wall_segments, self.polygon_edges])
+        self._offsets = np.concatenate([self.wall_half_widths, np.zeros(len(self.polygon_edges))])
+        for arr in (
+            self.wall_segments,
+            self.wall_half_widths,
+            self.polygon_edges,
+            self._edges,
+            self._offsets,
+        ):
+            arr.setflags(write=False)
+
+    def __repr__(self) -> str:
+        return (
+            f"World({self.name!r}, bounds={self.bounds.tolist()}, walls={len(self.walls)}, "
+            f"polygons={len(self.polygons)})"
+        )
+
+    @property
+    def extent(self) -> tuple[float, float]:
+        """Width and height of the bounds."""
+        return float(self.bounds[1] - self.bounds[0]), float(self.bounds[3] - self.bounds[2])
+
+    def clearance(self, points: np.ndarray) -> np.ndarray:
+        """Distance from each point to the nearest obstacle or bound; negative inside one.
+
+        Parameters
+        ----------
+        points : numpy.ndarray, shape (M, 2)
+
+        Returns
+        -------
+        numpy.ndarray, shape (M,)
+        """
+        pts = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+        return self._clearance(pts, self._edges, self._offsets)
+
+    def is_clear(
+        self, points: np.ndarray, margin: float, *, near: tuple[float, float, float] | None = None
+    ) -> np.ndarray:
+        """True where the clearance at each point is at least ``margin``.
+
+        Parameters
+        ----------
+        points : numpy.ndarray, shape (M, 2)
+        margin : float
+        near : (x, y, radius), optional
+            A promise that every point lies within ``radius`` of ``(x, y)``. Edges that cannot
+            come within ``margin`` of such points are then skipped; the answer is the same.
+
+        Returns
+        -------
+        numpy.ndarray of bool, shape (M,)
+        """
+        pts = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+        edges, offsets = self._edges, self._offsets
+        if near is not None and len(edges):
+            cx, cy, radius = near
+            # By the triangle inequality, an edge farther than radius + margin from the centre
+            # is farther than margin from every point.
+            reach = point_segment_distance(np.array([[cx, cy]]), edges)[0] - offsets
+            keep = reach < radius + margin
+            edges, offsets = edges[keep], offsets[keep]
+        return self._clearance(pts, edges, offsets) >= margin
+
+    def _clearance(self, pts: np.ndarray, edges: np.ndarray, offsets: np.ndarray) -> np.ndarray:
+        b = self.bounds
+        clear = np.minimum.reduce(
+            [pts[:, 0] - b[0], b[1] - pts[:, 0], pts[:, 1] - b[2], b[3] - pts[:, 1]]
+        )
+        if len(edges):
+            d = point_segment_distance(pts, edges) - offsets[None, :]
+            clear = np.minimum(clear, d.min(axis=1))
+        if len(self.polygon_starts):
+            # The inside test needs every edge of a polygon, culled or not.
+            inside = points_in_polygons(pts, self.polygon_edges, self.polygon_starts)
+            clear = np.where(inside, -np.abs(clear), clear)
+        return clear
+
+    def to_dict(self) -> dict:
+        """The world in the map-file field names (see :func:`mprrt.world.load_map`)."""
+        doc: dict = {"name": self.name, "bounds": self.bounds.tolist()}
+        if self.walls:
+            doc["walls"] = [
+                {"points": w.points.tolist(), "half_width": w.half_width} for w in self.walls
+            ]
+        if self.polygons:
+            doc["polygons"] = [p.tolist() for p in self.polygons]
+        if self.start is not None:
+            doc["start"] = self.start.tolist()
+        if self.goal is not None:
+            doc["goal"] = self.goal.tolist()
+        return doc
