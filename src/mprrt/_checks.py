@@ -21,9 +21,7 @@ def finite_float(value: object, what: str, *, error: type[Exception] = InvalidIn
     return number
 
 
-def positive_float(
-    value: object, what: str, *, error: type[Exception] = InvalidInputError
-) -> float:
+def positive_float(value: object, what: str, *, error: type[Exception] = InvalidInputError) -> float:
     """Return ``value`` as a finite float greater than zero."""
     number = finite_float(value, what, error=error)
     if number <= 0.0:
@@ -47,7 +45,9 @@ def finite_array(
     except (TypeError, ValueError):
         raise error(f"{what} must be numbers, got {value!r}") from None
     expected = "(" + ", ".join("N" if n is None else str(n) for n in shape) + ")"
-    if arr.ndim != len(shape) or any(n is not None and n != m for n, m in zip(shape, arr.shape)):
+    if arr.ndim != len(shape) or any(
+        n is not None and n != m for n, m in zip(shape, arr.shape, strict=False)
+    ):
         raise error(f"{what} must have shape {expected}, got {value!r}")
     if not np.all(np.isfinite(arr)):
         raise error(f"{what} must be finite numbers, got {value!r}")

@@ -15,9 +15,7 @@ __all__ = ["DEFAULT_ITERATIONS", "PLANNERS", "make_planner", "plan"]
 #: Planner name -> factory taking the planner's options as keywords.
 PLANNERS: dict[str, Callable[..., MotionPrimitiveRRT]] = {
     "rrt": MotionPrimitiveRRT,
-    "rrt-faithful": lambda **kw: (
-        MotionPrimitiveRRT.faithful() if not kw else _no_options("rrt-faithful", kw)
-    ),
+    "rrt-faithful": lambda **kw: MotionPrimitiveRRT.faithful() if not kw else _no_options("rrt-faithful", kw),
 }
 
 #: Default iteration budget per planner: the paper's K = 6000 for the faithful one.
@@ -94,9 +92,7 @@ def plan(
     try:
         iterations = operator.index(max_iterations)
     except TypeError:
-        raise InvalidInputError(
-            f"max iterations must be an integer, got {max_iterations!r}"
-        ) from None
+        raise InvalidInputError(f"max iterations must be an integer, got {max_iterations!r}") from None
     if iterations < 1:
         raise InvalidInputError(f"max iterations must be at least 1, got {max_iterations!r}")
     return planner_obj.solve(

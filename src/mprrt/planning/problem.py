@@ -50,9 +50,7 @@ class Goal:
         object.__setattr__(self, "tolerance", positive_float(self.tolerance, "goal tolerance"))
         if self.yaw is None:
             if self.yaw_tolerance is not None:
-                raise InvalidInputError(
-                    "a heading tolerance needs a goal heading (give the goal as x,y,yaw)"
-                )
+                raise InvalidInputError("a heading tolerance needs a goal heading (give the goal as x,y,yaw)")
             return
         object.__setattr__(self, "yaw", float(wrap_angle(finite_float(self.yaw, "goal heading"))))
         tol = DEFAULT_HEADING_TOLERANCE if self.yaw_tolerance is None else self.yaw_tolerance
@@ -64,9 +62,7 @@ class Goal:
         object.__setattr__(self, "yaw_tolerance", tol)
 
     @classmethod
-    def from_array(
-        cls, goal: object, tolerance: float = 0.5, yaw_tolerance: float | None = None
-    ) -> Goal:
+    def from_array(cls, goal: object, tolerance: float = 0.5, yaw_tolerance: float | None = None) -> Goal:
         """From ``[x, y]`` or ``[x, y, yaw]``."""
         g = finite_array(goal, "goal", (None,))
         if len(g) not in (2, 3):
@@ -141,9 +137,7 @@ class Problem:
         if not isinstance(world, World):
             raise InvalidInputError(f"world must be a World, got {type(world).__name__}")
         if not isinstance(primitives, PrimitiveSet):
-            raise InvalidInputError(
-                f"primitives must be a PrimitiveSet, got {type(primitives).__name__}"
-            )
+            raise InvalidInputError(f"primitives must be a PrimitiveSet, got {type(primitives).__name__}")
         self.world = world
         self.primitives = primitives
         start_arr = finite_array(start, "start", (3,))

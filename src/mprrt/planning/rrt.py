@@ -202,16 +202,14 @@ class MotionPrimitiveRRT:
     def _check(world, pset, pose: np.ndarray, margin: float) -> np.ndarray:
         """Which primitives are certified collision-free from ``pose``, shape (P,) bool."""
         samples = compose(pose, pset.samples)
-        clear = world.is_clear(
-            samples[..., :2].reshape(-1, 2), margin, near=(pose[0], pose[1], pset.reach)
-        )
+        clear = world.is_clear(samples[..., :2].reshape(-1, 2), margin, near=(pose[0], pose[1], pset.reach))
         return clear.reshape(len(pset), -1).all(axis=1)
 
 
 def _pose_key(pose: np.ndarray) -> tuple[int, int, int]:
     q = np.rint(np.asarray(pose) / _POSE_RESOLUTION).astype(np.int64)
     # -pi and pi are the same heading.
-    half_turn = int(round(np.pi / _POSE_RESOLUTION))
+    half_turn = round(np.pi / _POSE_RESOLUTION)
     yaw = int(q[2]) if int(q[2]) != half_turn else -half_turn
     return int(q[0]), int(q[1]), yaw
 

@@ -74,9 +74,7 @@ _KNOWN = {
 }
 
 
-def primitive_from_dict(
-    entry: object, where: str, *, spacing: float = DEFAULT_SPACING
-) -> MotionPrimitive:
+def primitive_from_dict(entry: object, where: str, *, spacing: float = DEFAULT_SPACING) -> MotionPrimitive:
     """Build one primitive from its file description; ``where`` prefixes every error message."""
     if not isinstance(entry, dict):
         raise PrimitiveError(f"{where}: expected a mapping with name and kind, got {entry!r}")
@@ -102,9 +100,7 @@ def primitive_from_dict(
             if "radius" in entry or "angle_deg" in entry:
                 radius, angle = number("radius"), number("angle_deg")
                 if radius <= 0:
-                    raise PrimitiveError(
-                        f"{where}: field 'radius' must be greater than 0, got {radius}"
-                    )
+                    raise PrimitiveError(f"{where}: field 'radius' must be greater than 0, got {radius}")
                 curvature = math.copysign(1.0 / radius, angle)
                 length = radius * math.radians(abs(angle))
             else:
@@ -141,8 +137,7 @@ def primitive_set_from_dict(doc: object, source: str, default_name: str = "custo
     if spacing <= 0:
         raise PrimitiveError(f"{source}: field 'spacing' must be greater than 0, got {spacing}")
     prims = [
-        primitive_from_dict(e, f"{source}: primitives[{i}]", spacing=spacing)
-        for i, e in enumerate(entries)
+        primitive_from_dict(e, f"{source}: primitives[{i}]", spacing=spacing) for i, e in enumerate(entries)
     ]
     try:
         return PrimitiveSet(prims, name=str(doc.get("name", default_name)))

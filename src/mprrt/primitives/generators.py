@@ -65,9 +65,7 @@ def car_set(
         prims.append(MotionPrimitive.arc(f"right{suffix}", -1.0 / radius, length, spacing=spacing))
     if reverse:
         prims += [
-            MotionPrimitive.arc(
-                f"reverse_{p.name}", p.curvature, p.length, direction=-1, spacing=spacing
-            )
+            MotionPrimitive.arc(f"reverse_{p.name}", p.curvature, p.length, direction=-1, spacing=spacing)
             for p in list(prims)
         ]
     return PrimitiveSet(prims, name=name)
@@ -106,8 +104,6 @@ def turtle_set(
         t = finite_float(t, "turn angle")
         label = "straight" if t == 0 else ("left" if t > 0 else "right") + _deg_label(abs(t))
         prims.append(
-            MotionPrimitive.turn_then_straight(
-                label, math.radians(t), straight_length, spacing=spacing
-            )
+            MotionPrimitive.turn_then_straight(label, math.radians(t), straight_length, spacing=spacing)
         )
     return PrimitiveSet(prims, name=name)

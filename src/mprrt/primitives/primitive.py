@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass, field
 
@@ -75,9 +76,7 @@ class MotionPrimitive:
 
     def __post_init__(self) -> None:
         if self.kind not in KINDS:
-            raise PrimitiveError(
-                f"primitive {self.name!r}: kind must be one of {KINDS}, got {self.kind!r}"
-            )
+            raise PrimitiveError(f"primitive {self.name!r}: kind must be one of {KINDS}, got {self.kind!r}")
         samples = finite_array(
             self.samples, f"primitive {self.name!r} samples", (None, 3), error=PrimitiveError
         )
@@ -88,21 +87,15 @@ class MotionPrimitive:
         object.__setattr__(self, "samples", samples)
         end = samples[-1]
         if np.hypot(end[0], end[1]) < 1e-9 and abs(end[2]) < 1e-9:
-            raise PrimitiveError(
-                f"primitive {self.name!r} does not move: its end pose is the origin"
-            )
+            raise PrimitiveError(f"primitive {self.name!r} does not move: its end pose is the origin")
         cost = finite_float(self.cost, f"primitive {self.name!r} cost", error=PrimitiveError)
         if cost <= 0.0:
-            raise PrimitiveError(
-                f"primitive {self.name!r} cost must be greater than 0, got {self.cost!r}"
-            )
+            raise PrimitiveError(f"primitive {self.name!r} cost must be greater than 0, got {self.cost!r}")
         object.__setattr__(self, "cost", cost)
         if not (0.0 <= self.step < np.inf):
             raise PrimitiveError(f"primitive {self.name!r} step must be a finite length >= 0")
         if self.direction not in (1, -1):
-            raise PrimitiveError(
-                f"primitive {self.name!r} direction must be 1 or -1, got {self.direction!r}"
-            )
+            raise PrimitiveError(f"primitive {self.name!r} direction must be 1 or -1, got {self.direction!r}")
 
     # --- constructors -------------------------------------------------------------------------
 
@@ -205,9 +198,7 @@ class MotionPrimitive:
             n = max(1, math.ceil(length / spacing - 1e-9))
             d = direction * length * np.arange(1, n + 1) / n
             step = length / n
-            parts.append(
-                np.stack([d * math.cos(turn), d * math.sin(turn), np.full(n, turn)], axis=-1)
-            )
+            parts.append(np.stack([d * math.cos(turn), d * math.sin(turn), np.full(n, turn)], axis=-1))
         samples = np.concatenate(parts) if parts else np.zeros((1, 3))
         return cls(
             name=name,
@@ -292,7 +283,7 @@ def _densify(samples: np.ndarray, spacing: float) -> np.ndarray:
     """Insert linearly interpolated poses wherever consecutive positions are too far apart."""
     full = np.vstack([np.zeros((1, 3)), samples])
     out = []
-    for a, b in zip(full[:-1], full[1:]):
+    for a, b in itertools.pairwise(full):
         gap = math.hypot(b[0] - a[0], b[1] - a[1])
         n = max(1, math.ceil(gap / spacing - 1e-9))
         dyaw = float(wrap_angle(b[2] - a[2]))

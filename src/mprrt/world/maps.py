@@ -48,9 +48,7 @@ def map_from_dict(doc: object, source: str, default_name: str = "map") -> World:
         raise MapFormatError(f"{source}: expected a mapping with at least 'bounds'")
     unknown = sorted(set(doc) - _FIELDS)
     if unknown:
-        raise MapFormatError(
-            f"{source}: unknown field(s) {unknown}; known fields are {sorted(_FIELDS)}"
-        )
+        raise MapFormatError(f"{source}: unknown field(s) {unknown}; known fields are {sorted(_FIELDS)}")
     if "bounds" not in doc:
         raise MapFormatError(f"{source}: missing field 'bounds' ([xmin, xmax, ymin, ymax])")
     walls = []
@@ -86,9 +84,7 @@ def map_from_dict(doc: object, source: str, default_name: str = "map") -> World:
         raise MapFormatError(f"{source}: {exc}") from None
 
 
-def load_vertex_file(
-    path: str | os.PathLike, half_width: float, *, name: str | None = None
-) -> World:
+def load_vertex_file(path: str | os.PathLike, half_width: float, *, name: str | None = None) -> World:
     """Load the paper's raw maze format: one ``x y`` vertex per line, read as a closed polyline.
 
     Parameters
@@ -120,13 +116,11 @@ def load_vertex_file(
         except ValueError:
             xy = []
         if len(xy) != 2 or not np.all(np.isfinite(xy)):
-            raise MapFormatError(
-                f"{p}: line {lineno}: expected two finite numbers 'x y', got {line!r}"
-            )
+            raise MapFormatError(f"{p}: line {lineno}: expected two finite numbers 'x y', got {line!r}")
         rows.append(xy)
     if len(rows) < 2:
         raise MapFormatError(f"{p}: needs at least 2 vertices, found {len(rows)}")
-    pts = np.array(rows + [rows[0]])
+    pts = np.array([*rows, rows[0]])
     bounds = [pts[:, 0].min(), pts[:, 0].max(), pts[:, 1].min(), pts[:, 1].max()]
     try:
         return World(bounds, [Wall(pts, half_width)], name=name or p.stem)
@@ -168,9 +162,7 @@ def load_map(spec: str | os.PathLike, *, half_width: float | None = None) -> Wor
     p = Path(text)
     if p.suffix.lower() == ".txt":
         if half_width is None:
-            raise InvalidInputError(
-                f"{p}: a vertex file needs a wall half-width (--wall-half-width)"
-            )
+            raise InvalidInputError(f"{p}: a vertex file needs a wall half-width (--wall-half-width)")
         return load_vertex_file(p, half_width)
     if p.suffix.lower() in (".yaml", ".yml") or p.exists():
         try:
@@ -189,6 +181,4 @@ def load_map(spec: str | os.PathLike, *, half_width: float | None = None) -> Wor
 
 def save_map(world: World, path: str | os.PathLike) -> None:
     """Write ``world`` as a YAML map file, atomically."""
-    atomic_write_text(
-        path, yaml.safe_dump(world.to_dict(), sort_keys=False, default_flow_style=None)
-    )
+    atomic_write_text(path, yaml.safe_dump(world.to_dict(), sort_keys=False, default_flow_style=None))

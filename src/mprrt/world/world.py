@@ -82,9 +82,7 @@ class World:
     ) -> None:
         b = finite_array(bounds, "bounds", (4,), error=MapFormatError)
         if not (b[0] < b[1] and b[2] < b[3]):
-            raise MapFormatError(
-                f"bounds must be [xmin, xmax, ymin, ymax] with min < max, got {b.tolist()}"
-            )
+            raise MapFormatError(f"bounds must be [xmin, xmax, ymin, ymax] with min < max, got {b.tolist()}")
         self.bounds = b
         self.name = str(name)
         self.walls = tuple(walls)
@@ -105,9 +103,7 @@ class World:
             pts.setflags(write=False)
             polys.append(pts)
         self.polygons = tuple(polys)
-        self.start = (
-            None if start is None else finite_array(start, "start", (3,), error=MapFormatError)
-        )
+        self.start = None if start is None else finite_array(start, "start", (3,), error=MapFormatError)
         self.goal = None
         if goal is not None:
             g = finite_array(goal, "goal", (None,), error=MapFormatError)
@@ -194,9 +190,7 @@ class World:
 
     def _clearance(self, pts: np.ndarray, edges: np.ndarray, offsets: np.ndarray) -> np.ndarray:
         b = self.bounds
-        clear = np.minimum.reduce(
-            [pts[:, 0] - b[0], b[1] - pts[:, 0], pts[:, 1] - b[2], b[3] - pts[:, 1]]
-        )
+        clear = np.minimum.reduce([pts[:, 0] - b[0], b[1] - pts[:, 0], pts[:, 1] - b[2], b[3] - pts[:, 1]])
         if len(edges):
             d = point_segment_distance(pts, edges) - offsets[None, :]
             clear = np.minimum(clear, d.min(axis=1))
@@ -210,9 +204,7 @@ class World:
         """The world in the map-file field names (see :func:`mprrt.world.load_map`)."""
         doc: dict = {"name": self.name, "bounds": self.bounds.tolist()}
         if self.walls:
-            doc["walls"] = [
-                {"points": w.points.tolist(), "half_width": w.half_width} for w in self.walls
-            ]
+            doc["walls"] = [{"points": w.points.tolist(), "half_width": w.half_width} for w in self.walls]
         if self.polygons:
             doc["polygons"] = [p.tolist() for p in self.polygons]
         if self.start is not None:
