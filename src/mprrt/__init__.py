@@ -24,6 +24,7 @@ from .primitives import (
     save_primitive_set,
     turtle_set,
 )
+from .validate import ValidationReport, validate, validate_document
 from .world import BUILTIN_MAPS, Wall, World, load_map, save_map
 
 __version__ = "0.1.0"
@@ -44,6 +45,7 @@ __all__ = [
     "Problem",
     "Status",
     "Tree",
+    "ValidationReport",
     "Wall",
     "World",
     "__version__",
@@ -56,4 +58,6 @@ __all__ = [
     "save_map",
     "save_primitive_set",
     "turtle_set",
+    "validate",
+    "validate_document",
 ]

@@ -1,0 +1,37 @@
+# Two commands do all the set-up on a fresh machine: `make demo` and `make test`.
+PYTHON ?= python3
+VENV := .venv
+BIN := $(VENV)/bin
+OUT ?= results/demo
+
+.PHONY: demo test lint success clean
+
+$(BIN)/python:
+	$(PYTHON) -m venv $(VENV)
+
+# Stamps record what was installed, so a change to pyproject.toml reinstalls.
+$(VENV)/.stamp-run: pyproject.toml | $(BIN)/python
+	$(BIN)/python -m pip install --quiet -e .
+	touch $@
+
+$(VENV)/.stamp-dev: pyproject.toml | $(BIN)/python
+	$(BIN)/python -m pip install --quiet -e '.[dev]'
+	touch $@ $(VENV)/.stamp-run
+
+demo: $(VENV)/.stamp-run
+	$(BIN)/mprrt plan --map maze_small --primitives CAR1 --seed 0 --out $(OUT)
+	@echo "wrote $(OUT)/plan.png and $(OUT)/path.json"
+
+test: $(VENV)/.stamp-dev
+	$(BIN)/python -m pytest
+
+lint: $(VENV)/.stamp-dev
+	$(BIN)/ruff check src tests benchmarks scripts
+	$(BIN)/ruff format --check src tests benchmarks scripts
+
+# The success-rate table of the README: every paper maze and built-in set over 10 seeds.
+success: $(VENV)/.stamp-run
+	$(BIN)/python benchmarks/success.py --seeds 10
+
+clean:
+	rm -rf $(VENV) results .pytest_cache

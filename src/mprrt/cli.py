@@ -1,0 +1,222 @@
+"""The ``mprrt`` command line: a thin layer over the public API.
+
+Exit codes: 0 path found, 1 no path within the budget, 2 bad input (one line on stderr).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from collections.abc import Sequence
+from pathlib import Path as FilePath
+
+from . import __version__
+from .errors import InvalidInputError, MprrtError
+
+EXIT_FOUND, EXIT_NOT_FOUND, EXIT_BAD_INPUT = 0, 1, 2
+
+# Options whose values may start with "-" (negative coordinates).
+_VECTOR_OPTIONS = ("--start", "--goal")
+
+
+class _ArgumentParser(argparse.ArgumentParser):
+    """Reports usage errors as one line and exit code 2."""
+
+    def error(self, message: str):  # type: ignore[override]
+        raise _UsageError(f"{self.prog}: {message}")
+
+
+class _UsageError(Exception):
+    pass
+
+
+def _floats(text: str, what: str, sizes: tuple[int, ...]) -> list[float]:
+    """Parse ``"x,y[,yaw]"``; a trailing ``deg`` on the last value means degrees."""
+    parts = [p.strip() for p in text.split(",")]
+    if len(parts) not in sizes:
+        want = " or ".join({2: "X,Y", 3: "X,Y,YAW"}[n] for n in sizes)
+        raise InvalidInputError(f"{what} must be {want}, got {text!r}")
+    values = []
+    for i, part in enumerate(parts):
+        degrees = i == 2 and part.lower().endswith("deg")
+        try:
+            v = float(part[:-3] if degrees else part)
+        except ValueError:
+            raise InvalidInputError(f"{what}: {part!r} is not a number (in {text!r})") from None
+        if not math.isfinite(v):
+            raise InvalidInputError(f"{what}: {part!r} must be finite (in {text!r})")
+        values.append(math.radians(v) if degrees else v)
+    return values
+
+
+def _build_parser() -> _ArgumentParser:
+    parser = _ArgumentParser(
+        prog="mprrt",
+        description="Kinodynamically feasible path planning with motion primitives and RRT.",
+    )
+    parser.add_argument("--version", action="version", version=f"mprrt {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_ArgumentParser)
+
+    p = sub.add_parser("plan", help="plan a path and write path.json and plan.png")
+    p.add_argument("--map", required=True, help="built-in map name, a .yaml map or a .txt vertex file")
+    p.add_argument("--primitives", required=True, help="built-in set name or a .yaml primitive file")
+    p.add_argument("--start", help="X,Y,YAW (radians, or e.g. 90deg); default: the map's start")
+    p.add_argument("--goal", help="X,Y or X,Y,YAW; default: the map's goal")
+    p.add_argument("--goal-tolerance", type=float, default=0.5, help="goal radius (default 0.5)")
+    p.add_argument("--heading-tolerance", type=float, help="goal heading tolerance in degrees (default 15)")
+    p.add_argument("--robot-radius", type=float, default=0.5, help="robot disc radius (default 0.5)")
+    p.add_argument("--wall-half-width", type=float, help="wall half-width for .txt vertex maps")
+    p.add_argument("--planner", default="rrt", choices=["rrt", "rrt-faithful"], help="default rrt")
+    p.add_argument("--max-iterations", type=int, help="iteration budget (rrt 50000, rrt-faithful 6000)")
+    p.add_argument("--time-limit", type=float, help="wall-clock budget in seconds")
+    p.add_argument("--goal-bias", type=float, help="probability of sampling the goal (rrt, default 0.1)")
+    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument("--keep-going", action="store_true", help="use the whole budget, return the cheapest path")
+    p.add_argument("--out", default="results", help="output directory (default results)")
+    p.add_argument("--no-figure", action="store_true", help="write path.json only")
+
+    prims = sub.add_parser("primitives", help="list or draw primitive sets")
+    psub = prims.add_subparsers(dest="action", required=True, parser_class=_ArgumentParser)
+    psub.add_parser("list", help="list the built-in sets")
+    show = psub.add_parser("show", help="draw a set to a PNG")
+    show.add_argument("spec", metavar="NAME|FILE")
+    show.add_argument("--out", required=True, help="output PNG")
+
+    maps = sub.add_parser("maps", help="list the built-in maps")
+    msub = maps.add_subparsers(dest="action", required=True, parser_class=_ArgumentParser)
+    msub.add_parser("list", help="list the built-in maps")
+
+    val = sub.add_parser("validate", help="check a path file against a map, independently of the planner")
+    val.add_argument("path_file", metavar="PATH.json")
+    val.add_argument("--map", required=True, help="the map the path was planned on")
+    val.add_argument("--wall-half-width", type=float, help="wall half-width for .txt vertex maps")
+    return parser
+
+
+def _join_vector_values(argv: list[str]) -> list[str]:
+    """Let ``--start -8,-8,0`` through argparse, which would take ``-8,...`` for an option."""
+    out: list[str] = []
+    i = 0
+    while i < len(argv):
+        if argv[i] in _VECTOR_OPTIONS and i + 1 < len(argv):
+            out.append(f"{argv[i]}={argv[i + 1]}")
+            i += 2
+        else:
+            out.append(argv[i])
+            i += 1
+    return out
+
+
+def _plan(args: argparse.Namespace) -> int:
+    from . import Goal, Problem, load_map, plan, resolve_primitive_set
+    from .pathfile import path_document, write_path_file
+
+    world = load_map(args.map, half_width=args.wall_half_width)
+    pset = resolve_primitive_set(args.primitives)
+    start = _floats(args.start, "--start", (3,)) if args.start else world.start
+    if start is None:
+        raise InvalidInputError(f"map {args.map!r} has no default start: give --start X,Y,YAW")
+    goal_xy = _floats(args.goal, "--goal", (2, 3)) if args.goal else world.goal
+    if goal_xy is None:
+        raise InvalidInputError(f"map {args.map!r} has no default goal: give --goal X,Y[,YAW]")
+    heading_tol = None if args.heading_tolerance is None else math.radians(args.heading_tolerance)
+    goal = Goal.from_array(goal_xy, tolerance=args.goal_tolerance, yaw_tolerance=heading_tol)
+    problem = Problem(world, pset, start, goal, robot_radius=args.robot_radius)
+    options = {} if args.goal_bias is None else {"goal_bias": args.goal_bias}
+    result = plan(
+        problem,
+        args.planner,
+        max_iterations=args.max_iterations,
+        time_limit=args.time_limit,
+        seed=args.seed,
+        keep_going=args.keep_going,
+        **options,
+    )
+    if result.status.value in ("invalid_start", "invalid_goal"):
+        raise InvalidInputError(result.message)
+
+    out = FilePath(args.out)
+    doc = path_document(result, map_label=str(args.map), robot_radius=problem.robot_radius, start=problem.start)
+    written = []
+    if not args.no_figure:
+        # The figure first: if drawing fails, no path file is left behind either.
+        from .viz import plot_plan
+
+        written.append(
+            plot_plan(world, result, out / "plan.png", primitives=pset, robot_radius=problem.robot_radius)
+        )
+    written.insert(0, write_path_file(doc, out / "path.json"))
+    print(f"{result.summary()} -> {', '.join(str(w) for w in written)}")
+    return EXIT_FOUND if result.found else EXIT_NOT_FOUND
+
+
+def _primitives(args: argparse.Namespace) -> int:
+    from .primitives import BUILTIN_SETS, resolve_primitive_set
+
+    if args.action == "list":
+        for name, (description, factory) in BUILTIN_SETS.items():
+            print(f"{name:8s} {len(factory()):2d} primitives  {description}")
+        return 0
+    pset = resolve_primitive_set(args.spec)
+    from .viz import plot_primitive_set
+
+    written = plot_primitive_set(pset, args.out)
+    print(f"{pset.name}: {len(pset)} primitives ({', '.join(pset.names)}) -> {written}")
+    return 0
+
+
+def _maps(args: argparse.Namespace) -> int:
+    from .world import BUILTIN_MAPS, load_map
+
+    for name, description in BUILTIN_MAPS.items():
+        w = load_map(name)
+        print(f"{name:11s} bounds {w.bounds.tolist()}  start {w.start.round(3).tolist()}  goal "
+              f"{w.goal.round(3).tolist()}  {description}")
+    return 0
+
+
+def _validate(args: argparse.Namespace) -> int:
+    from .pathfile import read_path_file
+    from .validate import validate_document
+    from .world import load_map
+
+    doc = read_path_file(args.path_file)
+    world = load_map(args.map, half_width=args.wall_half_width)
+    report = validate_document(doc, world)
+    if report.ok:
+        print(f"valid: {args.path_file} reaches the goal, min clearance {report.min_clearance:.4f}")
+        return 0
+    print(f"invalid: {args.path_file}: {'; '.join(report.problems)}")
+    return EXIT_NOT_FOUND
+
+
+_COMMANDS = {"plan": _plan, "primitives": _primitives, "maps": _maps, "validate": _validate}
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; returns the exit code.
+
+    Examples
+    --------
+    >>> main(["maps", "list"])  # doctest: +ELLIPSIS
+    maze_small  bounds [-10.0, 10.0, -10.0, 10.0]  start [-8.0, -8.0, 0.0]  goal [8.0, -8.0]  ...
+    0
+    """
+    args_list = _join_vector_values(list(sys.argv[1:] if argv is None else argv))
+    try:
+        args = _build_parser().parse_args(args_list)
+        return _COMMANDS[args.command](args)
+    except _UsageError as exc:
+        print(str(exc), file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except MprrtError as exc:
+        print(f"mprrt: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except OSError as exc:
+        print(f"mprrt: error: {exc.filename or ''}: {exc.strerror}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+
+
+if __name__ == "__main__":
+    sys.exit(main())

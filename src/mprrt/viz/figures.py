@@ -1,0 +1,642 @@
+"""Paper-style figures: the world, the search tree, the path and the primitive sets.
+
+Matplotlib is imported inside the functions only, so importing this module stays cheap and
+never loads it. Figures are built from :class:`matplotlib.figure.Figure` with an Agg canvas
+attached directly: no pyplot, no global state, no display needed. Every file is written
+through :func:`mprrt._atomic.atomic_path`, so a failed save leaves nothing behind.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Iterable, Sequence
+from pathlib import Path as FilePath
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from .._atomic import atomic_path
+
+if TYPE_CHECKING:  # pragma: no cover - typing only
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+
+    from ..planning.result import PlanResult
+    from ..primitives import PrimitiveSet
+    from ..world import World
+
+__all__ = [
+    "PATH_COLOR",
+    "draw_primitive_set",
+    "draw_world",
+    "plot_plan",
+    "plot_primitive_set",
+    "plot_primitive_sets",
+    "render_plan",
+    "render_primitive_sets",
+]
+
+#: Colour of planned paths (a saturated blue).
+PATH_COLOR = "#1565c0"
+#: Fill colour of walls and polygons.
+OBSTACLE_COLOR = "#3c3c3c"
+#: Colour of the search tree's edges.
+TREE_COLOR = "#b9c2cf"
+#: Start and goal colours.
+START_COLOR = "#2e9e3f"
+GOAL_COLOR = "#d32f2f"
+#: Primitive colour in stand-alone primitive-set figures.
+PRIMITIVE_COLOR = "#1f3b73"
+#: Colour of in-place turn arcs in primitive-set drawings.
+TURN_COLOR = "#e07b00"
+
+
+#: Inset size (fraction of the map axes) and lower-left corner per location.
+_INSET_SIZE = 0.22
+_INSET_CORNERS = {
+    "upper left": (0.012, 1 - 0.012 - _INSET_SIZE),
+    "upper right": (1 - 0.012 - _INSET_SIZE, 1 - 0.012 - _INSET_SIZE),
+    "lower left": (0.012, 0.012),
+    "lower right": (1 - 0.012 - _INSET_SIZE, 0.012),
+}
+
+
+# --- helpers ----------------------------------------------------------------------------------
+
+
+def _new_figure(size: tuple[float, float], dpi: float) -> Figure:
+    """A figure with its own Agg canvas (never pyplot)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=size, dpi=dpi)
+    FigureCanvasAgg(fig)
+    return fig
+
+
+def _save_png(fig: Figure, out: str | os.PathLike, dpi: float) -> FilePath:
+    """Write ``fig`` as a PNG to ``out`` atomically; return ``out`` as a path."""
+    target = FilePath(out)
+    with atomic_path(target) as tmp:
+        fig.savefig(tmp, format="png", dpi=dpi, facecolor="white")
+    return target
+
+
+def _geometry_patches(geom, **style) -> list:
+    """PathPatches of a shapely (multi)polygon, holes kept (rings oriented for any fill rule)."""
+    import shapely
+    from matplotlib.patches import PathPatch
+    from matplotlib.path import Path as MplPath
+
+    patches = []
+    for poly in getattr(geom, "geoms", [geom]):
+        if poly.is_empty or poly.geom_type != "Polygon":
+            continue
+        poly = shapely.geometry.polygon.orient(poly, 1.0)  # exterior CCW, holes CW
+        verts, codes = [], []
+        for ring in [poly.exterior, *poly.interiors]:
+            xy = np.asarray(ring.coords)[:, :2]
+            verts.append(xy)
+            codes.append(
+                np.concatenate([[MplPath.MOVETO], np.full(len(xy) - 2, MplPath.LINETO), [MplPath.CLOSEPOLY]])
+            )
+        patches.append(PathPatch(MplPath(np.vstack(verts), np.concatenate(codes)), **style))
+    return patches
+
+
+def _wall_shape(points: np.ndarray, half_width: float):
+    """The thickened polyline as a shapely geometry (display only)."""
+    import shapely
+
+    pts = np.asarray(points, dtype=np.float64)
+    if np.allclose(pts, pts[0]):
+        return shapely.Point(pts[0]).buffer(half_width)
+    return shapely.LineString(pts).buffer(half_width)
+
+
+def _arrow(ax: Axes, pose: Sequence[float], length: float, color: str, *, zorder: float, lw: float = 1.6):
+    """An arrow from ``pose[:2]`` along ``pose[2]`` of ``length`` data units."""
+    x, y, yaw = (float(v) for v in pose[:3])
+    ax.annotate(
+        "",
+        xy=(x + length * math.cos(yaw), y + length * math.sin(yaw)),
+        xytext=(x, y),
+        arrowprops={
+            "arrowstyle": "-|>",
+            "color": color,
+            "lw": lw,
+            "mutation_scale": 11,
+            "shrinkA": 0,
+            "shrinkB": 0,
+        },
+        zorder=zorder,
+    )
+
+
+def _primitive_polylines(pset: PrimitiveSet, reach: float) -> list[tuple[np.ndarray, np.ndarray | None]]:
+    """Per primitive: the local polyline from the origin and its in-place turn arc (or None).
+
+    Turn arcs are nested: the larger the turn, the larger the arc's radius, so that turns
+    sharing a direction stay apart.
+    """
+    turns = sorted({round(abs(float(p.turn)), 9) for p in pset if p.kind == "turn_then_straight" and p.turn})
+    out = []
+    for prim in pset:
+        xy = np.vstack([np.zeros((1, 2)), np.asarray(prim.samples)[:, :2]])
+        arc = None
+        if prim.kind == "turn_then_straight" and prim.turn:
+            rank = turns.index(round(abs(float(prim.turn)), 9))
+            radius = (0.13 + 0.07 * rank) * reach
+            n = max(8, int(abs(prim.turn) / math.radians(3)) + 1)
+            theta = np.linspace(0.0, float(prim.turn), n)
+            arc = radius * np.column_stack([np.cos(theta), np.sin(theta)])
+            # the in-place part sits at the origin: keep only the straight after it
+            moving = np.hypot(xy[:, 0], xy[:, 1]) > 1e-12
+            xy = np.vstack([np.zeros((1, 2)), xy[moving]])
+        out.append((xy, arc))
+    return out
+
+
+def _set_reach(pset: PrimitiveSet) -> float:
+    return max(float(pset.reach), 1e-6)
+
+
+def _set_box(pset: PrimitiveSet) -> tuple[float, float, float, float]:
+    """Square view ``(xmin, xmax, ymin, ymax)`` fitting every primitive, its end tick and turn arc."""
+    reach = _set_reach(pset)
+    pts = [np.zeros((1, 2))]
+    for prim, (xy, arc) in zip(pset, _primitive_polylines(pset, reach), strict=True):
+        pts.append(xy)
+        if arc is not None:
+            pts.append(arc)
+        end = prim.end
+        pts.append(end[None, :2] + 0.14 * reach * np.array([[math.cos(end[2]), math.sin(end[2])]]))
+    allp = np.vstack(pts)
+    lo, hi = allp.min(axis=0), allp.max(axis=0)
+    centre = 0.5 * (lo + hi)
+    half = 0.5 * float(np.max(hi - lo)) + 0.12 * reach
+    return centre[0] - half, centre[0] + half, centre[1] - half, centre[1] + half
+
+
+# --- drawing on an axes -----------------------------------------------------------------------
+
+
+def draw_world(ax: Axes, world: World, *, color: str = OBSTACLE_COLOR, pad: float = 0.02) -> None:
+    """Draw ``world`` on ``ax``: filled walls and polygons, the bounds as a thin frame.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+    world : World
+    color : str
+        Fill colour of the obstacles (dark grey by default).
+    pad : float
+        Margin around the bounds, as a fraction of the larger side of the map.
+
+    Notes
+    -----
+    Walls are drawn as their polylines buffered by the half width, with shapely; this is for
+    display only (collision checking never uses it). Sets equal aspect and limits at the bounds.
+    """
+    import shapely
+    from matplotlib.patches import Rectangle
+
+    style = {"facecolor": color, "edgecolor": color, "linewidth": 0.3, "zorder": 2}
+    shapes = [_wall_shape(w.points, w.half_width) for w in world.walls]
+    if shapes:
+        for patch in _geometry_patches(shapely.union_all(shapes), **style):
+            ax.add_patch(patch)
+    for poly in world.polygons:
+        for patch in _geometry_patches(shapely.Polygon(poly), **style):
+            ax.add_patch(patch)
+    xmin, xmax, ymin, ymax = (float(v) for v in world.bounds)
+    ax.add_patch(
+        Rectangle(
+            (xmin, ymin), xmax - xmin, ymax - ymin, fill=False, edgecolor="black", linewidth=0.6, zorder=2.5
+        )
+    )
+    margin = pad * max(xmax - xmin, ymax - ymin)
+    ax.set_xlim(xmin - margin, xmax + margin)
+    ax.set_ylim(ymin - margin, ymax + margin)
+    ax.set_aspect("equal", adjustable="box")
+
+
+def draw_primitive_set(
+    ax: Axes,
+    pset: PrimitiveSet,
+    *,
+    color: str = PRIMITIVE_COLOR,
+    turn_color: str = TURN_COLOR,
+    linewidth: float = 1.4,
+    title: bool = True,
+    limits: tuple[float, float, float, float] | None = None,
+    fontsize: float = 10,
+) -> None:
+    """Draw every primitive of ``pset`` from the origin, in the robot's frame.
+
+    Each primitive is its motion from the origin (a black dot, heading along +x), with a dot
+    at its end and a tick along the end heading. An in-place turn (kind
+    ``"turn_then_straight"``) shows as an arrowed arc around the origin
+    (larger turns on larger arcs), then the straight.
+    Reverse primitives are dashed.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+    pset : PrimitiveSet
+    color : str
+        Colour of the motions.
+    turn_color : str
+        Colour of the in-place turn arcs.
+    linewidth : float
+    title : bool
+        Title the axes with the set's name.
+    limits : (xmin, xmax, ymin, ymax), optional
+        View; defaults to a square fitting the set.
+    fontsize : float
+        Title font size.
+    """
+    reach = _set_reach(pset)
+    tick = 0.14 * reach
+    for prim, (xy, arc) in zip(pset, _primitive_polylines(pset, reach), strict=True):
+        style = "--" if prim.direction < 0 else "-"
+        if arc is not None:
+            ax.plot(arc[:, 0], arc[:, 1], color=turn_color, linewidth=0.8 * linewidth, zorder=3.5)
+            ax.annotate(
+                "",
+                xy=tuple(arc[-1]),
+                xytext=tuple(arc[-2]),
+                arrowprops={
+                    "arrowstyle": "-|>",
+                    "color": turn_color,
+                    "lw": 0.8 * linewidth,
+                    "mutation_scale": 4 + 3 * linewidth,
+                    "shrinkA": 0,
+                    "shrinkB": 0,
+                },
+                zorder=3.5,
+            )
+        if len(xy) > 1:
+            ax.plot(
+                xy[:, 0],
+                xy[:, 1],
+                color=color,
+                linewidth=linewidth,
+                linestyle=style,
+                solid_capstyle="round",
+                zorder=3,
+            )
+        ex, ey, eyaw = (float(v) for v in prim.end)
+        ax.plot(
+            [ex, ex + tick * math.cos(eyaw)],
+            [ey, ey + tick * math.sin(eyaw)],
+            color=color,
+            linewidth=0.8 * linewidth,
+            zorder=4,
+        )
+        ax.plot([ex], [ey], marker="o", markersize=2.5 + linewidth, color=color, zorder=4)
+    ax.plot([0.0], [0.0], marker="o", markersize=4.5, color="black", zorder=5)
+    xmin, xmax, ymin, ymax = limits if limits is not None else _set_box(pset)
+    ax.set_xlim(xmin, xmax)
+    ax.set_ylim(ymin, ymax)
+    ax.set_aspect("equal", adjustable="box")
+    if title:
+        ax.set_title(pset.name, fontsize=fontsize)
+
+
+# --- whole figures ----------------------------------------------------------------------------
+
+
+def _plan_title(world: World, result: PlanResult, pset: PrimitiveSet | None) -> str:
+    parts = [world.name]
+    if pset is not None:
+        parts.append(pset.name)
+    parts.append(str(result.stats.planner))
+    if result.path is not None:
+        parts.append(f"cost {result.path.cost:.2f}")
+    else:
+        parts.append(f"no path ({result.status})")
+    return " · ".join(parts)
+
+
+def render_plan(
+    world: World,
+    result: PlanResult,
+    *,
+    primitives: PrimitiveSet | None = None,
+    robot_radius: float | None = 0.5,
+    title: str | None = None,
+    show_tree: bool = True,
+    inset: bool | str = True,
+    size: tuple[float, float] = (7, 7),
+    dpi: float = 120,
+) -> Figure:
+    """Build the figure of a planning result, without saving it (see :func:`plot_plan`).
+
+    Parameters
+    ----------
+    world : World
+    result : PlanResult
+    primitives : PrimitiveSet, optional
+        The set the plan used; defaults to the path's. Without either (a failed plan), tree
+        edges are drawn as straight chords and there is no inset.
+    robot_radius : float or None
+        Radius of the robot's disc outlined at the start and the path's end; None for none.
+    title : str, optional
+        Defaults to ``"map · set · planner · cost C"`` or ``"... · no path (status)"``.
+    show_tree : bool
+        Draw every tree edge behind the path.
+    inset : bool or str
+        Draw the primitive set in a small inset: True for the top-left corner, or one of
+        ``"upper left"``, ``"upper right"``, ``"lower left"``, ``"lower right"``; False for none.
+    size : (float, float)
+        Figure size, inches.
+    dpi : float
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        A figure with an Agg canvas; ``fig.axes[0]`` is the map.
+    """
+    from matplotlib.collections import LineCollection
+    from matplotlib.patches import Circle, Wedge
+
+    pset = primitives if primitives is not None else getattr(result.path, "primitive_set", None)
+    fig = _new_figure(size, dpi)
+    ax = fig.add_axes((0.08, 0.06, 0.88, 0.86))
+    draw_world(ax, world)
+    ax.tick_params(labelsize=8)
+    scale = max(world.extent)
+    arrow_len = max(0.045 * scale, 2.2 * (robot_radius or 0.0))
+
+    tree = result.tree
+    if show_tree and len(tree) > 1:
+        if pset is not None:
+            segments = [edge[:, :2] for edge in tree.edge_samples(pset)]
+        else:
+            child = tree.poses[1:, :2]
+            parent = tree.poses[tree.parents[1:], :2]
+            segments = list(np.stack([parent, child], axis=1))
+        ax.add_collection(LineCollection(segments, colors=TREE_COLOR, linewidths=0.6, zorder=1))
+
+    goal = result.goal
+    gx, gy = (float(v) for v in goal.position)
+    ax.add_patch(
+        Circle(
+            (gx, gy),
+            goal.tolerance,
+            facecolor=GOAL_COLOR,
+            alpha=0.22,
+            edgecolor="none",
+            zorder=3,
+        )
+    )
+    ax.add_patch(Circle((gx, gy), goal.tolerance, fill=False, edgecolor=GOAL_COLOR, linewidth=1.2, zorder=5))
+    if goal.yaw is not None:
+        tol = math.degrees(goal.yaw_tolerance or 0.0)
+        yaw = math.degrees(goal.yaw)
+        ax.add_patch(
+            Wedge(
+                (gx, gy),
+                goal.tolerance,
+                yaw - tol,
+                yaw + tol,
+                facecolor=GOAL_COLOR,
+                alpha=0.45,
+                edgecolor="none",
+                zorder=3.5,
+            )
+        )
+        _arrow(ax, (gx, gy, goal.yaw), arrow_len, GOAL_COLOR, zorder=6)
+    ax.plot([gx], [gy], marker="X", markersize=8, color=GOAL_COLOR, markeredgecolor="white", zorder=6)
+
+    start = tree.poses[0] if len(tree) else (result.path.start if result.path is not None else None)
+    path = result.path
+    if path is not None:
+        poses = path.poses()
+        ax.plot(
+            poses[:, 0],
+            poses[:, 1],
+            color=PATH_COLOR,
+            linewidth=2.4,
+            solid_capstyle="round",
+            solid_joinstyle="round",
+            zorder=4,
+        )
+        if robot_radius:
+            end = path.end
+            ax.add_patch(
+                Circle(
+                    (float(end[0]), float(end[1])),
+                    robot_radius,
+                    fill=False,
+                    edgecolor=PATH_COLOR,
+                    linewidth=1.0,
+                    linestyle="--",
+                    zorder=5,
+                )
+            )
+            _arrow(ax, end, arrow_len, PATH_COLOR, zorder=6, lw=1.2)
+    if start is not None:
+        sx, sy = float(start[0]), float(start[1])
+        if robot_radius:
+            ax.add_patch(
+                Circle(
+                    (sx, sy),
+                    robot_radius,
+                    fill=False,
+                    edgecolor=START_COLOR,
+                    linewidth=1.0,
+                    linestyle="--",
+                    zorder=5,
+                )
+            )
+        _arrow(ax, start, arrow_len, START_COLOR, zorder=6)
+        ax.plot([sx], [sy], marker="o", markersize=7, color=START_COLOR, markeredgecolor="white", zorder=6)
+
+    if inset and pset is not None:
+        where = "upper left" if inset is True else str(inset)
+        if where not in _INSET_CORNERS:
+            raise ValueError(f"inset must be a bool or one of {sorted(_INSET_CORNERS)}, got {inset!r}")
+        sub = ax.inset_axes((*_INSET_CORNERS[where], _INSET_SIZE, _INSET_SIZE), zorder=10)
+        sub.set_facecolor("white")
+        draw_primitive_set(sub, pset, linewidth=1.0, title=False)
+        sub.set_xticks([])
+        sub.set_yticks([])
+        for spine in sub.spines.values():
+            spine.set_linewidth(0.6)
+            spine.set_edgecolor("#555555")
+        sub.text(
+            0.04,
+            0.96,
+            pset.name,
+            transform=sub.transAxes,
+            fontsize=7,
+            va="top",
+            ha="left",
+            color="#333333",
+            bbox={"facecolor": "white", "edgecolor": "none", "pad": 0.5, "alpha": 0.8},
+            zorder=6,
+        )
+
+    ax.set_title(title if title is not None else _plan_title(world, result, pset), fontsize=10)
+    return fig
+
+
+def plot_plan(
+    world: World,
+    result: PlanResult,
+    out: str | os.PathLike,
+    *,
+    primitives: PrimitiveSet | None = None,
+    robot_radius: float | None = 0.5,
+    title: str | None = None,
+    show_tree: bool = True,
+    inset: bool | str = True,
+    size: tuple[float, float] = (7, 7),
+    dpi: float = 120,
+) -> FilePath:
+    """Draw a planning result like the paper's figures and write it as a PNG.
+
+    Walls filled, the tree in a light colour behind, the path in blue, the robot's disc at the
+    start and end, the start (green, with its heading) and the goal region (red, with the
+    heading window if the goal has one), and the primitive set in an inset at the top left. A
+    failed plan still shows the tree, start and goal, titled ``"no path (status)"``.
+
+    Parameters
+    ----------
+    world : World
+    result : PlanResult
+    out : str or os.PathLike
+        PNG file to write; parent directories are created. Written atomically.
+    primitives, robot_radius, title, show_tree, inset, size, dpi
+        See :func:`render_plan`. The image is ``size * dpi`` pixels.
+
+    Returns
+    -------
+    pathlib.Path
+        ``out``.
+    """
+    fig = render_plan(
+        world,
+        result,
+        primitives=primitives,
+        robot_radius=robot_radius,
+        title=title,
+        show_tree=show_tree,
+        inset=inset,
+        size=size,
+        dpi=dpi,
+    )
+    return _save_png(fig, out, dpi)
+
+
+def plot_primitive_set(
+    pset: PrimitiveSet, out: str | os.PathLike, *, size: tuple[float, float] = (4, 4), dpi: float = 120
+) -> FilePath:
+    """Draw one primitive set on its own axes and write it as a PNG, atomically.
+
+    Parameters
+    ----------
+    pset : PrimitiveSet
+    out : str or os.PathLike
+    size : (float, float)
+        Figure size, inches.
+    dpi : float
+
+    Returns
+    -------
+    pathlib.Path
+        ``out``.
+    """
+    fig = render_primitive_sets([pset], ncols=1, panel_size=size, dpi=dpi)
+    return _save_png(fig, out, dpi)
+
+
+def render_primitive_sets(
+    sets: Iterable[PrimitiveSet | str],
+    *,
+    ncols: int = 4,
+    panel_size: tuple[float, float] = (3.0, 3.0),
+    dpi: float = 120,
+    share_scale: bool = False,
+) -> Figure:
+    """Build a grid of primitive sets (paper Fig. 2 style), without saving it.
+
+    Parameters
+    ----------
+    sets : iterable of PrimitiveSet or str
+        Sets, or built-in set names / primitive files (see
+        :func:`mprrt.primitives.resolve_primitive_set`).
+    ncols : int
+        Panels per row, >= 1.
+    panel_size : (float, float)
+        Size of one panel, inches.
+    dpi : float
+    share_scale : bool
+        Draw every panel with the same view so that sets compare directly; by default each
+        panel fits its set (the axes ticks give the scale).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    from ..primitives import resolve_primitive_set
+
+    psets = [resolve_primitive_set(s) for s in sets]
+    if not psets:
+        raise ValueError("no primitive sets to draw")
+    if int(ncols) < 1:
+        raise ValueError(f"ncols must be at least 1, got {ncols!r}")
+    ncols = min(int(ncols), len(psets))
+    nrows = math.ceil(len(psets) / ncols)
+    fig = _new_figure((panel_size[0] * ncols, panel_size[1] * nrows), dpi)
+    fig.set_layout_engine("constrained", h_pad=0.06, w_pad=0.06)
+    axes = fig.subplots(nrows, ncols, squeeze=False)
+    lim = None
+    if share_scale:
+        boxes = np.array([_set_box(p) for p in psets])
+        lo = boxes[:, [0, 2]].min(axis=0)
+        hi = boxes[:, [1, 3]].max(axis=0)
+        centre, half = 0.5 * (lo + hi), 0.5 * float(np.max(hi - lo))
+        lim = (centre[0] - half, centre[0] + half, centre[1] - half, centre[1] + half)
+    for k, ax in enumerate(axes.flat):
+        if k >= len(psets):
+            ax.set_axis_off()
+            continue
+        draw_primitive_set(ax, psets[k], limits=lim)
+        ax.grid(True, color="#e6e6e6", linewidth=0.6, zorder=0)
+        ax.set_axisbelow(True)
+        ax.tick_params(labelsize=7)
+    return fig
+
+
+def plot_primitive_sets(
+    sets: Iterable[PrimitiveSet | str],
+    out: str | os.PathLike,
+    *,
+    ncols: int = 4,
+    dpi: float = 120,
+    panel_size: tuple[float, float] = (3.0, 3.0),
+) -> FilePath:
+    """Draw several primitive sets side by side in a grid (paper Fig. 2 style), as a PNG.
+
+    Parameters
+    ----------
+    sets : iterable of PrimitiveSet or str
+    out : str or os.PathLike
+        Written atomically; parent directories are created.
+    ncols : int
+        Panels per row.
+    dpi : float
+    panel_size : (float, float)
+        Size of one panel, inches; the image is ``panel_size * (ncols, rows) * dpi`` pixels.
+
+    Returns
+    -------
+    pathlib.Path
+        ``out``.
+    """
+    fig = render_primitive_sets(sets, ncols=ncols, panel_size=panel_size, dpi=dpi)
+    return _save_png(fig, out, dpi)

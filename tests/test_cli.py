@@ -1,0 +1,120 @@
+import json
+
+import pytest
+from helpers import PAPER_DIR
+
+import mprrt
+from mprrt.cli import main
+from mprrt.validate import validate_document
+
+
+def run(capsys, *argv):
+    code = main(list(argv))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_plan_writes_path_and_figure(tmp_path, capsys, maze_small):
+    code, out, err = run(capsys, "plan", "--map", "maze_small", "--primitives", "CAR1", "--out", str(tmp_path))
+    assert code == 0 and out.startswith("found: cost") and err == ""
+    assert out.count("\n") == 1
+    doc = json.loads((tmp_path / "path.json").read_text())
+    assert doc["map"] == "maze_small" and doc["primitive_set"]["name"] == "CAR1"
+    assert validate_document(doc, maze_small).ok
+    assert (tmp_path / "plan.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_plan_options_and_negative_coordinates(tmp_path, capsys, maze_small):
+    code, out, _ = run(
+        capsys, "plan", "--map", "maze_small", "--primitives", "TURTLE1", "--start", "-8,-7,90deg",
+        "--goal", "-2,-8,-90deg", "--heading-tolerance", "30", "--goal-tolerance", "0.6",
+        "--robot-radius", "0.4", "--seed", "4", "--goal-bias", "0.2", "--max-iterations", "20000",
+        "--time-limit", "60", "--out", str(tmp_path), "--no-figure",
+    )
+    assert code == 0, out
+    doc = json.loads((tmp_path / "path.json").read_text())
+    assert doc["start"][2] == pytest.approx(1.5707963, abs=1e-6) and doc["robot_radius"] == 0.4
+    assert doc["goal"]["yaw_tolerance"] == pytest.approx(0.5235988, abs=1e-6)
+    assert validate_document(doc, maze_small).ok and not (tmp_path / "plan.png").exists()
+
+
+def test_not_found_is_exit_1(tmp_path, capsys):
+    code, out, _ = run(capsys, "plan", "--map", "maze_large", "--primitives", "CAR1", "--max-iterations", "10",
+                       "--out", str(tmp_path), "--no-figure")
+    assert code == 1 and out.startswith("not_found")
+    assert json.loads((tmp_path / "path.json").read_text())["reached_goal"] is False
+
+
+def test_vertex_map_and_custom_primitive_file(tmp_path, capsys):
+    prims = tmp_path / "car.yaml"
+    prims.write_text("primitives:\n  - {name: s, kind: arc, curvature: 0, length: 0.8}\n"
+                     "  - {name: l, kind: arc, radius: 1, angle_deg: 45}\n"
+                     "  - {name: r, kind: arc, radius: 1, angle_deg: -45}\n")
+    code, out, err = run(
+        capsys, "plan", "--map", str(PAPER_DIR / "maze_small.txt"), "--wall-half-width", "0.1",
+        "--primitives", str(prims), "--start", "-8,-8,0", "--goal", "8,-8", "--out", str(tmp_path), "--no-figure",
+    )
+    assert code == 0, err
+    doc = json.loads((tmp_path / "path.json").read_text())
+    assert validate_document(doc, mprrt.load_map(str(PAPER_DIR / "maze_small.txt"), half_width=0.1)).ok
+    code, out, _ = run(capsys, "validate", str(tmp_path / "path.json"), "--map", "maze_small")
+    assert code == 0 and out.startswith("valid")
+
+
+BAD = [
+    (["plan", "--map", "maze_medium", "--primitives", "CAR1"], "maze_small, maze_large"),
+    (["plan", "--map", "maze_small", "--primitives", "CAR9"], "FIG1, CAR1"),
+    (["plan", "--map", "maze_small", "--primitives", "CAR1", "--start", "0,5,0"], "start (0, 5) is in collision"),
+    (["plan", "--map", "maze_small", "--primitives", "CAR1", "--goal", "50,0"], "outside the map bounds"),
+    (["plan", "--map", "maze_small", "--primitives", "CAR1", "--robot-radius", "-1"], "robot radius"),
+    (["plan", "--map", "maze_small", "--primitives", "CAR1", "--goal-tolerance", "nan"], "finite"),
+    (["plan", "--map", "maze_small", "--primitives", "CAR1", "--start", "1,2"], "X,Y,YAW"),
+    (["plan", "--map", "maze_small", "--primitives", "CAR1", "--goal", "1,x"], "not a number"),
+    (["plan", "--map", "maze_small", "--primitives", "CAR1", "--heading-tolerance", "10"], "goal heading"),
+    (["plan", "--map", "maze_small", "--primitives", "CAR1", "--max-iterations", "0"], "at least 1"),
+    (["plan", "--map", "maze_small", "--primitives", "CAR1", "--planner", "prm"], "invalid choice"),
+    (["plan", "--map", "maze_small"], "required"),
+    (["plan", "--map", str(PAPER_DIR / "maze_small.txt"), "--primitives", "CAR1"], "half-width"),
+]
+
+
+@pytest.mark.parametrize("argv, match", BAD)
+def test_bad_input_is_one_line_and_exit_2(tmp_path, capsys, argv, match):
+    code, out, err = run(capsys, *argv, "--out", str(tmp_path / "out"))
+    assert code == 2
+    assert match in err and err.count("\n") == 1 and out == ""
+    assert not (tmp_path / "out").exists()  # nothing written
+
+
+def test_malformed_map_file_names_file_and_field(tmp_path, capsys):
+    f = tmp_path / "m.yaml"
+    f.write_text("bounds: [0, 10, 0, 10]\nwalls:\n  - {points: [[1, 1], [2, 2]], half_width: 0}\n")
+    code, _, err = run(capsys, "plan", "--map", str(f), "--primitives", "CAR1", "--start", "5,5,0",
+                       "--goal", "8,8", "--out", str(tmp_path / "o"))
+    assert code == 2 and "m.yaml" in err and "walls[0]" in err and "half_width" in err
+
+
+def test_empty_primitive_file(tmp_path, capsys):
+    f = tmp_path / "p.yaml"
+    f.write_text("primitives: []\n")
+    code, _, err = run(capsys, "plan", "--map", "maze_small", "--primitives", str(f), "--out", str(tmp_path / "o"))
+    assert code == 2 and "p.yaml" in err and "empty" in err
+
+
+def test_lists_and_show(tmp_path, capsys):
+    code, out, _ = run(capsys, "primitives", "list")
+    assert code == 0 and all(name in out for name in mprrt.BUILTIN_SETS)
+    code, out, _ = run(capsys, "maps", "list")
+    assert code == 0 and "maze_small" in out and "maze_large" in out
+    code, out, _ = run(capsys, "primitives", "show", "TURTLE3", "--out", str(tmp_path / "t.png"))
+    assert code == 0 and (tmp_path / "t.png").stat().st_size > 1000
+
+
+def test_console_script_is_installed():
+    import shutil
+    import subprocess
+    import sys
+
+    exe = shutil.which("mprrt") or str(__import__("pathlib").Path(sys.executable).parent / "mprrt")
+    proc = subprocess.run([exe, "maps", "list"], capture_output=True, text=True, check=False)
+    assert proc.returncode == 0 and "maze_large" in proc.stdout

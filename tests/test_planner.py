@@ -1,0 +1,211 @@
+"""Planner tests: fixed seeds, success rates over several seeds, every path validated."""
+
+import math
+
+import numpy as np
+import pytest
+from helpers import PAPER_SETS, problem_for
+
+import mprrt
+from mprrt.planning import MotionPrimitiveRRT, Status
+from mprrt.validate import validate
+from mprrt.world import Wall, World
+
+SEEDS = range(5)
+
+
+def plan_and_validate(problem, planner="rrt", **kw):
+    result = mprrt.plan(problem, planner, **kw)
+    if result.found:
+        report = validate(result.path, problem.world, problem.robot_radius, goal=problem.goal, start=problem.start)
+        assert report.ok, report.problems
+        assert report.min_clearance >= problem.robot_radius
+    return result
+
+
+@pytest.mark.parametrize("set_name", PAPER_SETS)
+@pytest.mark.parametrize("map_name", ["maze_small", "maze_large"])
+def test_default_rrt_solves_every_paper_configuration(map_name, set_name, request):
+    world = request.getfixturevalue(map_name)
+    results = [plan_and_validate(problem_for(world, set_name), seed=s) for s in SEEDS]
+    found = sum(r.found for r in results)
+    if (map_name, set_name) == ("maze_large", "FIG1"):
+        # Radius-2 arcs cannot turn round in the start's corridor: the whole tree is exhausted,
+        # which proves no chain of these primitives reaches the goal.
+        assert found == 0
+        assert all("exhausted" in r.message for r in results)
+        assert all(r.stats.iterations < 1000 for r in results)
+    else:
+        assert found == len(SEEDS)
+
+
+@pytest.mark.parametrize("set_name", ["CAR2", "CAR4", "TURTLE2", "TURTLE3"])
+def test_faithful_rrt_finds_paths_in_the_paper_budget(maze_large, set_name):
+    results = [plan_and_validate(problem_for(maze_large, set_name), "rrt-faithful", seed=s) for s in SEEDS]
+    assert sum(r.found for r in results) >= 4
+    assert all(r.stats.iterations <= 6000 for r in results)
+
+
+def test_same_seed_same_path_and_different_seeds_differ(maze_small):
+    p = problem_for(maze_small, "CAR1")
+    a, b, c = (mprrt.plan(p, seed=s) for s in (7, 7, 8))
+    assert np.array_equal(a.path.indices, b.path.indices) and np.array_equal(a.tree.poses, b.tree.poses)
+    assert not np.array_equal(a.tree.poses[: len(c.tree)], c.tree.poses[: len(a.tree)])
+
+
+def test_keep_going_returns_a_path_no_worse_than_the_first(maze_small):
+    p = problem_for(maze_small, "CAR2")
+    for seed in range(3):
+        first = plan_and_validate(p, seed=seed)
+        best = plan_and_validate(p, seed=seed, keep_going=True, max_iterations=6000)
+        assert best.stats.iterations == 6000 and best.path.cost <= first.path.cost + 1e-9
+        assert len(best.tree) > len(first.tree)
+
+
+def test_no_repeated_expansions_and_no_duplicate_poses(maze_small):
+    res = mprrt.plan(problem_for(maze_small, "TURTLE3"), seed=0, keep_going=True, max_iterations=3000)
+    pairs = set(zip(res.tree.parents[1:].tolist(), res.tree.primitives[1:].tolist(), strict=True))
+    assert len(pairs) == len(res.tree) - 1
+    keys = {tuple(np.round(p, 6)) for p in res.tree.poses}
+    assert len(keys) == len(res.tree)
+
+
+def test_faithful_repeats_expansions_like_the_paper(maze_small):
+    res = mprrt.plan(problem_for(maze_small, "TURTLE3"), "rrt-faithful", seed=0, keep_going=True)
+    assert res.stats.iterations == 6000
+    pairs = set(zip(res.tree.parents[1:].tolist(), res.tree.primitives[1:].tolist(), strict=True))
+    assert len(pairs) < len(res.tree) - 1
+
+
+def test_every_tree_edge_is_collision_free(maze_small):
+    res = mprrt.plan(problem_for(maze_small, "CAR3"), seed=2)
+    pset = res.path.primitive_set
+    for node in range(1, len(res.tree)):
+        edge = mprrt.Path.from_indices(res.tree.poses[res.tree.parents[node]], pset, [res.tree.primitives[node]])
+        assert validate(edge, maze_small, 0.5).ok
+
+
+def test_goal_with_heading(maze_small):
+    goal = mprrt.Goal([8.0, -8.0], 0.5, yaw=-math.pi / 2, yaw_tolerance=math.radians(20))
+    p = mprrt.Problem(maze_small, mprrt.builtin_set("CAR1"), maze_small.start, goal)
+    results = [plan_and_validate(p, seed=s) for s in SEEDS]
+    assert sum(r.found for r in results) >= 4
+    for r in results:
+        if r.found:
+            assert abs(mprrt.se2.wrap_angle(r.path.end[2] + math.pi / 2)) <= math.radians(20)
+
+
+def test_start_and_goal_problems_are_statuses(maze_small):
+    pset = mprrt.builtin_set("CAR1")
+    in_wall = mprrt.Problem(maze_small, pset, [0.0, 5.0, 0.0], maze_small.goal)
+    assert mprrt.plan(in_wall).status is Status.INVALID_START
+    outside = mprrt.Problem(maze_small, pset, maze_small.start, [30.0, 0.0])
+    res = mprrt.plan(outside)
+    assert res.status is Status.INVALID_GOAL and "outside the map bounds" in res.message
+    near_wall = mprrt.Problem(maze_small, pset, maze_small.start, [4.7, -5.0])  # clearance 0.2 < 0.5
+    assert mprrt.plan(near_wall).status is Status.INVALID_GOAL
+
+
+def test_budgets_are_respected(maze_large):
+    p = problem_for(maze_large, "CAR1")
+    assert mprrt.plan(p, max_iterations=5).status is Status.NOT_FOUND
+    res = mprrt.plan(p, time_limit=1e-4, max_iterations=10**6, keep_going=True)
+    assert res.stats.iterations < 10**6 and res.stats.time_s < 5
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        ({"max_iterations": 0}, "at least 1"),
+        ({"max_iterations": 2.5}, "integer"),
+        ({"time_limit": -1}, "greater than 0"),
+        ({"goal_bias": 1.0}, r"\[0, 1\)"),
+        ({"goal_bias": float("nan")}, "finite"),
+        ({"planner": "rrt*"}, "rrt, rrt-faithful"),
+        ({"planner": "rrt-faithful", "goal_bias": 0.2}, "takes no options"),
+    ],
+)
+def test_impossible_parameters_are_clear_errors(maze_small, kwargs, match):
+    p = problem_for(maze_small, "CAR1")
+    planner = kwargs.pop("planner", "rrt")
+    with pytest.raises(mprrt.InvalidInputError, match=match):
+        mprrt.plan(p, planner, **kwargs)
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        ({"robot_radius": 0.0}, "robot radius"),
+        ({"robot_radius": float("inf")}, "robot radius"),
+        ({"start": [0.0, float("nan"), 0.0]}, "start"),
+        ({"goal": [1.0]}, "goal must be"),
+    ],
+)
+def test_bad_problem_values(maze_small, kwargs, match):
+    args = {"start": maze_small.start, "goal": maze_small.goal, **kwargs}
+    with pytest.raises(mprrt.InvalidInputError, match=match):
+        mprrt.Problem(maze_small, mprrt.builtin_set("CAR1"), args.pop("start"), args.pop("goal"), **args)
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        ({"tolerance": 0.0}, "tolerance"),
+        ({"tolerance": -1.0}, "tolerance"),
+        ({"yaw": 0.0, "yaw_tolerance": 4.0}, "180 degrees"),
+        ({"yaw_tolerance": 0.1}, "needs a goal heading"),
+        ({"yaw": float("nan")}, "finite"),
+    ],
+)
+def test_bad_goals(kwargs, match):
+    with pytest.raises(mprrt.InvalidInputError, match=match):
+        mprrt.Goal([1.0, 1.0], **kwargs)
+
+
+def random_world(rng: np.random.Generator) -> World:
+    """A 12 x 12 room with random thin walls and triangles, start and goal in free space."""
+    walls = [Wall(rng.uniform(1, 11, (rng.integers(2, 4), 2)), rng.uniform(0.02, 0.2)) for _ in range(4)]
+    polys = []
+    for _ in range(3):
+        c = rng.uniform(2, 10, 2)
+        ang = np.sort(rng.uniform(0, 2 * np.pi, 3))
+        polys.append(c + rng.uniform(0.3, 1.0) * np.stack([np.cos(ang), np.sin(ang)], axis=1))
+    return World([0, 12, 0, 12], walls, polys)
+
+
+@pytest.mark.parametrize("set_name", ["CAR1", "CAR2", "CAR3", "TURTLE1", "TURTLE3"])
+def test_every_returned_path_validates_in_random_worlds(set_name):
+    rng = np.random.default_rng(1234)
+    found = 0
+    for trial in range(12):
+        world = random_world(rng)
+        while True:  # a start and goal in free space, so that the planner really plans
+            start = np.array([*rng.uniform(1, 11, 2), rng.uniform(-np.pi, np.pi)])
+            goal = rng.uniform(1, 11, 2)
+            radius = rng.uniform(0.2, 0.5)
+            p = mprrt.Problem(world, mprrt.builtin_set(set_name), start, goal, robot_radius=radius)
+            if p.check()[0] is None:
+                break
+        res = plan_and_validate(p, seed=trial, max_iterations=3000)
+        found += res.found
+        if res.status is Status.FOUND:
+            assert p.goal.contains(res.path.end[None])[0]
+    assert found >= 6  # the assertions above ran on real paths
+
+
+def test_collision_check_matches_its_naive_twin(maze_small):
+    # The culled, vectorised check against a plain loop over every sample of every primitive.
+    pset = mprrt.builtin_set("CAR3")
+    p = mprrt.Problem(maze_small, pset, maze_small.start, maze_small.goal)
+    assert math.isclose(p.margin, 0.5 + pset.max_step / 2) and pset.max_step <= 0.05
+    rng = np.random.default_rng(5)
+    refused = 0
+    for _ in range(200):
+        pose = np.array([*rng.uniform(-9.5, 9.5, 2), rng.uniform(-np.pi, np.pi)])
+        fast = MotionPrimitiveRRT._check(maze_small, pset, pose, p.margin)
+        for i, prim in enumerate(pset):
+            pts = mprrt.se2.compose(pose, prim.samples)[:, :2]
+            naive = all(maze_small.clearance(pt[None])[0] >= p.margin for pt in pts)
+            assert fast[i] == naive
+            refused += not naive
+    assert 0 < refused < 200 * len(pset)
