@@ -6,9 +6,9 @@ import os
 
 os.environ.setdefault("MPLBACKEND", "Agg")
 
-import pytest  # noqa: E402
+import pytest
 
-import mprrt  # noqa: E402
+import mprrt
 
 
 @pytest.fixture(scope="session")

@@ -1,9 +1,9 @@
 import json
 
 import pytest
-from helpers import PAPER_DIR
 
 import mprrt
+from helpers import PAPER_DIR
 from mprrt.cli import main
 from mprrt.validate import validate_document
 
@@ -15,7 +15,9 @@ def run(capsys, *argv):
 
 
 def test_plan_writes_path_and_figure(tmp_path, capsys, maze_small):
-    code, out, err = run(capsys, "plan", "--map", "maze_small", "--primitives", "CAR1", "--out", str(tmp_path))
+    code, out, err = run(
+        capsys, "plan", "--map", "maze_small", "--primitives", "CAR1", "--out", str(tmp_path)
+    )
     assert code == 0 and out.startswith("found: cost") and err == ""
     assert out.count("\n") == 1
     doc = json.loads((tmp_path / "path.json").read_text())
@@ -26,10 +28,33 @@ def test_plan_writes_path_and_figure(tmp_path, capsys, maze_small):
 
 def test_plan_options_and_negative_coordinates(tmp_path, capsys, maze_small):
     code, out, _ = run(
-        capsys, "plan", "--map", "maze_small", "--primitives", "TURTLE1", "--start", "-8,-7,90deg",
-        "--goal", "-2,-8,-90deg", "--heading-tolerance", "30", "--goal-tolerance", "0.6",
-        "--robot-radius", "0.4", "--seed", "4", "--goal-bias", "0.2", "--max-iterations", "20000",
-        "--time-limit", "60", "--out", str(tmp_path), "--no-figure",
+        capsys,
+        "plan",
+        "--map",
+        "maze_small",
+        "--primitives",
+        "TURTLE1",
+        "--start",
+        "-8,-7,90deg",
+        "--goal",
+        "-2,-8,-90deg",
+        "--heading-tolerance",
+        "30",
+        "--goal-tolerance",
+        "0.6",
+        "--robot-radius",
+        "0.4",
+        "--seed",
+        "4",
+        "--goal-bias",
+        "0.2",
+        "--max-iterations",
+        "20000",
+        "--time-limit",
+        "60",
+        "--out",
+        str(tmp_path),
+        "--no-figure",
     )
     assert code == 0, out
     doc = json.loads((tmp_path / "path.json").read_text())
@@ -39,20 +64,46 @@ def test_plan_options_and_negative_coordinates(tmp_path, capsys, maze_small):
 
 
 def test_not_found_is_exit_1(tmp_path, capsys):
-    code, out, _ = run(capsys, "plan", "--map", "maze_large", "--primitives", "CAR1", "--max-iterations", "10",
-                       "--out", str(tmp_path), "--no-figure")
+    code, out, _ = run(
+        capsys,
+        "plan",
+        "--map",
+        "maze_large",
+        "--primitives",
+        "CAR1",
+        "--max-iterations",
+        "10",
+        "--out",
+        str(tmp_path),
+        "--no-figure",
+    )
     assert code == 1 and out.startswith("not_found")
     assert json.loads((tmp_path / "path.json").read_text())["reached_goal"] is False
 
 
 def test_vertex_map_and_custom_primitive_file(tmp_path, capsys):
     prims = tmp_path / "car.yaml"
-    prims.write_text("primitives:\n  - {name: s, kind: arc, curvature: 0, length: 0.8}\n"
-                     "  - {name: l, kind: arc, radius: 1, angle_deg: 45}\n"
-                     "  - {name: r, kind: arc, radius: 1, angle_deg: -45}\n")
+    prims.write_text(
+        "primitives:\n  - {name: s, kind: arc, curvature: 0, length: 0.8}\n"
+        "  - {name: l, kind: arc, radius: 1, angle_deg: 45}\n"
+        "  - {name: r, kind: arc, radius: 1, angle_deg: -45}\n"
+    )
     code, out, err = run(
-        capsys, "plan", "--map", str(PAPER_DIR / "maze_small.txt"), "--wall-half-width", "0.1",
-        "--primitives", str(prims), "--start", "-8,-8,0", "--goal", "8,-8", "--out", str(tmp_path), "--no-figure",
+        capsys,
+        "plan",
+        "--map",
+        str(PAPER_DIR / "maze_small.txt"),
+        "--wall-half-width",
+        "0.1",
+        "--primitives",
+        str(prims),
+        "--start",
+        "-8,-8,0",
+        "--goal",
+        "8,-8",
+        "--out",
+        str(tmp_path),
+        "--no-figure",
     )
     assert code == 0, err
     doc = json.loads((tmp_path / "path.json").read_text())
@@ -64,7 +115,10 @@ def test_vertex_map_and_custom_primitive_file(tmp_path, capsys):
 BAD = [
     (["plan", "--map", "maze_medium", "--primitives", "CAR1"], "maze_small, maze_large"),
     (["plan", "--map", "maze_small", "--primitives", "CAR9"], "FIG1, CAR1"),
-    (["plan", "--map", "maze_small", "--primitives", "CAR1", "--start", "0,5,0"], "start (0, 5) is in collision"),
+    (
+        ["plan", "--map", "maze_small", "--primitives", "CAR1", "--start", "0,5,0"],
+        "start (0, 5) is in collision",
+    ),
     (["plan", "--map", "maze_small", "--primitives", "CAR1", "--goal", "50,0"], "outside the map bounds"),
     (["plan", "--map", "maze_small", "--primitives", "CAR1", "--robot-radius", "-1"], "robot radius"),
     (["plan", "--map", "maze_small", "--primitives", "CAR1", "--goal-tolerance", "nan"], "finite"),
@@ -89,15 +143,29 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path, capsys, argv, match):
 def test_malformed_map_file_names_file_and_field(tmp_path, capsys):
     f = tmp_path / "m.yaml"
     f.write_text("bounds: [0, 10, 0, 10]\nwalls:\n  - {points: [[1, 1], [2, 2]], half_width: 0}\n")
-    code, _, err = run(capsys, "plan", "--map", str(f), "--primitives", "CAR1", "--start", "5,5,0",
-                       "--goal", "8,8", "--out", str(tmp_path / "o"))
+    code, _, err = run(
+        capsys,
+        "plan",
+        "--map",
+        str(f),
+        "--primitives",
+        "CAR1",
+        "--start",
+        "5,5,0",
+        "--goal",
+        "8,8",
+        "--out",
+        str(tmp_path / "o"),
+    )
     assert code == 2 and "m.yaml" in err and "walls[0]" in err and "half_width" in err
 
 
 def test_empty_primitive_file(tmp_path, capsys):
     f = tmp_path / "p.yaml"
     f.write_text("primitives: []\n")
-    code, _, err = run(capsys, "plan", "--map", "maze_small", "--primitives", str(f), "--out", str(tmp_path / "o"))
+    code, _, err = run(
+        capsys, "plan", "--map", "maze_small", "--primitives", str(f), "--out", str(tmp_path / "o")
+    )
     assert code == 2 and "p.yaml" in err and "empty" in err
 
 

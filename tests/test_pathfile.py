@@ -2,9 +2,9 @@ import json
 
 import numpy as np
 import pytest
-from helpers import problem_for
 
 import mprrt
+from helpers import problem_for
 from mprrt.pathfile import FORMAT, path_document, path_from_document, read_path_file, write_path_file
 from mprrt.validate import validate, validate_document
 
@@ -23,8 +23,19 @@ def test_document_has_the_documented_fields(planned, tmp_path):
     f = write_path_file(doc, tmp_path / "p.json")
     back = json.loads(f.read_text())
     assert back["format"] == FORMAT == "mprrt-path/1"
-    for key in ["map", "robot_radius", "start", "goal", "reached_goal", "cost", "length", "primitive_set",
-                "segments", "poses", "stats"]:
+    for key in [
+        "map",
+        "robot_radius",
+        "start",
+        "goal",
+        "reached_goal",
+        "cost",
+        "length",
+        "primitive_set",
+        "segments",
+        "poses",
+        "stats",
+    ]:
         assert key in back
     assert back["goal"] == {"position": [8.0, -8.0], "tolerance": 0.5, "yaw": None, "yaw_tolerance": None}
     prim = back["primitive_set"]["primitives"][1]
@@ -33,8 +44,10 @@ def test_document_has_the_documented_fields(planned, tmp_path):
     poses = np.array(back["poses"])
     assert np.allclose(poses[0], problem.start) and np.allclose(poses[-1], back["segments"][-1]["end"])
     assert np.hypot(*np.diff(poses[:, :2], axis=0).T).max() <= 0.05 + 1e-9
-    assert np.isclose(back["cost"], sum(back["primitive_set"]["primitives"][s["primitive"]]["cost"]
-                                        for s in back["segments"]))
+    assert np.isclose(
+        back["cost"],
+        sum(back["primitive_set"]["primitives"][s["primitive"]]["cost"] for s in back["segments"]),
+    )
     assert validate_document(back, problem.world).ok
 
 
@@ -65,7 +78,7 @@ def test_no_path_document(maze_small):
 
 def test_bad_path_files(tmp_path):
     (tmp_path / "a.json").write_text("{not json")
-    with pytest.raises(mprrt.InvalidInputError, match="a.json: not valid JSON"):
+    with pytest.raises(mprrt.InvalidInputError, match=r"a\.json: not valid JSON"):
         read_path_file(tmp_path / "a.json")
     (tmp_path / "b.json").write_text('{"format": "other/2"}')
     with pytest.raises(mprrt.InvalidInputError, match="field 'format'"):

@@ -4,9 +4,9 @@ import math
 
 import numpy as np
 import pytest
-from helpers import PAPER_SETS, problem_for
 
 import mprrt
+from helpers import PAPER_SETS, problem_for
 from mprrt.planning import MotionPrimitiveRRT, Status
 from mprrt.validate import validate
 from mprrt.world import Wall, World
@@ -17,7 +17,9 @@ SEEDS = range(5)
 def plan_and_validate(problem, planner="rrt", **kw):
     result = mprrt.plan(problem, planner, **kw)
     if result.found:
-        report = validate(result.path, problem.world, problem.robot_radius, goal=problem.goal, start=problem.start)
+        report = validate(
+            result.path, problem.world, problem.robot_radius, goal=problem.goal, start=problem.start
+        )
         assert report.ok, report.problems
         assert report.min_clearance >= problem.robot_radius
     return result
@@ -81,7 +83,9 @@ def test_every_tree_edge_is_collision_free(maze_small):
     res = mprrt.plan(problem_for(maze_small, "CAR3"), seed=2)
     pset = res.path.primitive_set
     for node in range(1, len(res.tree)):
-        edge = mprrt.Path.from_indices(res.tree.poses[res.tree.parents[node]], pset, [res.tree.primitives[node]])
+        edge = mprrt.Path.from_indices(
+            res.tree.poses[res.tree.parents[node]], pset, [res.tree.primitives[node]]
+        )
         assert validate(edge, maze_small, 0.5).ok
 
 

@@ -4,7 +4,14 @@ import numpy as np
 import pytest
 
 import mprrt
-from mprrt.primitives import MotionPrimitive, builtin_set, car_set, load_primitive_set, save_primitive_set, turtle_set
+from mprrt.primitives import (
+    MotionPrimitive,
+    builtin_set,
+    car_set,
+    load_primitive_set,
+    save_primitive_set,
+    turtle_set,
+)
 from mprrt.se2 import compose
 
 # The paper's sets (shared/paper/FACTS.md): arcs as (angle deg, radius), turns in degrees, straight length.
@@ -28,7 +35,10 @@ def test_builtin_sets_match_the_paper(name):
     if arcs is not None:
         assert len(s) == 1 + 2 * len(arcs)
         assert s[0].kind == "arc" and s[0].curvature == 0 and math.isclose(s[0].length, straight)
-        got = sorted((round(math.degrees(abs(p.curvature) * p.length), 6), round(1 / abs(p.curvature), 6)) for p in s[1:])
+        got = sorted(
+            (round(math.degrees(abs(p.curvature) * p.length), 6), round(1 / abs(p.curvature), 6))
+            for p in s[1:]
+        )
         want = sorted((float(a), r) for a, r in arcs for _ in (0, 1))
         assert got == want
         assert np.allclose(s.costs, s.lengths)
@@ -92,7 +102,10 @@ def test_sampled_primitive_is_densified():
         (lambda: MotionPrimitive.arc("c", 0.0, 1.0, cost=-1), "cost must be greater than 0"),
         (lambda: car_set([(45, -1.0)], 1.0), "positive angle and radius"),
         (lambda: builtin_set("CAR9"), "CAR1, CAR2"),
-        (lambda: mprrt.PrimitiveSet([MotionPrimitive.arc("a", 0, 1), MotionPrimitive.arc("a", 1, 1)]), "repeats"),
+        (
+            lambda: mprrt.PrimitiveSet([MotionPrimitive.arc("a", 0, 1), MotionPrimitive.arc("a", 1, 1)]),
+            "repeats",
+        ),
     ],
 )
 def test_bad_primitives_are_clear_errors(make, match):
@@ -102,7 +115,11 @@ def test_bad_primitives_are_clear_errors(make, match):
 
 def test_yaml_round_trip(tmp_path):
     s = mprrt.PrimitiveSet(
-        [*builtin_set("CAR1"), *turtle_set([90], 0.5, name="x"), MotionPrimitive.sampled("w", [[0.3, 0.1, 0.2]])],
+        [
+            *builtin_set("CAR1"),
+            *turtle_set([90], 0.5, name="x"),
+            MotionPrimitive.sampled("w", [[0.3, 0.1, 0.2]]),
+        ],
         name="mixed",
     )
     f = tmp_path / "mixed.yaml"

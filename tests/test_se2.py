@@ -11,7 +11,9 @@ pose = st.tuples(coord, coord, angle).map(lambda t: np.array(t))
 
 
 def same_pose(a, b, tol=1e-9):
-    return np.allclose(a[..., :2], b[..., :2], atol=tol) and np.allclose(wrap_angle(a[..., 2] - b[..., 2]), 0, atol=tol)
+    return np.allclose(a[..., :2], b[..., :2], atol=tol) and np.allclose(
+        wrap_angle(a[..., 2] - b[..., 2]), 0, atol=tol
+    )
 
 
 @given(arrays(np.float64, 7, elements=st.floats(-1e3, 1e3, allow_nan=False)))

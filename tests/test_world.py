@@ -8,9 +8,10 @@ from helpers import PAPER_DIR
 from mprrt.world import Wall, World, load_map, load_vertex_file, save_map
 
 
-
 def test_clearance_against_walls_polygons_and_bounds():
-    w = World([0, 10, 0, 10], walls=[Wall([[5, 0], [5, 6]], 0.1)], polygons=[[[1, 8], [2, 8], [2, 9], [1, 9]]])
+    w = World(
+        [0, 10, 0, 10], walls=[Wall([[5, 0], [5, 6]], 0.1)], polygons=[[[1, 8], [2, 8], [2, 9], [1, 9]]]
+    )
     pts = np.array([[3.0, 3.0], [5.0, 7.0], [1.5, 8.5], [1.5, 7.5], [9.5, 5.0], [5.0, 3.0]])
     c = w.clearance(pts)
     assert np.allclose(c[:2], [1.9, 0.9])
@@ -78,7 +79,10 @@ def test_save_and_load_round_trip(tmp_path, maze_large):
         ("bounds: [10, 0, 0, 10]\n", "min < max"),
         ("bounds: [0, 10, 0, .nan]\n", "finite"),
         ("bounds: [0, 10, 0, 10]\nwalls:\n  - points: [[0, 0], [1, 1]]\n", r"walls\[0\]' must be a mapping"),
-        ("bounds: [0, 10, 0, 10]\nwalls:\n  - {points: [[0, 0], [1, 1]], half_width: -1}\n", r"walls\[0\].*greater than 0"),
+        (
+            "bounds: [0, 10, 0, 10]\nwalls:\n  - {points: [[0, 0], [1, 1]], half_width: -1}\n",
+            r"walls\[0\].*greater than 0",
+        ),
         ("bounds: [0, 10, 0, 10]\nwalls:\n  - {points: [[0, 0]], half_width: 1}\n", "at least 2 points"),
         ("bounds: [0, 10, 0, 10]\npolygons:\n  - [[0, 0], [1, 1]]\n", r"polygons\[0\] needs at least 3"),
         ("bounds: [0, 10, 0, 10]\npolygons:\n  - [[0, 0], [1, 1], [1, 0], [0, 1]]\n", "not a simple polygon"),

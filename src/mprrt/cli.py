@@ -137,7 +137,9 @@ def _plan(args: argparse.Namespace) -> int:
         raise InvalidInputError(result.message)
 
     out = FilePath(args.out)
-    doc = path_document(result, map_label=str(args.map), robot_radius=problem.robot_radius, start=problem.start)
+    doc = path_document(
+        result, map_label=str(args.map), robot_radius=problem.robot_radius, start=problem.start
+    )
     written = []
     if not args.no_figure:
         # The figure first: if drawing fails, no path file is left behind either.
@@ -171,8 +173,10 @@ def _maps(args: argparse.Namespace) -> int:
 
     for name, description in BUILTIN_MAPS.items():
         w = load_map(name)
-        print(f"{name:11s} bounds {w.bounds.tolist()}  start {w.start.round(3).tolist()}  goal "
-              f"{w.goal.round(3).tolist()}  {description}")
+        print(
+            f"{name:11s} bounds {w.bounds.tolist()}  start {w.start.round(3).tolist()}  goal "
+            f"{w.goal.round(3).tolist()}  {description}"
+        )
     return 0
 
 
