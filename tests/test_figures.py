@@ -123,7 +123,7 @@ def test_failed_plan_still_drawn(failed, tmp_path):
 def test_goal_heading_drawn(solved):
     world, prob, res = solved
     goal = mprrt.Goal(prob.goal.position, 0.5, yaw=np.pi / 2)
-    res2 = mprrt.PlanResult(res.status, res.path, res.tree, res.stats, goal)
+    res2 = mprrt.PlanResult(res.status, res.path, res.tree, res.stats, goal, res.primitives)
     fig = viz.render_plan(world, res2)
     from matplotlib.patches import Wedge
 

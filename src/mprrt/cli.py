@@ -145,9 +145,7 @@ def _plan(args: argparse.Namespace) -> int:
         # The figure first: if drawing fails, no path file is left behind either.
         from .viz import plot_plan
 
-        written.append(
-            plot_plan(world, result, out / "plan.png", primitives=pset, robot_radius=problem.robot_radius)
-        )
+        written.append(plot_plan(world, result, out / "plan.png", robot_radius=problem.robot_radius))
     written.insert(0, write_path_file(doc, out / "path.json"))
     print(f"{result.summary()} -> {', '.join(str(w) for w in written)}")
     return EXIT_FOUND if result.found else EXIT_NOT_FOUND

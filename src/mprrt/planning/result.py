@@ -168,6 +168,8 @@ class PlanResult:
     tree : Tree
     stats : PlanStats
     goal : Goal
+    primitives : PrimitiveSet or None
+        The set the tree's primitive indices refer to.
     message : str
         Why the start or goal is invalid, or a short summary.
     """
@@ -177,6 +179,7 @@ class PlanResult:
     tree: Tree
     stats: PlanStats
     goal: Goal
+    primitives: PrimitiveSet | None = None
     message: str = ""
 
     @property

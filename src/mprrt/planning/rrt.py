@@ -119,7 +119,9 @@ class MotionPrimitiveRRT:
         if status is not None:
             stats.nodes = 1
             stats.time_s = time.perf_counter() - t0
-            return PlanResult(Status(status), None, tree.freeze(), stats, problem.goal, message)
+            return PlanResult(
+                Status(status), None, tree.freeze(), stats, problem.goal, problem.primitives, message
+            )
 
         rng = np.random.default_rng(seed)
         world, pset, goal = problem.world, problem.primitives, problem.goal
@@ -193,10 +195,10 @@ class MotionPrimitiveRRT:
             why = "no node reached the goal region within the budget"
             if exhausted:
                 why = "every chain of primitives from the start is blocked before the goal (tree exhausted)"
-            return PlanResult(Status.NOT_FOUND, None, frozen, stats, goal, why)
+            return PlanResult(Status.NOT_FOUND, None, frozen, stats, goal, pset, why)
         chain = frozen.branch(best)
         path = Path(problem.start.copy(), pset, frozen.primitives[chain[1:]], frozen.poses[chain])
-        return PlanResult(Status.FOUND, path, frozen, stats, goal)
+        return PlanResult(Status.FOUND, path, frozen, stats, goal, pset)
 
     @staticmethod
     def _check(world, pset, pose: np.ndarray, margin: float) -> np.ndarray:

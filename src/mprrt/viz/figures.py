@@ -65,6 +65,27 @@ _INSET_CORNERS = {
 # --- helpers ----------------------------------------------------------------------------------
 
 
+def _quietest_corner(ax, result: PlanResult, world: World) -> str:
+    """The inset corner that hides the least: path poses count far more than tree nodes."""
+    x0, x1 = ax.get_xlim()
+    y0, y1 = ax.get_ylim()
+    pts = [(result.tree.poses[:, :2], 1.0)]
+    if result.path is not None:
+        pts.append((result.path.poses()[:, :2], 50.0))
+    pts.append((np.vstack([w.points for w in world.walls] or [np.zeros((0, 2))]), 0.2))
+    best, best_score = "upper left", np.inf
+    for name, (fx, fy) in _INSET_CORNERS.items():  # upper left first: it wins ties
+        score = 0.0
+        for xy, weight in pts:
+            u = (xy[:, 0] - x0) / (x1 - x0)
+            v = (xy[:, 1] - y0) / (y1 - y0)
+            inside = (u >= fx) & (u <= fx + _INSET_SIZE) & (v >= fy) & (v <= fy + _INSET_SIZE)
+            score += weight * np.count_nonzero(inside)
+        if score < best_score:
+            best, best_score = name, score
+    return best
+
+
 def _new_figure(size: tuple[float, float], dpi: float) -> Figure:
     """A figure with its own Agg canvas (never pyplot)."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -339,8 +360,8 @@ def render_plan(
     world : World
     result : PlanResult
     primitives : PrimitiveSet, optional
-        The set the plan used; defaults to the path's. Without either (a failed plan), tree
-        edges are drawn as straight chords and there is no inset.
+        The set the plan used; defaults to ``result.primitives``. Without a set, tree edges are
+        drawn as straight chords and there is no inset.
     robot_radius : float or None
         Radius of the robot's disc outlined at the start and the path's end; None for none.
     title : str, optional
@@ -348,7 +369,8 @@ def render_plan(
     show_tree : bool
         Draw every tree edge behind the path.
     inset : bool or str
-        Draw the primitive set in a small inset: True for the top-left corner, or one of
+        Draw the primitive set in a small inset: True for the corner that hides the least of the
+        path and tree (top left on ties), or one of
         ``"upper left"``, ``"upper right"``, ``"lower left"``, ``"lower right"``; False for none.
     size : (float, float)
         Figure size, inches.
@@ -362,7 +384,7 @@ def render_plan(
     from matplotlib.collections import LineCollection
     from matplotlib.patches import Circle, Wedge
 
-    pset = primitives if primitives is not None else getattr(result.path, "primitive_set", None)
+    pset = primitives if primitives is not None else result.primitives
     fig = _new_figure(size, dpi)
     ax = fig.add_axes((0.08, 0.06, 0.88, 0.86))
     draw_world(ax, world)
@@ -456,7 +478,7 @@ def render_plan(
         ax.plot([sx], [sy], marker="o", markersize=7, color=START_COLOR, markeredgecolor="white", zorder=6)
 
     if inset and pset is not None:
-        where = "upper left" if inset is True else str(inset)
+        where = _quietest_corner(ax, result, world) if inset is True else str(inset)
         if where not in _INSET_CORNERS:
             raise ValueError(f"inset must be a bool or one of {sorted(_INSET_CORNERS)}, got {inset!r}")
         sub = ax.inset_axes((*_INSET_CORNERS[where], _INSET_SIZE, _INSET_SIZE), zorder=10)

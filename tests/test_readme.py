@@ -1,0 +1,63 @@
+"""The README's examples work as written: its Python block, its map example and its commands."""
+
+import re
+import shlex
+from pathlib import Path
+
+import pytest
+
+import mprrt
+from helpers import SHARED
+from mprrt.cli import main
+
+README = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+
+
+def blocks(lang: str) -> list[str]:
+    return re.findall(rf"```{lang}\n(.*?)```", README, flags=re.S)
+
+
+def test_python_example_runs(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (code,) = blocks("python")
+    exec(compile(code, "README.md", "exec"), {})
+    assert (tmp_path / "path.json").exists() and (tmp_path / "plan.png").exists()
+
+
+def test_map_example_plans_without_changes(tmp_path, capsys):
+    example = next(b for b in blocks("yaml") if "bounds:" in b)
+    (tmp_path / "example.yaml").write_text(example)
+    code = main(
+        ["plan", "--map", str(tmp_path / "example.yaml"), "--primitives", "CAR1", "--out", str(tmp_path)]
+    )
+    assert code == 0, capsys.readouterr().err
+    doc = mprrt.pathfile.read_path_file(tmp_path / "path.json")
+    assert mprrt.validate_document(doc, mprrt.load_map(tmp_path / "example.yaml")).ok
+
+
+def test_primitive_example_loads(tmp_path):
+    example = next(b for b in blocks("yaml") if "primitives:" in b)
+    (tmp_path / "set.yaml").write_text(example)
+    pset = mprrt.load_primitive_set(tmp_path / "set.yaml")
+    assert pset.name == "my_car" and len(pset) == 6
+
+
+COMMANDS = [
+    line.split("#")[0].strip()
+    for block in blocks("bash")
+    for line in block.splitlines()
+    if line.startswith(".venv/bin/mprrt ")
+]
+
+
+@pytest.mark.parametrize("command", COMMANDS)
+def test_cli_commands_work(command, tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    argv = [a.replace("../shared/", f"{SHARED}/") for a in shlex.split(command)[1:]]
+    if argv[0] == "validate":  # validates what the first plan command wrote
+        assert main(["plan", "--map", "maze_small", "--primitives", "CAR1", "--out", "results/car1"]) == 0
+    assert main(argv) == 0, capsys.readouterr().err
+
+
+def test_commands_were_found():
+    assert len(COMMANDS) >= 8
