@@ -160,6 +160,13 @@ def test_malformed_map_file_names_file_and_field(tmp_path, capsys):
     assert code == 2 and "m.yaml" in err and "walls[0]" in err and "half_width" in err
 
 
+def test_malformed_yaml_is_one_line(tmp_path, capsys):
+    f = tmp_path / "m.yaml"
+    f.write_text("bounds: [0, 10,\n  walls: {\n")
+    code, _, err = run(capsys, "plan", "--map", str(f), "--primitives", "CAR1", "--out", str(tmp_path / "o"))
+    assert code == 2 and "m.yaml: not valid YAML" in err and "line" in err and err.count("\n") == 1
+
+
 def test_empty_primitive_file(tmp_path, capsys):
     f = tmp_path / "p.yaml"
     f.write_text("primitives: []\n")

@@ -213,7 +213,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(str(exc), file=sys.stderr)
         return EXIT_BAD_INPUT
     except MprrtError as exc:
-        print(f"mprrt: error: {exc}", file=sys.stderr)
+        one_line = " ".join(str(exc).split())  # the promise is one line, whatever the message
+        print(f"mprrt: error: {one_line}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except OSError as exc:
         print(f"mprrt: error: {exc.filename or ''}: {exc.strerror}", file=sys.stderr)

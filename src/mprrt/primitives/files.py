@@ -25,6 +25,7 @@ import yaml
 
 from .._atomic import atomic_write_text
 from .._checks import finite_float
+from .._yamlfile import read_yaml
 from ..errors import PrimitiveError
 from .primitive import DEFAULT_SPACING, MotionPrimitive
 from .primitive_set import PrimitiveSet
@@ -154,14 +155,7 @@ def load_primitive_set(path: str | os.PathLike) -> PrimitiveSet:
         If the file is missing or malformed; the message names the file and the field.
     """
     p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise PrimitiveError(f"{p}: cannot read primitive file ({exc.strerror})") from None
-    try:
-        doc = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        raise PrimitiveError(f"{p}: not valid YAML ({exc})") from None
+    doc = read_yaml(p, "primitive file", PrimitiveError)
     return primitive_set_from_dict(doc, str(p), default_name=p.stem)
 
 

@@ -23,6 +23,7 @@ import numpy as np
 import yaml
 
 from .._atomic import atomic_write_text
+from .._yamlfile import read_yaml
 from ..errors import InvalidInputError, MapFormatError
 from .world import Wall, World
 
@@ -165,14 +166,7 @@ def load_map(spec: str | os.PathLike, *, half_width: float | None = None) -> Wor
             raise InvalidInputError(f"{p}: a vertex file needs a wall half-width (--wall-half-width)")
         return load_vertex_file(p, half_width)
     if p.suffix.lower() in (".yaml", ".yml") or p.exists():
-        try:
-            content = p.read_text(encoding="utf-8")
-        except OSError as exc:
-            raise MapFormatError(f"{p}: cannot read map file ({exc.strerror})") from None
-        try:
-            doc = yaml.safe_load(content)
-        except yaml.YAMLError as exc:
-            raise MapFormatError(f"{p}: not valid YAML ({exc})") from None
+        doc = read_yaml(p, "map file", MapFormatError)
         return map_from_dict(doc, str(p), default_name=p.stem)
     raise InvalidInputError(
         f"unknown map {text!r}: not a file, and the built-in maps are {', '.join(BUILTIN_MAPS)}"
