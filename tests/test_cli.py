@@ -128,6 +128,12 @@ BAD = [
     (["plan", "--map", "maze_small", "--primitives", "CAR1", "--max-iterations", "0"], "at least 1"),
     (["plan", "--map", "maze_small", "--primitives", "CAR1", "--planner", "prm"], "invalid choice"),
     (["plan", "--map", "maze_small"], "required"),
+    (["plan", "--map", "maze_small", "--primitives", "CAR1", "--seed", "-3"], "seed must be"),
+    (["plan", "--map", "nowhere.yaml", "--primitives", "CAR1"], "nowhere.yaml: cannot read map file"),
+    (
+        ["plan", "--map", "maze_small", "--primitives", "nowhere.yaml"],
+        "nowhere.yaml: cannot read primitive file",
+    ),
     (["plan", "--map", str(PAPER_DIR / "maze_small.txt"), "--primitives", "CAR1"], "half-width"),
 ]
 

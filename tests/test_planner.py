@@ -50,7 +50,7 @@ def test_faithful_rrt_finds_paths_in_the_paper_budget(maze_large, set_name):
 
 def test_same_seed_same_path_and_different_seeds_differ(maze_small):
     p = problem_for(maze_small, "CAR1")
-    a, b, c = (mprrt.plan(p, seed=s) for s in (7, 7, 8))
+    a, b, c = (plan_and_validate(p, seed=s) for s in (7, 7, 8))
     assert np.array_equal(a.path.indices, b.path.indices) and np.array_equal(a.tree.poses, b.tree.poses)
     assert not np.array_equal(a.tree.poses[: len(c.tree)], c.tree.poses[: len(a.tree)])
 
@@ -65,7 +65,7 @@ def test_keep_going_returns_a_path_no_worse_than_the_first(maze_small):
 
 
 def test_no_repeated_expansions_and_no_duplicate_poses(maze_small):
-    res = mprrt.plan(problem_for(maze_small, "TURTLE3"), seed=0, keep_going=True, max_iterations=3000)
+    res = plan_and_validate(problem_for(maze_small, "TURTLE3"), seed=0, keep_going=True, max_iterations=3000)
     pairs = set(zip(res.tree.parents[1:].tolist(), res.tree.primitives[1:].tolist(), strict=True))
     assert len(pairs) == len(res.tree) - 1
     keys = {tuple(np.round(p, 6)) for p in res.tree.poses}
@@ -73,14 +73,14 @@ def test_no_repeated_expansions_and_no_duplicate_poses(maze_small):
 
 
 def test_faithful_repeats_expansions_like_the_paper(maze_small):
-    res = mprrt.plan(problem_for(maze_small, "TURTLE3"), "rrt-faithful", seed=0, keep_going=True)
+    res = plan_and_validate(problem_for(maze_small, "TURTLE3"), "rrt-faithful", seed=0, keep_going=True)
     assert res.stats.iterations == 6000
     pairs = set(zip(res.tree.parents[1:].tolist(), res.tree.primitives[1:].tolist(), strict=True))
     assert len(pairs) < len(res.tree) - 1
 
 
 def test_every_tree_edge_is_collision_free(maze_small):
-    res = mprrt.plan(problem_for(maze_small, "CAR3"), seed=2)
+    res = plan_and_validate(problem_for(maze_small, "CAR3"), seed=2)
     pset = res.path.primitive_set
     for node in range(1, len(res.tree)):
         edge = mprrt.Path.from_indices(
@@ -113,7 +113,7 @@ def test_start_and_goal_problems_are_statuses(maze_small):
 def test_budgets_are_respected(maze_large):
     p = problem_for(maze_large, "CAR1")
     assert mprrt.plan(p, max_iterations=5).status is Status.NOT_FOUND
-    res = mprrt.plan(p, time_limit=1e-4, max_iterations=10**6, keep_going=True)
+    res = plan_and_validate(p, time_limit=1e-4, max_iterations=10**6, keep_going=True)
     assert res.stats.iterations < 10**6 and res.stats.time_s < 5
 
 
@@ -125,6 +125,8 @@ def test_budgets_are_respected(maze_large):
         ({"time_limit": -1}, "greater than 0"),
         ({"goal_bias": 1.0}, r"\[0, 1\)"),
         ({"goal_bias": float("nan")}, "finite"),
+        ({"seed": -1}, "non-negative integer"),
+        ({"seed": 1.5}, "non-negative integer"),
         ({"planner": "rrt*"}, "rrt, rrt-faithful"),
         ({"planner": "rrt-faithful", "goal_bias": 0.2}, "takes no options"),
     ],

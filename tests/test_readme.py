@@ -57,6 +57,14 @@ def test_cli_commands_work(command, tmp_path, monkeypatch, capsys):
     if argv[0] == "validate":  # validates what the first plan command wrote
         assert main(["plan", "--map", "maze_small", "--primitives", "CAR1", "--out", "results/car1"]) == 0
     assert main(argv) == 0, capsys.readouterr().err
+    if argv[0] == "plan":  # and what each plan command writes passes the independent check
+
+        def opt(name, default=None):
+            return argv[argv.index(name) + 1] if name in argv else default
+
+        doc = mprrt.pathfile.read_path_file(Path(opt("--out", "results")) / "path.json")
+        world = mprrt.load_map(opt("--map"), half_width=float(opt("--wall-half-width", 0.1)))
+        assert mprrt.validate_document(doc, world).ok
 
 
 def test_commands_were_found():

@@ -9,6 +9,7 @@ read back from the tree is drivable as it is.
 
 from __future__ import annotations
 
+import numbers
 import time
 from dataclasses import dataclass
 
@@ -112,6 +113,8 @@ class MotionPrimitiveRRT:
         """
         if time_limit is not None and finite_float(time_limit, "time limit") <= 0:
             raise InvalidInputError(f"time limit must be greater than 0, got {time_limit!r}")
+        if seed is not None and (not isinstance(seed, numbers.Integral) or seed < 0):
+            raise InvalidInputError(f"seed must be a non-negative integer, got {seed!r}")
         t0 = time.perf_counter()
         stats = PlanStats(planner=self.name, seed=seed)
         tree = _GrowingTree(problem.start, len(problem.primitives))
