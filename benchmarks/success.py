@@ -5,7 +5,7 @@ that file is then checked independently of the planner: `validate_document` (cha
 declared primitives, clearance along the continuous motion, goal reached) plus a comparison of
 the file's primitives with the paper's parameters.
 
-Usage: python benchmarks/success.py [--seeds 10] [--figures DIR]
+Usage: python benchmarks/success.py [--seeds 10] [--planner rrt|rrt-faithful] [--figures DIR]
 """
 
 from __future__ import annotations
@@ -44,7 +44,7 @@ def paper_parameters_match(doc: dict, set_name: str) -> bool:
     return True
 
 
-def run(seeds: int, figures: Path | None) -> list[dict]:
+def run(seeds: int, figures: Path | None, planner: str = "rrt") -> list[dict]:
     rows = []
     for map_name in MAPS:
         world = load_map(map_name)
@@ -55,7 +55,7 @@ def run(seeds: int, figures: Path | None) -> list[dict]:
                 with tempfile.TemporaryDirectory() as tmp:
                     out = Path(tmp)
                     argv = ["plan", "--map", map_name, "--primitives", set_name, "--seed", str(seed)]
-                    argv += ["--out", str(out)]
+                    argv += ["--planner", planner, "--out", str(out)]
                     keep_figure = figures is not None and seed == 0
                     if not keep_figure:
                         argv.append("--no-figure")
@@ -106,8 +106,9 @@ def format_row(r: dict) -> str:
 if __name__ == "__main__":
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, default=10)
+    ap.add_argument("--planner", default="rrt", choices=["rrt", "rrt-faithful"])
     ap.add_argument("--figures", type=Path, help="keep seed 0's figure of each configuration here")
     args = ap.parse_args()
     print(HEADER)
     print("|" + "---|" * 8)
-    run(args.seeds, args.figures)
+    run(args.seeds, args.figures, args.planner)
