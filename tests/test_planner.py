@@ -4,6 +4,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import mprrt
 from helpers import PAPER_SETS, problem_for
@@ -215,3 +217,22 @@ def test_collision_check_matches_its_naive_twin(maze_small):
             assert fast[i] == naive
             refused += not naive
     assert 0 < refused < 200 * len(pset)
+
+
+@settings(max_examples=30, deadline=None, derandomize=True)
+@given(
+    world_seed=st.integers(0, 2**32 - 1),
+    set_name=st.sampled_from(["FIG1", "CAR1", "CAR2", "CAR3", "CAR4", "TURTLE1", "TURTLE2", "TURTLE3"]),
+    planner=st.sampled_from(["rrt", "rrt-faithful"]),
+    keep_going=st.booleans(),
+)
+def test_property_every_returned_path_validates(world_seed, set_name, planner, keep_going):
+    rng = np.random.default_rng(world_seed)
+    world = random_world(rng)
+    start = np.array([*rng.uniform(1, 11, 2), rng.uniform(-np.pi, np.pi)])
+    goal = rng.uniform(1, 11, 2)
+    p = mprrt.Problem(world, mprrt.builtin_set(set_name), start, goal, robot_radius=rng.uniform(0.1, 0.5))
+    res = plan_and_validate(p, planner, seed=world_seed % 1000, max_iterations=1500, keep_going=keep_going)
+    assert res.found == (res.path is not None)
+    if p.check()[0] is not None:
+        assert res.status.value == p.check()[0]
