@@ -2,9 +2,16 @@
 
 from __future__ import annotations
 
+import atexit
 import os
+import shutil
+import tempfile
 
 os.environ.setdefault("MPLBACKEND", "Agg")
+# A fresh numba cache for every test session (subprocesses inherit it): no test may depend on
+# what an earlier run compiled.
+os.environ["NUMBA_CACHE_DIR"] = tempfile.mkdtemp(prefix="mprrt-numba-test-")
+atexit.register(shutil.rmtree, os.environ["NUMBA_CACHE_DIR"], ignore_errors=True)
 
 import pytest
 

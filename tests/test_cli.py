@@ -199,3 +199,16 @@ def test_console_script_is_installed():
     exe = shutil.which("mprrt") or str(__import__("pathlib").Path(sys.executable).parent / "mprrt")
     proc = subprocess.run([exe, "maps", "list"], capture_output=True, text=True, check=False)
     assert proc.returncode == 0 and "maze_large" in proc.stdout
+
+
+def test_warmup_command(capsys):
+    code, out, _ = run(capsys, "warmup")
+    assert code == 0 and out.startswith("planning core ready")
+
+
+def test_import_loads_neither_numba_nor_matplotlib():
+    import subprocess
+    import sys
+
+    code = "import mprrt, sys; assert 'numba' not in sys.modules and 'matplotlib' not in sys.modules"
+    subprocess.run([sys.executable, "-c", code], check=True)

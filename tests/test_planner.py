@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 
 import mprrt
 from helpers import PAPER_SETS, problem_for
-from mprrt.planning import MotionPrimitiveRRT, Status
+from mprrt.planning import Status
 from mprrt.validate import validate
 from mprrt.world import Wall, World
 
@@ -199,24 +199,6 @@ def test_every_returned_path_validates_in_random_worlds(set_name):
         if res.status is Status.FOUND:
             assert p.goal.contains(res.path.end[None])[0]
     assert found >= 6  # the assertions above ran on real paths
-
-
-def test_collision_check_matches_its_naive_twin(maze_small):
-    # The culled, vectorised check against a plain loop over every sample of every primitive.
-    pset = mprrt.builtin_set("CAR3")
-    p = mprrt.Problem(maze_small, pset, maze_small.start, maze_small.goal)
-    assert math.isclose(p.margin, 0.5 + pset.max_step / 2) and pset.max_step <= 0.05
-    rng = np.random.default_rng(5)
-    refused = 0
-    for _ in range(200):
-        pose = np.array([*rng.uniform(-9.5, 9.5, 2), rng.uniform(-np.pi, np.pi)])
-        fast = MotionPrimitiveRRT._check(maze_small, pset, pose, p.margin)
-        for i, prim in enumerate(pset):
-            pts = mprrt.se2.compose(pose, prim.samples)[:, :2]
-            naive = all(maze_small.clearance(pt[None])[0] >= p.margin for pt in pts)
-            assert fast[i] == naive
-            refused += not naive
-    assert 0 < refused < 200 * len(pset)
 
 
 @settings(max_examples=30, deadline=None, derandomize=True)

@@ -1,6 +1,7 @@
 """mprrt: kinodynamically feasible paths from motion primitives and a Rapidly-exploring Random Tree.
 
-The public API is re-exported here; importing :mod:`mprrt` loads neither numba nor matplotlib.
+The public API is re-exported here; importing :mod:`mprrt` loads neither numba nor matplotlib
+(planning loads numba; figures load matplotlib).
 
 Examples
 --------
@@ -26,6 +27,18 @@ from .primitives import (
 )
 from .validate import ValidationReport, validate, validate_document
 from .world import BUILTIN_MAPS, Wall, World, load_map, save_map
+
+
+def warmup() -> float:
+    """Compile the planning core ahead of time (or load it from the cache); returns seconds.
+
+    Planning calls this itself before starting its clock, so it is only needed to move the
+    one-off compile out of the first plan. It loads numba, which ``import mprrt`` does not.
+    """
+    from ._core import warmup as _warmup
+
+    return _warmup()
+
 
 __version__ = "0.1.0"
 
@@ -60,4 +73,5 @@ __all__ = [
     "turtle_set",
     "validate",
     "validate_document",
+    "warmup",
 ]

@@ -87,6 +87,8 @@ def _build_parser() -> _ArgumentParser:
     msub = maps.add_subparsers(dest="action", required=True, parser_class=_ArgumentParser)
     msub.add_parser("list", help="list the built-in maps")
 
+    sub.add_parser("warmup", help="compile the planning core now (it is cached for later runs)")
+
     val = sub.add_parser("validate", help="check a path file against a map, independently of the planner")
     val.add_argument("path_file", metavar="PATH.json")
     val.add_argument("--map", required=True, help="the map the path was planned on")
@@ -109,7 +111,7 @@ def _join_vector_values(argv: list[str]) -> list[str]:
 
 
 def _plan(args: argparse.Namespace) -> int:
-    from . import Goal, Problem, load_map, plan, resolve_primitive_set
+    from . import Goal, Problem, load_map, plan, resolve_primitive_set, warmup
     from .pathfile import path_document, write_path_file
 
     world = load_map(args.map, half_width=args.wall_half_width)
@@ -124,6 +126,7 @@ def _plan(args: argparse.Namespace) -> int:
     goal = Goal.from_array(goal_xy, tolerance=args.goal_tolerance, yaw_tolerance=heading_tol)
     problem = Problem(world, pset, start, goal, robot_radius=args.robot_radius)
     options = {} if args.goal_bias is None else {"goal_bias": args.goal_bias}
+    compile_s = warmup()  # timed apart: planning time never includes compiling
     result = plan(
         problem,
         args.planner,
@@ -147,7 +150,8 @@ def _plan(args: argparse.Namespace) -> int:
 
         written.append(plot_plan(world, result, out / "plan.png", robot_radius=problem.robot_radius))
     written.insert(0, write_path_file(doc, out / "path.json"))
-    print(f"{result.summary()} -> {', '.join(str(w) for w in written)}")
+    compiled = f" (compiled the core first: {compile_s:.1f} s)" if compile_s > 0.05 else ""
+    print(f"{result.summary()}{compiled} -> {', '.join(str(w) for w in written)}")
     return EXIT_FOUND if result.found else EXIT_NOT_FOUND
 
 
@@ -193,7 +197,21 @@ def _validate(args: argparse.Namespace) -> int:
     return EXIT_NOT_FOUND
 
 
-_COMMANDS = {"plan": _plan, "primitives": _primitives, "maps": _maps, "validate": _validate}
+def _warmup(args: argparse.Namespace) -> int:
+    from . import warmup
+
+    seconds = warmup()
+    print(f"planning core ready ({seconds:.1f} s to compile or load from the cache)")
+    return 0
+
+
+_COMMANDS = {
+    "plan": _plan,
+    "primitives": _primitives,
+    "maps": _maps,
+    "validate": _validate,
+    "warmup": _warmup,
+}
 
 
 def main(argv: Sequence[str] | None = None) -> int:

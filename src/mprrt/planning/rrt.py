@@ -9,6 +9,7 @@ read back from the tree is drivable as it is.
 
 from __future__ import annotations
 
+import math
 import numbers
 import time
 from dataclasses import dataclass
@@ -17,14 +18,10 @@ import numpy as np
 
 from .._checks import finite_float
 from ..errors import InvalidInputError
-from ..se2 import compose, wrap_angle
 from .problem import Problem
 from .result import Path, PlanResult, PlanStats, Status, Tree
 
 __all__ = ["MotionPrimitiveRRT"]
-
-# Poses closer than this (metres and radians) count as the same pose for duplicate pruning.
-_POSE_RESOLUTION = 1e-4
 
 
 @dataclass(frozen=True)
@@ -115,165 +112,174 @@ class MotionPrimitiveRRT:
             raise InvalidInputError(f"time limit must be greater than 0, got {time_limit!r}")
         if seed is not None and (not isinstance(seed, numbers.Integral) or seed < 0):
             raise InvalidInputError(f"seed must be a non-negative integer, got {seed!r}")
+        from .._core import kernels, warmup
+
+        warmup()  # compile before the clock starts: planning time never includes it
         t0 = time.perf_counter()
+        if seed is None:
+            seed = int(np.random.SeedSequence().entropy)  # recorded, so the run can be repeated
         stats = PlanStats(planner=self.name, seed=seed)
-        tree = _GrowingTree(problem.start, len(problem.primitives))
+        pset, goal = problem.primitives, problem.goal
+        state = _TreeState(problem.start, len(pset), max_iterations)
         status, message = problem.check()
         if status is not None:
             stats.nodes = 1
             stats.time_s = time.perf_counter() - t0
-            return PlanResult(
-                Status(status), None, tree.freeze(), stats, problem.goal, problem.primitives, message
-            )
+            return PlanResult(Status(status), None, state.freeze(), stats, goal, pset, message)
 
-        rng = np.random.default_rng(seed)
-        world, pset, goal = problem.world, problem.primitives, problem.goal
-        margin = problem.margin
-        xmin, xmax, ymin, ymax = world.bounds
-        goal_xy = goal.position
-        use_heading = goal.yaw is not None and self.heading_weight > 0
-        seen = {_pose_key(problem.start)} if self.prune_duplicates else None
-        best = 0 if goal.contains(problem.start[None])[0] else -1
+        index = problem.world.collision_index(problem.margin)
+        arrays = _PsetArrays.of(pset)
+        state.place(index.bounds)
+        goal_arr = np.array(
+            [
+                goal.position[0],
+                goal.position[1],
+                goal.tolerance,
+                0.0 if goal.yaw is None else 1.0,
+                0.0 if goal.yaw is None else goal.yaw,
+                0.0 if goal.yaw is None else goal.yaw_tolerance,
+            ]
+        )
+        counters = np.zeros(kernels.N_COUNTERS, dtype=np.int64)
+        counters[kernels.C_NODES] = 1
+        counters[kernels.C_ACTIVE] = 1
+        counters[kernels.C_BEST] = 0 if goal.contains(problem.start[None])[0] else -1
+        rng = _rng_state(seed)
         deadline = None if time_limit is None else t0 + float(time_limit)
+        chunk = 1024
+        while counters[kernels.C_ITER] < max_iterations:
+            target = min(max_iterations, int(counters[kernels.C_ITER]) + chunk)
+            n_nodes = int(counters[kernels.C_NODES])
+            state.reserve(n_nodes + target - int(counters[kernels.C_ITER]), n_nodes)
+            kernels.rrt_iterate(
+                target, keep_going,
+                index.bounds, goal_arr, float(self.goal_bias), float(self.heading_weight),
+                self.no_repeat, self.retire_exhausted, self.prune_duplicates,
+                arrays.ends, arrays.samples, arrays.counts, arrays.costs, index.margin, *index.arrays()[1:],
+                rng, counters, *state.arrays(),
+            )  # fmt: skip
+            stopped = counters[kernels.C_EXHAUSTED] or (counters[kernels.C_BEST] >= 0 and not keep_going)
+            if stopped or (deadline is not None and time.perf_counter() > deadline):
+                break
+            chunk = min(2 * chunk, 65536)  # Python sees the clock between chunks, not per iteration
 
-        iteration = 0
-        exhausted = False
-        while iteration < max_iterations and (best < 0 or keep_going):
-            if deadline is not None and time.perf_counter() > deadline:
-                break
-            iteration += 1
-            # q_rand <- RandomPoint(C), with probability goal_bias the goal itself.
-            to_goal = self.goal_bias > 0 and rng.random() < self.goal_bias
-            if to_goal:
-                qx, qy = goal_xy
-            else:
-                qx, qy = rng.uniform(xmin, xmax), rng.uniform(ymin, ymax)
-            # q_near <- NearestNode(q_rand, G), in (x, y), skipping retired nodes.
-            near = tree.nearest(qx, qy)
-            if near < 0:
-                exhausted = True  # every node is spent: no chain of primitives can grow further
-                break
-            # feasible_prim <- CollisionCheck(q_near, prim, obs), once per node.
-            free = tree.free_mask(near)
-            if free is None:
-                free = self._check(world, pset, tree.poses[near], margin)
-                tree.set_free(near, free)
-                stats.collision_checks += len(pset)
-            candidates = free & ~tree.used[near] if self.no_repeat else free
-            if not np.any(candidates):
-                if self.retire_exhausted:
-                    tree.retire(near)
-                continue
-            # poses <- Transform(q_near, feasible_prim); q_new <- ClosestPose(poses, q_rand).
-            idx = np.flatnonzero(candidates)
-            ends = compose(tree.poses[near], pset.ends[idx])
-            dist = np.hypot(ends[:, 0] - qx, ends[:, 1] - qy)
-            if to_goal and use_heading:
-                dist = dist + self.heading_weight * np.abs(wrap_angle(ends[:, 2] - goal.yaw))
-            order = np.argsort(dist, kind="stable")
-            new = -1
-            for j in order:
-                p = int(idx[j])
-                if self.no_repeat:
-                    tree.used[near, p] = True
-                if seen is not None:
-                    key = _pose_key(ends[j])
-                    if key in seen:
-                        continue  # another branch already reached this pose
-                    seen.add(key)
-                # Extend(G, q_near, q_new).
-                new = tree.add(ends[j], near, p, pset.costs[p])
-                break
-            if self.retire_exhausted and self.no_repeat and not np.any(free & ~tree.used[near]):
-                tree.retire(near)
-            if new >= 0 and goal.contains(ends[j][None])[0]:
-                if best < 0 or tree.costs[new] < tree.costs[best]:
-                    best = new
-
-        frozen = tree.freeze()
-        stats.iterations = iteration
-        stats.nodes = len(frozen)
+        n = int(counters[kernels.C_NODES])
+        frozen = state.freeze(n)
+        best = int(counters[kernels.C_BEST])
+        stats.iterations = int(counters[kernels.C_ITER])
+        stats.nodes = n
+        stats.collision_checks = int(counters[kernels.C_CHECKS])
         stats.time_s = time.perf_counter() - t0
         if best < 0:
             why = "no node reached the goal region within the budget"
-            if exhausted:
+            if counters[kernels.C_EXHAUSTED]:
                 why = "every chain of primitives from the start is blocked before the goal (tree exhausted)"
             return PlanResult(Status.NOT_FOUND, None, frozen, stats, goal, pset, why)
         chain = frozen.branch(best)
         path = Path(problem.start.copy(), pset, frozen.primitives[chain[1:]], frozen.poses[chain])
         return PlanResult(Status.FOUND, path, frozen, stats, goal, pset)
 
-    @staticmethod
-    def _check(world, pset, pose: np.ndarray, margin: float) -> np.ndarray:
-        """Which primitives are certified collision-free from ``pose``, shape (P,) bool."""
-        samples = compose(pose, pset.samples)
-        clear = world.is_clear(samples[..., :2].reshape(-1, 2), margin, near=(pose[0], pose[1], pset.reach))
-        return clear.reshape(len(pset), -1).all(axis=1)
+
+def _rng_state(seed: int) -> np.ndarray:
+    """The xoshiro128** state for ``seed``: four 32-bit words from numpy's SeedSequence."""
+    words = np.random.SeedSequence(seed).generate_state(4, dtype=np.uint32).astype(np.uint64)
+    if not words.any():
+        words[0] = 1  # the all-zero state is a fixed point
+    return words
 
 
-def _pose_key(pose: np.ndarray) -> tuple[int, int, int]:
-    q = np.rint(np.asarray(pose) / _POSE_RESOLUTION).astype(np.int64)
-    # -pi and pi are the same heading.
-    half_turn = round(np.pi / _POSE_RESOLUTION)
-    yaw = int(q[2]) if int(q[2]) != half_turn else -half_turn
-    return int(q[0]), int(q[1]), yaw
+@dataclass(frozen=True, eq=False)
+class _PsetArrays:
+    """A primitive set's arrays, contiguous and typed for the kernels (cached per set)."""
+
+    ends: np.ndarray
+    samples: np.ndarray
+    counts: np.ndarray
+    costs: np.ndarray
+
+    @classmethod
+    def of(cls, pset) -> _PsetArrays:
+        cached = pset.__dict__.get("_kernel_arrays")
+        if cached is None:
+            cached = cls(
+                np.ascontiguousarray(pset.ends, dtype=np.float64),
+                np.ascontiguousarray(pset.samples, dtype=np.float64),
+                np.ascontiguousarray(pset.counts, dtype=np.int64),
+                np.ascontiguousarray(pset.costs, dtype=np.float64),
+            )
+            pset.__dict__["_kernel_arrays"] = cached
+        return cached
 
 
-class _GrowingTree:
-    """Growable flat arrays for the tree, plus per-node expansion bookkeeping."""
+class _TreeState:
+    """The tree, the nearest-node quadtree and the duplicate table, as growable flat arrays."""
 
-    def __init__(self, root: np.ndarray, n_primitives: int, capacity: int = 1024) -> None:
-        self.n = 1
-        self.poses = np.zeros((capacity, 3))
-        self.parents = np.full(capacity, -1, dtype=np.int64)
-        self.prims = np.full(capacity, -1, dtype=np.int64)
-        self.costs = np.zeros(capacity)
-        self.used = np.zeros((capacity, n_primitives), dtype=bool)
-        self.free = np.zeros((capacity, n_primitives), dtype=bool)
-        self.checked = np.zeros(capacity, dtype=bool)
-        # Added to the squared distance in the nearest search: inf removes a node from it.
-        self.penalty = np.zeros(capacity)
+    def __init__(self, root: np.ndarray, n_primitives: int, max_iterations: int) -> None:
+        cap = min(max_iterations + 1, 4096)
+        self.poses = np.zeros((cap, 3))
+        self.parents = np.full(cap, -1, dtype=np.int64)
+        self.prims = np.full(cap, -1, dtype=np.int64)
+        self.costs = np.zeros(cap)
+        self.used = np.zeros((cap, n_primitives), dtype=np.bool_)
+        self.free = np.zeros((cap, n_primitives), dtype=np.bool_)
+        self.checked = np.zeros(cap, dtype=np.bool_)
+        self.qt_next = np.full(cap, -1, dtype=np.int64)
+        self.qt_prev = np.full(cap, -1, dtype=np.int64)
+        self.qt_leaf = np.full(cap, -1, dtype=np.int64)
+        self.table = np.full(_table_size(cap), -1, dtype=np.int64)
+        # Quadtree depth from the budget: about 4 nodes a leaf when the budget is spent. The
+        # depth changes speed only, never the answer (the search is exact).
+        depth = int(min(10, max(2, math.ceil(math.log(max(max_iterations, 16) / 4.0, 4)))))
+        self.qt = np.zeros(5)
+        self.qt_counts = np.zeros(((1 << (2 * (depth + 1))) - 1) // 3, dtype=np.int64)
+        self.qt_head = np.full(1 << (2 * depth), -1, dtype=np.int64)
+        self.qt_stack = np.zeros((4 * depth + 8, 3), dtype=np.int64)
+        self._depth = depth
         self.poses[0] = root
 
-    def _grow(self) -> None:
-        for name in ("poses", "parents", "prims", "costs", "used", "free", "checked", "penalty"):
-            arr = getattr(self, name)
-            bigger = np.zeros((2 * len(arr), *arr.shape[1:]), dtype=arr.dtype)
-            bigger[: len(arr)] = arr
-            setattr(self, name, bigger)
+    def place(self, bounds: np.ndarray) -> None:
+        """Set the quadtree over ``bounds`` and insert the root."""
+        from .._core import kernels
 
-    def add(self, pose: np.ndarray, parent: int, primitive: int, cost: float) -> int:
-        if self.n == len(self.poses):
-            self._grow()
-        i = self.n
-        self.poses[i] = pose
-        self.parents[i] = parent
-        self.prims[i] = primitive
-        self.costs[i] = self.costs[parent] + cost
-        self.n += 1
-        return i
-
-    def nearest(self, x: float, y: float) -> int:
-        n = self.n
-        d = (self.poses[:n, 0] - x) ** 2 + (self.poses[:n, 1] - y) ** 2 + self.penalty[:n]
-        i = int(np.argmin(d))
-        return i if np.isfinite(d[i]) else -1
-
-    def free_mask(self, node: int) -> np.ndarray | None:
-        return self.free[node] if self.checked[node] else None
-
-    def set_free(self, node: int, free: np.ndarray) -> None:
-        self.free[node] = free
-        self.checked[node] = True
-
-    def retire(self, node: int) -> None:
-        self.penalty[node] = np.inf
-
-    def freeze(self) -> Tree:
-        n = self.n
-        return Tree(
-            self.poses[:n].copy(),
-            self.parents[:n].copy(),
-            self.prims[:n].copy(),
-            self.costs[:n].copy(),
+        self.qt[:] = [bounds[0], bounds[2], bounds[1] - bounds[0], bounds[3] - bounds[2], self._depth]
+        kernels.qt_insert(0, self.poses[0, 0], self.poses[0, 1], self.qt, self.qt_counts, self.qt_head,
+                          self.qt_next, self.qt_prev, self.qt_leaf)  # fmt: skip
+        kernels.hash_find_or_add(
+            self.poses[0, 0], self.poses[0, 1], self.poses[0, 2], 0, self.table, self.poses
         )
+
+    def reserve(self, n: int, n_nodes: int) -> None:
+        """Make room for ``n`` nodes in every per-node array; ``n_nodes`` are in use."""
+        from .._core import kernels
+
+        cap = len(self.poses)
+        if n <= cap:
+            return
+        new_cap = max(n, 2 * cap)
+        for name, fill in (("poses", 0.0), ("parents", -1), ("prims", -1), ("costs", 0.0), ("used", False),
+                           ("free", False), ("checked", False), ("qt_next", -1), ("qt_prev", -1),
+                           ("qt_leaf", -1)):  # fmt: skip
+            old = getattr(self, name)
+            grown = np.full((new_cap, *old.shape[1:]), fill, dtype=old.dtype)
+            grown[:cap] = old
+            setattr(self, name, grown)
+        if len(self.table) < _table_size(new_cap):
+            self.table = np.full(_table_size(new_cap), -1, dtype=np.int64)
+            kernels.hash_rebuild(self.table, self.poses, n_nodes)
+
+    def arrays(self) -> tuple:
+        return (
+            self.poses, self.parents, self.prims, self.costs, self.used, self.free, self.checked,
+            self.qt, self.qt_counts, self.qt_head, self.qt_next, self.qt_prev, self.qt_leaf, self.qt_stack,
+            self.table,
+        )  # fmt: skip
+
+    def freeze(self, n: int = 1) -> Tree:
+        return Tree(
+            self.poses[:n].copy(), self.parents[:n].copy(), self.prims[:n].copy(), self.costs[:n].copy()
+        )
+
+
+def _table_size(capacity: int) -> int:
+    """A power of two at least twice ``capacity``: open addressing stays short."""
+    return 1 << max(4, (2 * capacity - 1).bit_length())

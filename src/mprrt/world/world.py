@@ -200,6 +200,21 @@ class World:
             clear = np.where(inside, -np.abs(clear), clear)
         return clear
 
+    def collision_index(self, margin: float):
+        """The planner's edge grid for clearance queries at ``margin`` (built once, then cached).
+
+        Returns
+        -------
+        mprrt.world.index.CollisionIndex
+        """
+        from .index import build_index
+
+        key = float(margin)
+        cache = self.__dict__.setdefault("_indexes", {})
+        if key not in cache:
+            cache[key] = build_index(self, key)
+        return cache[key]
+
     def to_dict(self) -> dict:
         """The world in the map-file field names (see :func:`mprrt.world.load_map`)."""
         doc: dict = {"name": self.name, "bounds": self.bounds.tolist()}

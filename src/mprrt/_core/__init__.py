@@ -1,0 +1,88 @@
+"""The compiled planning core (numba). Import it only when planning: it loads numba.
+
+:func:`warmup` compiles every kernel ahead of time, so that planners and benchmarks report
+compile time apart from planning time. Compiled code is cached on disk; when the package's own
+folder cannot take the cache, a user cache folder (or a temporary one) is used instead.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+import time
+from pathlib import Path
+
+__all__ = ["warmup"]
+
+
+def _writable(folder: Path) -> bool:
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        probe = folder / f".mprrt-probe-{os.getpid()}"
+        probe.write_bytes(b"")
+        probe.unlink()
+        return True
+    except OSError:
+        return False
+
+
+def _choose_cache_dir() -> None:
+    """Point numba at a cache folder it can write, unless the user chose one."""
+    if os.environ.get("NUMBA_CACHE_DIR"):
+        if _writable(Path(os.environ["NUMBA_CACHE_DIR"])):
+            return
+    elif _writable(Path(__file__).parent / "__pycache__"):
+        return
+    for candidate in (
+        Path.home() / ".cache" / "mprrt" / "numba",
+        Path(tempfile.gettempdir()) / "mprrt-numba",
+    ):
+        if _writable(candidate):
+            os.environ["NUMBA_CACHE_DIR"] = str(candidate)
+            return
+
+
+_choose_cache_dir()
+
+from . import kernels  # noqa: E402  (after the cache folder is chosen)
+
+_compiled = False
+
+
+def warmup() -> float:
+    """Compile (or load from the cache) every kernel; returns the seconds it took.
+
+    Later calls return at once. Planning calls it before starting its clock.
+
+    Examples
+    --------
+    >>> seconds = warmup()
+    >>> warmup() == 0.0
+    True
+    """
+    global _compiled
+    if _compiled:
+        return 0.0
+    t0 = time.perf_counter()
+    # A tiny problem with every kind of obstacle runs each kernel once, with the argument types
+    # the planner uses.
+    from ..planning.problem import Problem
+    from ..planning.rrt import MotionPrimitiveRRT
+    from ..primitives import MotionPrimitive, PrimitiveSet
+    from ..world import Wall, World
+
+    world = World([0, 4, 0, 4], [Wall([[2, 0.5], [2, 1.5]], 0.05)], [[[3, 3], [3.5, 3], [3.5, 3.5]]])
+    pset = PrimitiveSet([MotionPrimitive.arc("s", 0.0, 0.3), MotionPrimitive.arc("l", 2.0, 0.3)], "warmup")
+    problem = Problem(world, pset, [1, 1, 0], [3, 1], robot_radius=0.2)
+    _compiled = True  # solve() calls warmup(): do not recurse
+    try:
+        for planner in (MotionPrimitiveRRT(), MotionPrimitiveRRT.faithful()):
+            planner.solve(problem, max_iterations=3000, seed=0, keep_going=True)
+        problem.world.collision_index(problem.margin).is_clear([[1.0, 1.0]])
+        import numpy as np
+
+        kernels.hash_rebuild(np.full(8, -1, dtype=np.int64), np.zeros((2, 3)), 2)
+    except BaseException:
+        _compiled = False
+        raise
+    return time.perf_counter() - t0

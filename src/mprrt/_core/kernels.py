@@ -1,0 +1,613 @@
+"""Numba kernels of the planning core: plain functions over flat float64/int64 arrays.
+
+Everything lives in this one module on purpose: numba's on-disk cache invalidates a function
+when *its* source file changes, not when a callee in another file does, so keeping callers and
+callees together means a stale cache can never mix old and new code.
+
+The same code runs interpreted under ``NUMBA_DISABLE_JIT=1`` and gives bit-identical results:
+the random stream is a xoshiro128** generator on 32-bit words held in uint64 (no overflow in
+either mode), math uses ``math.sin``/``math.cos``/``math.sqrt`` (the same libm calls in both), and
+rounding uses ``math.floor``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+_MASK32 = np.uint64(0xFFFFFFFF)
+_U1 = np.uint64(1)
+_U5 = np.uint64(5)
+_U6 = np.uint64(6)
+_U7 = np.uint64(7)
+_U9 = np.uint64(9)
+_U11 = np.uint64(11)
+_U25 = np.uint64(25)
+_U32 = np.uint64(32)
+_TWO_PI = 2.0 * math.pi
+_POSE_QUANTUM = 1e-4  # poses closer than this count as one for duplicate pruning
+_HALF_TURN_Q = int(math.floor(math.pi / _POSE_QUANTUM + 0.5))
+
+# Indices into the int64 ``counters`` array shared between Python and the kernel.
+C_NODES, C_ITER, C_BEST, C_EXHAUSTED, C_CHECKS, C_ACTIVE = 0, 1, 2, 3, 4, 5
+N_COUNTERS = 6
+
+
+# --- random numbers: xoshiro128** (Blackman and Vigna), 32-bit words ---------------------------
+
+
+@njit(cache=True)
+def _rotl32(x, k):
+    return ((x << k) | (x >> (_U32 - k))) & _MASK32
+
+
+@njit(cache=True)
+def rng_next32(s):
+    """Next 32-bit output of the xoshiro128** state ``s`` (uint64[4] holding 32-bit words)."""
+    result = (_rotl32((s[1] * _U5) & _MASK32, _U7) * _U9) & _MASK32
+    t = (s[1] << _U9) & _MASK32
+    s[2] ^= s[0]
+    s[3] ^= s[1]
+    s[1] ^= s[2]
+    s[0] ^= s[3]
+    s[2] ^= t
+    s[3] = _rotl32(s[3], _U11)
+    return result
+
+
+@njit(cache=True)
+def rng_uniform(s):
+    """A double in [0, 1) with 53 random bits."""
+    a = float(rng_next32(s) >> _U5)  # 27 bits
+    b = float(rng_next32(s) >> _U6)  # 26 bits
+    return (a * 67108864.0 + b) / 9007199254740992.0
+
+
+# --- SE(2) ---------------------------------------------------------------------------------------
+
+
+@njit(cache=True)
+def wrap(a):
+    w = (a + math.pi) % _TWO_PI - math.pi
+    if w >= math.pi:
+        w -= _TWO_PI
+    return w
+
+
+# --- collision checking against an edge grid -----------------------------------------------------
+
+
+@njit(cache=True)
+def point_segment_distance(px, py, ax, ay, bx, by):
+    dx = bx - ax
+    dy = by - ay
+    qx = px - ax
+    qy = py - ay
+    dd = dx * dx + dy * dy
+    t = 0.0
+    if dd > 0.0:
+        t = (qx * dx + qy * dy) / dd
+        if t < 0.0:
+            t = 0.0
+        elif t > 1.0:
+            t = 1.0
+    rx = qx - t * dx
+    ry = qy - t * dy
+    return math.sqrt(rx * rx + ry * ry)
+
+
+@njit(cache=True)
+def point_in_polygon(px, py, edges, first, last):
+    """Even-odd test of (px, py) against the closed boundary ``edges[first:last]``."""
+    inside = False
+    for e in range(first, last):
+        ay = edges[e, 1]
+        by = edges[e, 3]
+        if (ay > py) != (by > py):
+            ax = edges[e, 0]
+            bx = edges[e, 2]
+            if px < ax + (py - ay) * (bx - ax) / (by - ay):
+                inside = not inside
+    return inside
+
+
+@njit(cache=True)
+def point_clear(
+    px,
+    py,
+    margin,
+    bounds,
+    grid,
+    cell_start,
+    cell_edges,
+    edges,
+    offsets,
+    cell_blocked,
+    cell_poly_start,
+    cell_polys,
+    poly_start,
+    poly_edges,
+):
+    """True when the clearance at (px, py) is at least ``margin`` (exact, like World.is_clear)."""
+    if (
+        px - bounds[0] < margin
+        or bounds[1] - px < margin
+        or py - bounds[2] < margin
+        or bounds[3] - py < margin
+    ):
+        return False
+    nx = int(grid[3])
+    ny = int(grid[4])
+    ix = int((px - grid[0]) / grid[2])
+    iy = int((py - grid[1]) / grid[2])
+    ix = min(max(ix, 0), nx - 1)
+    iy = min(max(iy, 0), ny - 1)
+    cell = iy * nx + ix
+    if cell_blocked[cell]:
+        return False
+    for k in range(cell_start[cell], cell_start[cell + 1]):
+        e = cell_edges[k]
+        d = point_segment_distance(px, py, edges[e, 0], edges[e, 1], edges[e, 2], edges[e, 3]) - offsets[e]
+        if d < margin:
+            return False
+    for k in range(cell_poly_start[cell], cell_poly_start[cell + 1]):
+        p = cell_polys[k]
+        if point_in_polygon(px, py, poly_edges, poly_start[p], poly_start[p + 1]):
+            return False
+    return True
+
+
+@njit(cache=True)
+def primitive_free(
+    x,
+    y,
+    th,
+    p,
+    samples,
+    counts,
+    margin,
+    bounds,
+    grid,
+    cell_start,
+    cell_edges,
+    edges,
+    offsets,
+    cell_blocked,
+    cell_poly_start,
+    cell_polys,
+    poly_start,
+    poly_edges,
+):
+    """True when every sample of primitive ``p`` applied at (x, y, th) is clear by ``margin``."""
+    c = math.cos(th)
+    s = math.sin(th)
+    # From the end backwards: the far end is where a motion usually meets a wall.
+    for k in range(counts[p] - 1, -1, -1):
+        lx = samples[p, k, 0]
+        ly = samples[p, k, 1]
+        if not point_clear(
+            x + c * lx - s * ly,
+            y + s * lx + c * ly,
+            margin,
+            bounds,
+            grid,
+            cell_start,
+            cell_edges,
+            edges,
+            offsets,
+            cell_blocked,
+            cell_poly_start,
+            cell_polys,
+            poly_start,
+            poly_edges,
+        ):
+            return False
+    return True
+
+
+@njit(cache=True)
+def clear_points(
+    points,
+    margin,
+    bounds,
+    grid,
+    cell_start,
+    cell_edges,
+    edges,
+    offsets,
+    cell_blocked,
+    cell_poly_start,
+    cell_polys,
+    poly_start,
+    poly_edges,
+):
+    """Vector form of :func:`point_clear`, for tests and the problem check."""
+    out = np.zeros(points.shape[0], dtype=np.bool_)
+    for i in range(points.shape[0]):
+        out[i] = point_clear(
+            points[i, 0],
+            points[i, 1],
+            margin,
+            bounds,
+            grid,
+            cell_start,
+            cell_edges,
+            edges,
+            offsets,
+            cell_blocked,
+            cell_poly_start,
+            cell_polys,
+            poly_start,
+            poly_edges,
+        )
+    return out
+
+
+# --- nearest node: an implicit quadtree with per-cell counts ------------------------------------
+#
+# Level l has 2^l x 2^l cells over the bounds; counts[off(l) + iy * 2^l + ix] is the number of
+# active nodes in a cell. Leaves (level D) hold doubly linked lists of their nodes. A query
+# descends depth-first, nearest child first, pruning empty cells and cells farther than the best
+# node so far. Insertion and removal touch one cell per level: O(D). Empty regions of the map
+# cost nothing, unlike a uniform grid whose ring search must cross them.
+
+
+@njit(cache=True)
+def _level_offset(level):
+    return ((1 << (2 * level)) - 1) // 3  # 1 + 4 + ... + 4^(level-1)
+
+
+@njit(cache=True)
+def _leaf_of(x, y, qt):
+    depth = int(qt[4])
+    side = 1 << depth
+    ix = int((x - qt[0]) / qt[2] * side)
+    iy = int((y - qt[1]) / qt[3] * side)
+    ix = min(max(ix, 0), side - 1)
+    iy = min(max(iy, 0), side - 1)
+    return ix, iy
+
+
+@njit(cache=True)
+def qt_insert(node, x, y, qt, counts, head, nxt, prv, leaf_of):
+    depth = int(qt[4])
+    ix, iy = _leaf_of(x, y, qt)
+    for level in range(depth + 1):
+        shift = depth - level
+        counts[_level_offset(level) + (iy >> shift) * (1 << level) + (ix >> shift)] += 1
+    leaf = iy * (1 << depth) + ix
+    leaf_of[node] = leaf
+    prv[node] = -1
+    nxt[node] = head[leaf]
+    if head[leaf] >= 0:
+        prv[head[leaf]] = node
+    head[leaf] = node
+
+
+@njit(cache=True)
+def qt_remove(node, qt, counts, head, nxt, prv, leaf_of):
+    depth = int(qt[4])
+    leaf = leaf_of[node]
+    if leaf < 0:
+        return
+    side = 1 << depth
+    ix = leaf % side
+    iy = leaf // side
+    for level in range(depth + 1):
+        shift = depth - level
+        counts[_level_offset(level) + (iy >> shift) * (1 << level) + (ix >> shift)] -= 1
+    if prv[node] >= 0:
+        nxt[prv[node]] = nxt[node]
+    else:
+        head[leaf] = nxt[node]
+    if nxt[node] >= 0:
+        prv[nxt[node]] = prv[node]
+    leaf_of[node] = -1
+
+
+@njit(cache=True)
+def _cell_dist2(qx, qy, level, ix, iy, qt):
+    side = float(1 << level)
+    x0 = qt[0] + qt[2] * ix / side
+    x1 = qt[0] + qt[2] * (ix + 1) / side
+    y0 = qt[1] + qt[3] * iy / side
+    y1 = qt[1] + qt[3] * (iy + 1) / side
+    dx = max(x0 - qx, 0.0, qx - x1)
+    dy = max(y0 - qy, 0.0, qy - y1)
+    return dx * dx + dy * dy
+
+
+@njit(cache=True)
+def qt_nearest(qx, qy, poses, qt, counts, head, nxt, stack, order, dists):
+    """Index of the active node nearest to (qx, qy), lowest index on ties; -1 if none.
+
+    Returns exactly what a linear scan's argmin over the active nodes returns. ``stack``
+    (4 * depth + 8, 3), ``order`` (4,) int and ``dists`` (4,) are scratch space.
+    """
+    if counts[0] == 0:
+        return -1
+    depth = int(qt[4])
+    best = np.inf
+    best_i = -1
+    # stack rows: level, ix, iy; a cell is searched when it may hold a node at <= best.
+    stack[0, 0] = 0
+    stack[0, 1] = 0
+    stack[0, 2] = 0
+    top = 1
+    while top > 0:
+        top -= 1
+        level = stack[top, 0]
+        ix = stack[top, 1]
+        iy = stack[top, 2]
+        # 1e-12 of slack keeps cells whose computed bounds round a hair past a node.
+        if _cell_dist2(qx, qy, level, ix, iy, qt) > best + 1e-12:
+            continue
+        if level == depth:
+            node = head[iy * (1 << depth) + ix]
+            while node >= 0:
+                dx = poses[node, 0] - qx
+                dy = poses[node, 1] - qy
+                d = dx * dx + dy * dy
+                if d < best or (d == best and node < best_i):
+                    best = d
+                    best_i = node
+                node = nxt[node]
+            continue
+        child = level + 1
+        base = _level_offset(child)
+        n = 0
+        for k in range(4):
+            cx = 2 * ix + (k & 1)
+            cy = 2 * iy + (k >> 1)
+            if counts[base + cy * (1 << child) + cx] > 0:
+                order[n] = k
+                dists[n] = _cell_dist2(qx, qy, child, cx, cy, qt)
+                n += 1
+        # Push the farthest first so that the nearest child is searched first.
+        for a in range(n):
+            far = a
+            for b in range(a + 1, n):
+                if dists[b] > dists[far]:
+                    far = b
+            tmp_d = dists[a]
+            dists[a] = dists[far]
+            dists[far] = tmp_d
+            tmp_o = order[a]
+            order[a] = order[far]
+            order[far] = tmp_o
+            k = order[a]
+            stack[top, 0] = child
+            stack[top, 1] = 2 * ix + (k & 1)
+            stack[top, 2] = 2 * iy + (k >> 1)
+            top += 1
+    return best_i
+
+
+# --- duplicate poses: open addressing over quantised poses -----------------------------------------
+
+
+@njit(cache=True)
+def _pose_keys(x, y, yaw):
+    kx = int(math.floor(x / _POSE_QUANTUM + 0.5))
+    ky = int(math.floor(y / _POSE_QUANTUM + 0.5))
+    kt = int(math.floor(yaw / _POSE_QUANTUM + 0.5))
+    if kt == _HALF_TURN_Q:  # -pi and pi are one heading
+        kt = -_HALF_TURN_Q
+    return kx, ky, kt
+
+
+@njit(cache=True)
+def _slot(kx, ky, kt, mask):
+    return ((kx * 73856093) ^ (ky * 19349663) ^ (kt * 83492791)) & mask
+
+
+@njit(cache=True)
+def hash_find_or_add(x, y, yaw, node, table, poses):
+    """If a node with the same quantised pose is in ``table`` return it; else add ``node``, return -1."""
+    mask = table.shape[0] - 1
+    kx, ky, kt = _pose_keys(x, y, yaw)
+    i = _slot(kx, ky, kt, mask)
+    while table[i] >= 0:
+        other = table[i]
+        ox, oy, ot = _pose_keys(poses[other, 0], poses[other, 1], poses[other, 2])
+        if ox == kx and oy == ky and ot == kt:
+            return other
+        i = (i + 1) & mask
+    table[i] = node
+    return -1
+
+
+@njit(cache=True)
+def hash_rebuild(table, poses, n):
+    table[:] = -1
+    for node in range(n):
+        hash_find_or_add(poses[node, 0], poses[node, 1], poses[node, 2], node, table, poses)
+
+
+# --- the RRT loop ----------------------------------------------------------------------------------
+
+
+@njit(cache=True)
+def rrt_iterate(
+    max_iteration,
+    keep_going,
+    bounds,
+    goal,
+    goal_bias,
+    heading_weight,
+    no_repeat,
+    retire,
+    prune,
+    ends,
+    samples,
+    counts,
+    costs,
+    margin,
+    grid,
+    cell_start,
+    cell_edges,
+    edges,
+    offsets,
+    cell_blocked,
+    cell_poly_start,
+    cell_polys,
+    poly_start,
+    poly_edges,
+    rng,
+    counters,
+    poses,
+    parents,
+    prims,
+    node_costs,
+    used,
+    free,
+    checked,
+    qt,
+    qt_counts,
+    qt_head,
+    qt_next,
+    qt_prev,
+    qt_leaf,
+    qt_stack,
+    table,
+):
+    """Run Motion-Primitives-RRT iterations until ``counters[C_ITER] == max_iteration`` or a stop.
+
+    ``goal`` is ``[x, y, tolerance, has_yaw, yaw, yaw_tolerance]``. All state lives in the
+    arrays, so a run can be continued by calling again with a larger ``max_iteration``; arrays
+    must have room for ``max_iteration - counters[C_ITER]`` more nodes.
+    """
+    n_prims = ends.shape[0]
+    cand = np.empty(n_prims, dtype=np.int64)
+    cand_d = np.empty(n_prims)
+    cand_x = np.empty(n_prims)
+    cand_y = np.empty(n_prims)
+    cand_t = np.empty(n_prims)
+    order = np.empty(4, dtype=np.int64)
+    dists = np.empty(4)
+    gx = goal[0]
+    gy = goal[1]
+    tol2 = goal[2] * goal[2]
+    has_yaw = goal[3] > 0.0
+    use_heading = has_yaw and heading_weight > 0.0
+    while counters[C_ITER] < max_iteration:
+        if counters[C_BEST] >= 0 and not keep_going:
+            break
+        counters[C_ITER] += 1
+        # q_rand <- RandomPoint(C); with probability goal_bias the goal itself.
+        to_goal = False
+        if goal_bias > 0.0:
+            to_goal = rng_uniform(rng) < goal_bias
+        if to_goal:
+            qx = gx
+            qy = gy
+        else:
+            qx = bounds[0] + (bounds[1] - bounds[0]) * rng_uniform(rng)
+            qy = bounds[2] + (bounds[3] - bounds[2]) * rng_uniform(rng)
+        # q_near <- NearestNode(q_rand, G), over the nodes that can still grow.
+        near = qt_nearest(qx, qy, poses, qt, qt_counts, qt_head, qt_next, qt_stack, order, dists)
+        if near < 0:
+            counters[C_EXHAUSTED] = 1
+            break
+        x = poses[near, 0]
+        y = poses[near, 1]
+        th = poses[near, 2]
+        # feasible_prim <- CollisionCheck(q_near, prim, obs), once per node.
+        if not checked[near]:
+            for p in range(n_prims):
+                free[near, p] = primitive_free(
+                    x,
+                    y,
+                    th,
+                    p,
+                    samples,
+                    counts,
+                    margin,
+                    bounds,
+                    grid,
+                    cell_start,
+                    cell_edges,
+                    edges,
+                    offsets,
+                    cell_blocked,
+                    cell_poly_start,
+                    cell_polys,
+                    poly_start,
+                    poly_edges,
+                )
+            checked[near] = True
+            counters[C_CHECKS] += n_prims
+        # poses <- Transform(q_near, feasible_prim), with their distances to q_rand.
+        c = math.cos(th)
+        s = math.sin(th)
+        n_cand = 0
+        for p in range(n_prims):
+            if free[near, p] and not (no_repeat and used[near, p]):
+                ex = x + c * ends[p, 0] - s * ends[p, 1]
+                ey = y + s * ends[p, 0] + c * ends[p, 1]
+                et = wrap(th + ends[p, 2])
+                d = math.sqrt((ex - qx) * (ex - qx) + (ey - qy) * (ey - qy))
+                if to_goal and use_heading:
+                    d += heading_weight * abs(wrap(et - goal[4]))
+                cand[n_cand] = p
+                cand_d[n_cand] = d
+                cand_x[n_cand] = ex
+                cand_y[n_cand] = ey
+                cand_t[n_cand] = et
+                n_cand += 1
+        if n_cand == 0:
+            if retire:
+                qt_remove(near, qt, qt_counts, qt_head, qt_next, qt_prev, qt_leaf)
+                counters[C_ACTIVE] -= 1
+            continue
+        # q_new <- ClosestPose(poses, q_rand); a pose already in the tree yields to the next.
+        new = -1
+        for _ in range(n_cand):
+            j = -1
+            for k in range(n_cand):
+                if cand[k] >= 0 and (j < 0 or cand_d[k] < cand_d[j]):
+                    j = k
+            p = cand[j]
+            cand[j] = -1
+            if no_repeat:
+                used[near, p] = True
+            n = counters[C_NODES]
+            if prune:
+                poses[n, 0] = cand_x[j]
+                poses[n, 1] = cand_y[j]
+                poses[n, 2] = cand_t[j]
+                if hash_find_or_add(cand_x[j], cand_y[j], cand_t[j], n, table, poses) >= 0:
+                    continue
+            # Extend(G, q_near, q_new).
+            poses[n, 0] = cand_x[j]
+            poses[n, 1] = cand_y[j]
+            poses[n, 2] = cand_t[j]
+            parents[n] = near
+            prims[n] = p
+            node_costs[n] = node_costs[near] + costs[p]
+            counters[C_NODES] = n + 1
+            qt_insert(n, cand_x[j], cand_y[j], qt, qt_counts, qt_head, qt_next, qt_prev, qt_leaf)
+            counters[C_ACTIVE] += 1
+            new = n
+            break
+        if retire and no_repeat:
+            spent = True
+            for p in range(n_prims):
+                if free[near, p] and not used[near, p]:
+                    spent = False
+                    break
+            if spent:
+                qt_remove(near, qt, qt_counts, qt_head, qt_next, qt_prev, qt_leaf)
+                counters[C_ACTIVE] -= 1
+        if new >= 0:
+            dx = poses[new, 0] - gx
+            dy = poses[new, 1] - gy
+            inside = dx * dx + dy * dy <= tol2
+            if inside and has_yaw:
+                inside = abs(wrap(poses[new, 2] - goal[4])) <= goal[5]
+            if inside:
+                best = counters[C_BEST]
+                if best < 0 or node_costs[new] < node_costs[best]:
+                    counters[C_BEST] = new

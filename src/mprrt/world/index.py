@@ -1,0 +1,169 @@
+"""A uniform grid over the world listing, per cell, the obstacle edges that matter there.
+
+The planner's compiled checker asks one question: is the clearance at a point at least the
+margin? Only edges closer than the margin (plus their half-width) to a point's cell can say
+no, so each cell lists exactly those, found once with a shapely STRtree. The check stays exact
+(the same answer as :meth:`World.is_clear`), with no grid error to add to the margin.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import shapely
+
+__all__ = ["CollisionIndex", "build_index"]
+
+# Keep the grid below this many cells; finer cells list fewer edges each.
+_MAX_CELLS = 250_000
+# Slack on the listing test: an extra edge costs a little time, a missing one a wrong answer.
+_SLACK = 1e-9
+
+
+@dataclass(frozen=True, eq=False)
+class CollisionIndex:
+    """Flat arrays for :func:`mprrt._core.kernels.point_clear`; see :func:`build_index`.
+
+    Attributes
+    ----------
+    margin : float
+        The clearance the index answers for.
+    grid : numpy.ndarray, shape (5,)
+        ``[x0, y0, cell, nx, ny]``.
+    cell_start, cell_edges : numpy.ndarray of int
+        CSR lists of edge indices per cell.
+    edges, offsets : numpy.ndarray
+        All obstacle edges ``[ax, ay, bx, by]`` (walls, then polygon boundaries) and the
+        distance to subtract from each (a wall's half-width, 0 for polygons).
+    cell_blocked : numpy.ndarray of bool
+        Cells lying wholly inside a polygon.
+    cell_poly_start, cell_polys : numpy.ndarray of int
+        CSR lists of polygons whose inside test a cell needs.
+    poly_start, poly_edges : numpy.ndarray
+        Each polygon's boundary edges, contiguous.
+    """
+
+    margin: float
+    bounds: np.ndarray
+    grid: np.ndarray
+    cell_start: np.ndarray
+    cell_edges: np.ndarray
+    edges: np.ndarray
+    offsets: np.ndarray
+    cell_blocked: np.ndarray
+    cell_poly_start: np.ndarray
+    cell_polys: np.ndarray
+    poly_start: np.ndarray
+    poly_edges: np.ndarray
+
+    def arrays(self) -> tuple:
+        """The arrays in the order the kernels take them, after ``margin``."""
+        return (
+            self.bounds,
+            self.grid,
+            self.cell_start,
+            self.cell_edges,
+            self.edges,
+            self.offsets,
+            self.cell_blocked,
+            self.cell_poly_start,
+            self.cell_polys,
+            self.poly_start,
+            self.poly_edges,
+        )
+
+    def is_clear(self, points: np.ndarray) -> np.ndarray:
+        """Compiled check of ``points`` (M, 2): True where the clearance is at least ``margin``."""
+        from .._core.kernels import clear_points
+
+        pts = np.ascontiguousarray(points, dtype=np.float64).reshape(-1, 2)
+        return clear_points(pts, self.margin, *self.arrays())
+
+
+def _csr(rows: np.ndarray, cols: np.ndarray, n_rows: int) -> tuple[np.ndarray, np.ndarray]:
+    order = np.lexsort((cols, rows))
+    start = np.zeros(n_rows + 1, dtype=np.int64)
+    np.add.at(start, rows + 1, 1)
+    return np.cumsum(start), cols[order].astype(np.int64)
+
+
+def _edge_geometries(edges: np.ndarray) -> np.ndarray:
+    same = (edges[:, 0] == edges[:, 2]) & (edges[:, 1] == edges[:, 3])
+    geoms = np.empty(len(edges), dtype=object)
+    geoms[same] = shapely.points(edges[same, :2])
+    if np.any(~same):
+        geoms[~same] = shapely.linestrings(edges[~same].reshape(-1, 2, 2))
+    return geoms
+
+
+def build_index(world, margin: float) -> CollisionIndex:
+    """Build the edge grid of ``world`` for clearance queries at ``margin``.
+
+    Parameters
+    ----------
+    world : World
+    margin : float
+        Clearance the planner requires at every sample (robot radius + half the sample step).
+
+    Returns
+    -------
+    CollisionIndex
+    """
+    x0, x1, y0, y1 = (float(v) for v in world.bounds)
+    width, height = x1 - x0, y1 - y0
+    cell = max(margin, math.sqrt(width * height / _MAX_CELLS))
+    nx, ny = max(1, math.ceil(width / cell)), max(1, math.ceil(height / cell))
+    n_cells = nx * ny
+    ix, iy = np.meshgrid(np.arange(nx), np.arange(ny))
+    ix, iy = ix.ravel(), iy.ravel()  # cell index = iy * nx + ix
+    boxes = shapely.box(x0 + ix * cell, y0 + iy * cell, x0 + (ix + 1) * cell, y0 + (iy + 1) * cell)
+
+    n_wall = len(world.wall_segments)
+    edges = np.ascontiguousarray(np.vstack([world.wall_segments, world.polygon_edges]), dtype=np.float64)
+    offsets = np.concatenate([world.wall_half_widths, np.zeros(len(world.polygon_edges))])
+    owner = np.full(len(edges), -1, dtype=np.int64)  # polygon of each edge, -1 for walls
+    for k, first in enumerate(world.polygon_starts):
+        last = world.polygon_starts[k + 1] if k + 1 < len(world.polygon_starts) else len(world.polygon_edges)
+        owner[n_wall + first : n_wall + last] = k
+
+    rows = cols = np.zeros(0, dtype=np.int64)
+    if len(edges):
+        geoms = _edge_geometries(edges)
+        tree = shapely.STRtree(geoms)
+        reach = margin + float(offsets.max()) + _SLACK
+        rows, cols = tree.query(boxes, predicate="dwithin", distance=reach)
+        exact = shapely.distance(boxes[rows], geoms[cols]) - offsets[cols]
+        keep = exact < margin + _SLACK
+        rows, cols = rows[keep], cols[keep]
+    cell_start, cell_edges = _csr(rows, cols, n_cells)
+
+    # Polygons: a cell listing one of a polygon's edges tests points against it; a cell that
+    # lists none of them lies wholly inside or wholly outside, which its centre tells.
+    is_poly = owner[cols] >= 0
+    pairs = np.unique(np.stack([rows[is_poly], owner[cols[is_poly]]], axis=1), axis=0).reshape(-1, 2)
+    cell_poly_start, cell_polys = _csr(pairs[:, 0], pairs[:, 1], n_cells)
+    blocked = np.zeros(n_cells, dtype=bool)
+    cx, cy = x0 + (ix + 0.5) * cell, y0 + (iy + 0.5) * cell
+    for k, poly in enumerate(world.polygons):
+        inside = shapely.contains_xy(shapely.Polygon(poly), cx, cy)
+        tested = np.zeros(n_cells, dtype=bool)
+        tested[pairs[pairs[:, 1] == k, 0]] = True
+        blocked |= inside & ~tested
+    poly_start = np.append(world.polygon_starts, len(world.polygon_edges)).astype(np.int64)
+
+    return CollisionIndex(
+        margin=float(margin),
+        bounds=np.ascontiguousarray(world.bounds, dtype=np.float64),
+        grid=np.array([x0, y0, cell, nx, ny], dtype=np.float64),
+        cell_start=cell_start,
+        cell_edges=cell_edges,
+        edges=edges,
+        offsets=np.ascontiguousarray(offsets, dtype=np.float64),
+        cell_blocked=blocked,
+        cell_poly_start=cell_poly_start,
+        cell_polys=cell_polys,
+        poly_start=poly_start,
+        poly_edges=np.ascontiguousarray(world.polygon_edges, dtype=np.float64),
+    )

@@ -1,0 +1,172 @@
+"""The compiled kernels against their naive twins (tests/naive.py), and JIT against no JIT."""
+
+import json
+import math
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import mprrt
+from helpers import problem_for
+from mprrt._core import kernels, warmup
+from mprrt.planning.rrt import _rng_state
+from mprrt.world import Wall, World
+from naive import Xoshiro128, naive_rrt
+
+
+def test_rng_matches_the_reference_definition():
+    words = _rng_state(12345)
+    ref = Xoshiro128(words)
+    state = words.copy()
+    got = [kernels.rng_next32(state) for _ in range(1000)]
+    assert got == [ref.next32() for _ in range(1000)]
+    u = np.array([kernels.rng_uniform(state) for _ in range(20000)])
+    assert u.min() >= 0 and u.max() < 1 and abs(u.mean() - 0.5) < 0.01
+    assert not np.array_equal(_rng_state(1), _rng_state(2))
+
+
+def random_world(seed):
+    rng = np.random.default_rng(seed)
+    walls = [Wall(rng.uniform(1, 11, (3, 2)), rng.uniform(0.01, 0.3)) for _ in range(4)]
+    polys = []
+    for _ in range(3):
+        c = rng.uniform(2, 10, 2)
+        ang = np.sort(rng.uniform(0, 2 * np.pi, 5))
+        polys.append(c + rng.uniform(0.5, 2.0) * np.stack([np.cos(ang), np.sin(ang)], axis=1))
+    return World([0, 12, 0, 12], walls, polys)
+
+
+@pytest.mark.parametrize("seed", range(4))
+@pytest.mark.parametrize("margin", [0.05, 0.3, 0.7])
+def test_edge_grid_check_matches_exact_clearance(seed, margin):
+    world = random_world(seed)
+    pts = np.random.default_rng(seed + 100).uniform(-0.5, 12.5, (20000, 2))
+    fast = world.collision_index(margin).is_clear(pts)
+    assert np.array_equal(fast, world.clearance(pts) >= margin)
+    assert 0.05 < fast.mean() < 0.95
+
+
+def test_edge_grid_on_the_paper_mazes(maze_small, maze_large):
+    for world in (maze_small, maze_large):
+        lo, hi = world.bounds[[0, 2]], world.bounds[[1, 3]]
+        pts = np.random.default_rng(0).uniform(lo, hi, (50000, 2))
+        assert np.array_equal(world.collision_index(0.525).is_clear(pts), world.clearance(pts) >= 0.525)
+
+
+def test_quadtree_nearest_matches_a_linear_scan():
+    rng = np.random.default_rng(7)
+    n = 3000
+    # Points on a coarse lattice make exact ties, which must go to the lowest index.
+    poses = np.zeros((n, 3))
+    poses[:, :2] = np.round(rng.uniform(0, 10, (n, 2)) * 2) / 2
+    depth = 5
+    qt = np.array([0.0, 0.0, 10.0, 10.0, depth])
+    counts = np.zeros(((1 << (2 * (depth + 1))) - 1) // 3, dtype=np.int64)
+    head = np.full(1 << (2 * depth), -1, dtype=np.int64)
+    nxt, prv, leaf = (np.full(n, -1, dtype=np.int64) for _ in range(3))
+    stack = np.zeros((4 * depth + 8, 3), dtype=np.int64)
+    order, dists = np.zeros(4, dtype=np.int64), np.zeros(4)
+    active = np.zeros(n, dtype=bool)
+    for i in range(n):
+        kernels.qt_insert(i, poses[i, 0], poses[i, 1], qt, counts, head, nxt, prv, leaf)
+        active[i] = True
+        if i % 3 == 2:  # retire some nodes as the planner does
+            j = int(rng.integers(0, i + 1))
+            if active[j]:
+                kernels.qt_remove(j, qt, counts, head, nxt, prv, leaf)
+                active[j] = False
+        q = rng.uniform(-1, 11, 2)
+        d = np.where(active[: i + 1], np.sum((poses[: i + 1, :2] - q) ** 2, axis=1), np.inf)
+        want = int(np.argmin(d)) if np.isfinite(d.min()) else -1
+        assert kernels.qt_nearest(q[0], q[1], poses, qt, counts, head, nxt, stack, order, dists) == want
+    assert counts[0] == active.sum()
+
+
+@pytest.mark.parametrize(
+    "set_name, map_name, options",
+    [
+        ("CAR1", "maze_small", {}),
+        ("TURTLE3", "maze_small", {}),
+        ("CAR3", "maze_large", {"goal_bias": 0.3}),
+        (
+            "TURTLE1",
+            "maze_small",
+            {"no_repeat": False, "retire_exhausted": False, "prune_duplicates": False, "goal_bias": 0.0},
+        ),
+    ],
+)
+def test_compiled_planner_matches_the_naive_planner(set_name, map_name, options, request):
+    world = request.getfixturevalue(map_name)
+    problem = problem_for(world, set_name)
+    planner = mprrt.planning.MotionPrimitiveRRT(**options)
+    res = planner.solve(problem, max_iterations=400, seed=3)
+    poses, parents, prims, best = naive_rrt(
+        problem, _rng_state(3), 400, goal_bias=planner.goal_bias, no_repeat=planner.no_repeat,
+        retire=planner.retire_exhausted, prune=planner.prune_duplicates,
+    )  # fmt: skip
+    assert len(res.tree) == len(poses) > 50
+    assert np.array_equal(res.tree.parents, parents) and np.array_equal(res.tree.primitives, prims)
+    assert np.array_equal(res.tree.poses, poses)
+    assert (res.found and res.path is not None) == (best >= 0)
+
+
+def test_collision_check_of_primitives_matches_naive_loop(maze_small):
+    pset = mprrt.builtin_set("CAR3")
+    problem = mprrt.Problem(maze_small, pset, maze_small.start, maze_small.goal)
+    assert math.isclose(problem.margin, 0.5 + pset.max_step / 2) and pset.max_step <= 0.05
+    index = maze_small.collision_index(problem.margin)
+    rng = np.random.default_rng(5)
+    refused = 0
+    for _ in range(200):
+        x, y, th = *rng.uniform(-9.5, 9.5, 2), rng.uniform(-np.pi, np.pi)
+        for p, prim in enumerate(pset):
+            fast = kernels.primitive_free(
+                x, y, th, p, pset.samples, pset.counts, problem.margin, *index.arrays()
+            )
+            pts = mprrt.se2.compose([x, y, th], prim.samples)[:, :2]
+            naive = bool(np.all(maze_small.clearance(pts) >= problem.margin))
+            assert fast == naive
+            refused += not naive
+    assert 0 < refused < 200 * len(pset)
+
+
+_SCRIPT = """
+import json, sys, mprrt
+w = mprrt.load_map(sys.argv[1])
+p = mprrt.Problem(w, mprrt.builtin_set(sys.argv[2]), w.start, w.goal)
+r = mprrt.plan(p, seed=11, max_iterations=int(sys.argv[3]), keep_going=True)
+print(json.dumps({"poses": r.tree.poses.tolist(), "parents": r.tree.parents.tolist(),
+                  "path": None if r.path is None else r.path.indices.tolist(), "checks": r.stats.collision_checks}))
+"""
+
+
+def _run(env_extra, *args):
+    env = {**os.environ, **env_extra}
+    out = subprocess.run(
+        [sys.executable, "-c", _SCRIPT, *args], capture_output=True, text=True, env=env, check=True
+    )
+    return json.loads(out.stdout)
+
+
+@pytest.mark.parametrize("map_name, set_name", [("maze_small", "CAR1"), ("maze_large", "TURTLE2")])
+def test_no_jit_gives_bit_identical_trees(map_name, set_name):
+    jit = _run({}, map_name, set_name, "1500")
+    interpreted = _run({"NUMBA_DISABLE_JIT": "1"}, map_name, set_name, "1500")
+    assert jit == interpreted  # floats compared exactly, through their shortest repr
+    assert len(jit["poses"]) > 500
+
+
+def test_warmup_compiles_once():
+    warmup()
+    assert warmup() == 0.0
+
+
+def test_unwritable_cache_falls_back(tmp_path):
+    blocker = tmp_path / "file"
+    blocker.write_text("")
+    env = {"NUMBA_CACHE_DIR": str(blocker / "cache")}  # a folder under a file cannot exist
+    out = _run(env, "maze_small", "CAR1", "200")
+    assert len(out["poses"]) > 10
