@@ -13,9 +13,9 @@ os.environ.setdefault("MPLBACKEND", "Agg")
 os.environ["NUMBA_CACHE_DIR"] = tempfile.mkdtemp(prefix="mprrt-numba-test-")
 atexit.register(shutil.rmtree, os.environ["NUMBA_CACHE_DIR"], ignore_errors=True)
 
-import pytest
+import pytest  # noqa: E402  (after the environment is set)
 
-import mprrt
+import mprrt  # noqa: E402
 
 
 @pytest.fixture(scope="session")
