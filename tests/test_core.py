@@ -63,11 +63,12 @@ def test_quadtree_nearest_matches_a_linear_scan():
     poses = np.zeros((n, 3))
     poses[:, :2] = np.round(rng.uniform(0, 10, (n, 2)) * 2) / 2
     depth = 5
-    qt = np.array([0.0, 0.0, 10.0, 10.0, depth])
+    levels = 2.0 ** -np.arange(kernels.QT_LEVELS)
+    qt = np.array([0.0, 0.0, 10.0, 10.0, depth, *(10.0 * levels), *(10.0 * levels)])
     counts = np.zeros(((1 << (2 * (depth + 1))) - 1) // 3, dtype=np.int64)
     head = np.full(1 << (2 * depth), -1, dtype=np.int64)
     nxt, prv, leaf = (np.full(n, -1, dtype=np.int64) for _ in range(3))
-    stack = np.zeros((4 * depth + 8, 3), dtype=np.int64)
+    stack, stack_d = np.zeros((4 * depth + 8, 3), dtype=np.int64), np.zeros(4 * depth + 8)
     order, dists = np.zeros(4, dtype=np.int64), np.zeros(4)
     active = np.zeros(n, dtype=bool)
     for i in range(n):
@@ -81,7 +82,9 @@ def test_quadtree_nearest_matches_a_linear_scan():
         q = rng.uniform(-1, 11, 2)
         d = np.where(active[: i + 1], np.sum((poses[: i + 1, :2] - q) ** 2, axis=1), np.inf)
         want = int(np.argmin(d)) if np.isfinite(d.min()) else -1
-        assert kernels.qt_nearest(q[0], q[1], poses, qt, counts, head, nxt, stack, order, dists) == want
+        assert (
+            kernels.qt_nearest(q[0], q[1], poses, qt, counts, head, nxt, stack, stack_d, order, dists) == want
+        )
     assert counts[0] == active.sum()
 
 
@@ -124,7 +127,7 @@ def test_collision_check_of_primitives_matches_naive_loop(maze_small):
         x, y, th = *rng.uniform(-9.5, 9.5, 2), rng.uniform(-np.pi, np.pi)
         for p, prim in enumerate(pset):
             fast = kernels.primitive_free(
-                x, y, th, p, pset.samples, pset.counts, problem.margin, *index.arrays()
+                x, y, th, p, pset.samples, pset.counts, problem.margin, *index.packed()
             )
             pts = mprrt.se2.compose([x, y, th], prim.samples)[:, :2]
             naive = bool(np.all(maze_small.clearance(pts) >= problem.margin))

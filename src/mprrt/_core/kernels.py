@@ -30,6 +30,10 @@ _TWO_PI = 2.0 * math.pi
 _POSE_QUANTUM = 1e-4  # poses closer than this count as one for duplicate pruning
 _HALF_TURN_Q = int(math.floor(math.pi / _POSE_QUANTUM + 0.5))
 
+# The quadtree's parameters: x0, y0, width, height, depth, then the cell sizes of each level.
+QT_LEVELS = 11
+QT_SIZE = 5 + 2 * QT_LEVELS
+
 # Indices into the int64 ``counters`` array shared between Python and the kernel.
 C_NODES, C_ITER, C_BEST, C_EXHAUSTED, C_CHECKS, C_ACTIVE = 0, 1, 2, 3, 4, 5
 N_COUNTERS = 6
@@ -38,12 +42,12 @@ N_COUNTERS = 6
 # --- random numbers: xoshiro128** (Blackman and Vigna), 32-bit words ---------------------------
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _rotl32(x, k):
     return ((x << k) | (x >> (_U32 - k))) & _MASK32
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def rng_next32(s):
     """Next 32-bit output of the xoshiro128** state ``s`` (uint64[4] holding 32-bit words)."""
     result = (_rotl32((s[1] * _U5) & _MASK32, _U7) * _U9) & _MASK32
@@ -57,7 +61,7 @@ def rng_next32(s):
     return result
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def rng_uniform(s):
     """A double in [0, 1) with 53 random bits."""
     a = float(rng_next32(s) >> _U5)  # 27 bits
@@ -68,7 +72,7 @@ def rng_uniform(s):
 # --- SE(2) ---------------------------------------------------------------------------------------
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def wrap(a):
     w = (a + math.pi) % _TWO_PI - math.pi
     if w >= math.pi:
@@ -79,7 +83,7 @@ def wrap(a):
 # --- collision checking against an edge grid -----------------------------------------------------
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def point_segment_distance(px, py, ax, ay, bx, by):
     dx = bx - ax
     dy = by - ay
@@ -98,88 +102,88 @@ def point_segment_distance(px, py, ax, ay, bx, by):
     return math.sqrt(rx * rx + ry * ry)
 
 
+# The collision index travels as two flat arrays (see mprrt.world.index.CollisionIndex.packed):
+# passing a dozen arrays to a function costs a reference-count update on each, per call, which
+# is per sample here. ``cf`` (float64): bounds [0:4], grid [4:9] = x0, y0, cell, nx, ny, then the
+# edges (E x 4), their offsets (E), the polygon edges and the cells' clearance lower bounds.
+# ``ci`` (int64): a header of E, the start of each int section and of the clearances in cf,
+# then cell_start, cell_edges, cell_state, cell_poly_start, cell_polys and poly_start.
+F_EDGES = 9
+I_NEDGES, I_CELL_START, I_CELL_EDGES, I_CELL_STATE, I_CELL_POLY_START, I_CELL_POLYS, I_POLY_START = range(7)
+I_CELL_CLEARANCE = 7  # where in cf the per-cell clearance lower bounds start
+I_HEADER = 8
+
+
 @njit(cache=True)
-def point_in_polygon(px, py, edges, first, last):
-    """Even-odd test of (px, py) against the closed boundary ``edges[first:last]``."""
+def point_in_polygon(px, py, cf, base, first, last):
+    """Even-odd test of (px, py) against the closed boundary edges ``first:last`` at ``cf[base:]``."""
     inside = False
     for e in range(first, last):
-        ay = edges[e, 1]
-        by = edges[e, 3]
+        j = base + 4 * e
+        ay = cf[j + 1]
+        by = cf[j + 3]
         if (ay > py) != (by > py):
-            ax = edges[e, 0]
-            bx = edges[e, 2]
+            ax = cf[j]
+            bx = cf[j + 2]
             if px < ax + (py - ay) * (bx - ax) / (by - ay):
                 inside = not inside
     return inside
 
 
-@njit(cache=True)
-def point_clear(
-    px,
-    py,
-    margin,
-    bounds,
-    grid,
-    cell_start,
-    cell_edges,
-    edges,
-    offsets,
-    cell_blocked,
-    cell_poly_start,
-    cell_polys,
-    poly_start,
-    poly_edges,
-):
-    """True when the clearance at (px, py) is at least ``margin`` (exact, like World.is_clear)."""
-    if (
-        px - bounds[0] < margin
-        or bounds[1] - px < margin
-        or py - bounds[2] < margin
-        or bounds[3] - py < margin
-    ):
-        return False
-    nx = int(grid[3])
-    ny = int(grid[4])
-    ix = int((px - grid[0]) / grid[2])
-    iy = int((py - grid[1]) / grid[2])
-    ix = min(max(ix, 0), nx - 1)
-    iy = min(max(iy, 0), ny - 1)
+@njit(cache=True, inline="always")
+def point_clear(px, py, margin, cf, ci):
+    """True when the clearance at (px, py) is at least ``margin`` (exact, like World.is_clear).
+
+    A cell's state is 0 when it is clear everywhere (most of a map: one lookup), 1 when it is
+    blocked everywhere, 2 when points in it need the exact test below.
+    """
+    nx = int(cf[7])
+    ix = min(max(int((px - cf[4]) / cf[6]), 0), nx - 1)
+    iy = min(max(int((py - cf[5]) / cf[6]), 0), int(cf[8]) - 1)
     cell = iy * nx + ix
-    if cell_blocked[cell]:
+    state = ci[ci[I_CELL_STATE] + cell]
+    if state == 0:
+        return True
+    if state == 1:
         return False
-    for k in range(cell_start[cell], cell_start[cell + 1]):
-        e = cell_edges[k]
-        d = point_segment_distance(px, py, edges[e, 0], edges[e, 1], edges[e, 2], edges[e, 3]) - offsets[e]
+    # Bitwise, not short-circuit: one branch instead of four hard-to-predict ones.
+    if (px - cf[0] < margin) | (cf[1] - px < margin) | (py - cf[2] < margin) | (cf[3] - py < margin):
+        return False
+    n_edges = ci[I_NEDGES]
+    offsets = F_EDGES + 4 * n_edges
+    starts = ci[I_CELL_START]
+    listed = ci[I_CELL_EDGES]
+    for k in range(ci[starts + cell], ci[starts + cell + 1]):
+        e = ci[listed + k]
+        j = F_EDGES + 4 * e
+        d = point_segment_distance(px, py, cf[j], cf[j + 1], cf[j + 2], cf[j + 3]) - cf[offsets + e]
         if d < margin:
             return False
-    for k in range(cell_poly_start[cell], cell_poly_start[cell + 1]):
-        p = cell_polys[k]
-        if point_in_polygon(px, py, poly_edges, poly_start[p], poly_start[p + 1]):
+    starts = ci[I_CELL_POLY_START]
+    listed = ci[I_CELL_POLYS]
+    poly_start = ci[I_POLY_START]
+    for k in range(ci[starts + cell], ci[starts + cell + 1]):
+        p = ci[listed + k]
+        if point_in_polygon(px, py, cf, offsets + n_edges, ci[poly_start + p], ci[poly_start + p + 1]):
             return False
     return True
 
 
-@njit(cache=True)
-def primitive_free(
-    x,
-    y,
-    th,
-    p,
-    samples,
-    counts,
-    margin,
-    bounds,
-    grid,
-    cell_start,
-    cell_edges,
-    edges,
-    offsets,
-    cell_blocked,
-    cell_poly_start,
-    cell_polys,
-    poly_start,
-    poly_edges,
-):
+@njit(cache=True, inline="always")
+def surely_clear_within(x, y, reach, margin, cf, ci):
+    """True when every point within ``reach`` of (x, y) is clear by ``margin``, from the cell bound.
+
+    Clearance is 1-Lipschitz: a point within ``reach`` of the node has at least the node's
+    clearance minus ``reach``, and the node has at least its cell's lower bound.
+    """
+    nx = int(cf[7])
+    ix = min(max(int((x - cf[4]) / cf[6]), 0), nx - 1)
+    iy = min(max(int((y - cf[5]) / cf[6]), 0), int(cf[8]) - 1)
+    return cf[ci[I_CELL_CLEARANCE] + iy * nx + ix] - reach >= margin
+
+
+@njit(cache=True, inline="always")
+def primitive_free(x, y, th, p, samples, counts, margin, cf, ci):
     """True when every sample of primitive ``p`` applied at (x, y, th) is clear by ``margin``."""
     c = math.cos(th)
     s = math.sin(th)
@@ -187,61 +191,17 @@ def primitive_free(
     for k in range(counts[p] - 1, -1, -1):
         lx = samples[p, k, 0]
         ly = samples[p, k, 1]
-        if not point_clear(
-            x + c * lx - s * ly,
-            y + s * lx + c * ly,
-            margin,
-            bounds,
-            grid,
-            cell_start,
-            cell_edges,
-            edges,
-            offsets,
-            cell_blocked,
-            cell_poly_start,
-            cell_polys,
-            poly_start,
-            poly_edges,
-        ):
+        if not point_clear(x + c * lx - s * ly, y + s * lx + c * ly, margin, cf, ci):
             return False
     return True
 
 
 @njit(cache=True)
-def clear_points(
-    points,
-    margin,
-    bounds,
-    grid,
-    cell_start,
-    cell_edges,
-    edges,
-    offsets,
-    cell_blocked,
-    cell_poly_start,
-    cell_polys,
-    poly_start,
-    poly_edges,
-):
+def clear_points(points, margin, cf, ci):
     """Vector form of :func:`point_clear`, for tests and the problem check."""
     out = np.zeros(points.shape[0], dtype=np.bool_)
     for i in range(points.shape[0]):
-        out[i] = point_clear(
-            points[i, 0],
-            points[i, 1],
-            margin,
-            bounds,
-            grid,
-            cell_start,
-            cell_edges,
-            edges,
-            offsets,
-            cell_blocked,
-            cell_poly_start,
-            cell_polys,
-            poly_start,
-            poly_edges,
-        )
+        out[i] = point_clear(points[i, 0], points[i, 1], margin, cf, ci)
     return out
 
 
@@ -254,12 +214,12 @@ def clear_points(
 # cost nothing, unlike a uniform grid whose ring search must cross them.
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _level_offset(level):
     return ((1 << (2 * level)) - 1) // 3  # 1 + 4 + ... + 4^(level-1)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _leaf_of(x, y, qt):
     depth = int(qt[4])
     side = 1 << depth
@@ -270,7 +230,7 @@ def _leaf_of(x, y, qt):
     return ix, iy
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def qt_insert(node, x, y, qt, counts, head, nxt, prv, leaf_of):
     depth = int(qt[4])
     ix, iy = _leaf_of(x, y, qt)
@@ -286,7 +246,7 @@ def qt_insert(node, x, y, qt, counts, head, nxt, prv, leaf_of):
     head[leaf] = node
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def qt_remove(node, qt, counts, head, nxt, prv, leaf_of):
     depth = int(qt[4])
     leaf = leaf_of[node]
@@ -307,43 +267,46 @@ def qt_remove(node, qt, counts, head, nxt, prv, leaf_of):
     leaf_of[node] = -1
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _cell_dist2(qx, qy, level, ix, iy, qt):
-    side = float(1 << level)
-    x0 = qt[0] + qt[2] * ix / side
-    x1 = qt[0] + qt[2] * (ix + 1) / side
-    y0 = qt[1] + qt[3] * iy / side
-    y1 = qt[1] + qt[3] * (iy + 1) / side
-    dx = max(x0 - qx, 0.0, qx - x1)
-    dy = max(y0 - qy, 0.0, qy - y1)
+    # qt[5 + level] and qt[5 + QT_LEVELS + level] hold the cell size at each level: no division.
+    w = qt[5 + level]
+    h = qt[5 + QT_LEVELS + level]
+    x0 = qt[0] + w * ix
+    y0 = qt[1] + h * iy
+    dx = max(x0 - qx, 0.0, qx - (x0 + w))
+    dy = max(y0 - qy, 0.0, qy - (y0 + h))
     return dx * dx + dy * dy
 
 
-@njit(cache=True)
-def qt_nearest(qx, qy, poses, qt, counts, head, nxt, stack, order, dists):
+@njit(cache=True, inline="always")
+def qt_nearest(qx, qy, poses, qt, counts, head, nxt, stack, stack_d, order, dists):
     """Index of the active node nearest to (qx, qy), lowest index on ties; -1 if none.
 
     Returns exactly what a linear scan's argmin over the active nodes returns. ``stack``
-    (4 * depth + 8, 3), ``order`` (4,) int and ``dists`` (4,) are scratch space.
+    (4 * depth + 8, 3) int, ``stack_d`` (4 * depth + 8,), ``order`` (4,) int and ``dists`` (4,)
+    are scratch space.
     """
     if counts[0] == 0:
         return -1
     depth = int(qt[4])
     best = np.inf
     best_i = -1
-    # stack rows: level, ix, iy; a cell is searched when it may hold a node at <= best.
+    # Stack rows: level, ix, iy, with the cell's distance in stack_d. A cell is searched while
+    # it may hold a node at no more than the best distance so far; 1e-12 of slack keeps cells
+    # whose computed bounds round a hair past a node.
     stack[0, 0] = 0
     stack[0, 1] = 0
     stack[0, 2] = 0
+    stack_d[0] = 0.0
     top = 1
     while top > 0:
         top -= 1
+        if stack_d[top] > best + 1e-12:
+            continue
         level = stack[top, 0]
         ix = stack[top, 1]
         iy = stack[top, 2]
-        # 1e-12 of slack keeps cells whose computed bounds round a hair past a node.
-        if _cell_dist2(qx, qy, level, ix, iy, qt) > best + 1e-12:
-            continue
         if level == depth:
             node = head[iy * (1 << depth) + ix]
             while node >= 0:
@@ -362,9 +325,11 @@ def qt_nearest(qx, qy, poses, qt, counts, head, nxt, stack, order, dists):
             cx = 2 * ix + (k & 1)
             cy = 2 * iy + (k >> 1)
             if counts[base + cy * (1 << child) + cx] > 0:
-                order[n] = k
-                dists[n] = _cell_dist2(qx, qy, child, cx, cy, qt)
-                n += 1
+                d = _cell_dist2(qx, qy, child, cx, cy, qt)
+                if d <= best + 1e-12:
+                    order[n] = k
+                    dists[n] = d
+                    n += 1
         # Push the farthest first so that the nearest child is searched first.
         for a in range(n):
             far = a
@@ -381,6 +346,7 @@ def qt_nearest(qx, qy, poses, qt, counts, head, nxt, stack, order, dists):
             stack[top, 0] = child
             stack[top, 1] = 2 * ix + (k & 1)
             stack[top, 2] = 2 * iy + (k >> 1)
+            stack_d[top] = tmp_d
             top += 1
     return best_i
 
@@ -388,7 +354,7 @@ def qt_nearest(qx, qy, poses, qt, counts, head, nxt, stack, order, dists):
 # --- duplicate poses: open addressing over quantised poses -----------------------------------------
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _pose_keys(x, y, yaw):
     kx = int(math.floor(x / _POSE_QUANTUM + 0.5))
     ky = int(math.floor(y / _POSE_QUANTUM + 0.5))
@@ -398,12 +364,12 @@ def _pose_keys(x, y, yaw):
     return kx, ky, kt
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _slot(kx, ky, kt, mask):
     return ((kx * 73856093) ^ (ky * 19349663) ^ (kt * 83492791)) & mask
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def hash_find_or_add(x, y, yaw, node, table, poses):
     """If a node with the same quantised pose is in ``table`` return it; else add ``node``, return -1."""
     mask = table.shape[0] - 1
@@ -431,47 +397,10 @@ def hash_rebuild(table, poses, n):
 
 @njit(cache=True)
 def rrt_iterate(
-    max_iteration,
-    keep_going,
-    bounds,
-    goal,
-    goal_bias,
-    heading_weight,
-    no_repeat,
-    retire,
-    prune,
-    ends,
-    samples,
-    counts,
-    costs,
-    margin,
-    grid,
-    cell_start,
-    cell_edges,
-    edges,
-    offsets,
-    cell_blocked,
-    cell_poly_start,
-    cell_polys,
-    poly_start,
-    poly_edges,
-    rng,
-    counters,
-    poses,
-    parents,
-    prims,
-    node_costs,
-    used,
-    free,
-    checked,
-    qt,
-    qt_counts,
-    qt_head,
-    qt_next,
-    qt_prev,
-    qt_leaf,
-    qt_stack,
-    table,
+    max_iteration, keep_going, goal, goal_bias, heading_weight, no_repeat, retire, prune,
+    ends, samples, counts, costs, reach, margin, cf, ci,
+    rng, counters, poses, parents, prims, node_costs, used, free, checked,
+    qt, qt_counts, qt_head, qt_next, qt_prev, qt_leaf, qt_stack, qt_stack_d, table,
 ):
     """Run Motion-Primitives-RRT iterations until ``counters[C_ITER] == max_iteration`` or a stop.
 
@@ -504,10 +433,10 @@ def rrt_iterate(
             qx = gx
             qy = gy
         else:
-            qx = bounds[0] + (bounds[1] - bounds[0]) * rng_uniform(rng)
-            qy = bounds[2] + (bounds[3] - bounds[2]) * rng_uniform(rng)
+            qx = cf[0] + (cf[1] - cf[0]) * rng_uniform(rng)
+            qy = cf[2] + (cf[3] - cf[2]) * rng_uniform(rng)
         # q_near <- NearestNode(q_rand, G), over the nodes that can still grow.
-        near = qt_nearest(qx, qy, poses, qt, qt_counts, qt_head, qt_next, qt_stack, order, dists)
+        near = qt_nearest(qx, qy, poses, qt, qt_counts, qt_head, qt_next, qt_stack, qt_stack_d, order, dists)
         if near < 0:
             counters[C_EXHAUSTED] = 1
             break
@@ -516,27 +445,11 @@ def rrt_iterate(
         th = poses[near, 2]
         # feasible_prim <- CollisionCheck(q_near, prim, obs), once per node.
         if not checked[near]:
-            for p in range(n_prims):
-                free[near, p] = primitive_free(
-                    x,
-                    y,
-                    th,
-                    p,
-                    samples,
-                    counts,
-                    margin,
-                    bounds,
-                    grid,
-                    cell_start,
-                    cell_edges,
-                    edges,
-                    offsets,
-                    cell_blocked,
-                    cell_poly_start,
-                    cell_polys,
-                    poly_start,
-                    poly_edges,
-                )
+            if surely_clear_within(x, y, reach, margin, cf, ci):
+                free[near, :] = True  # far from everything: no sample can collide
+            else:
+                for p in range(n_prims):
+                    free[near, p] = primitive_free(x, y, th, p, samples, counts, margin, cf, ci)
             checked[near] = True
             counters[C_CHECKS] += n_prims
         # poses <- Transform(q_near, feasible_prim), with their distances to q_rand.

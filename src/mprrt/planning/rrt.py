@@ -153,9 +153,10 @@ class MotionPrimitiveRRT:
             state.reserve(n_nodes + target - int(counters[kernels.C_ITER]), n_nodes)
             kernels.rrt_iterate(
                 target, keep_going,
-                index.bounds, goal_arr, float(self.goal_bias), float(self.heading_weight),
+                goal_arr, float(self.goal_bias), float(self.heading_weight),
                 self.no_repeat, self.retire_exhausted, self.prune_duplicates,
-                arrays.ends, arrays.samples, arrays.counts, arrays.costs, index.margin, *index.arrays()[1:],
+                arrays.ends, arrays.samples, arrays.counts, arrays.costs, pset.reach, index.margin,
+                *index.packed(),
                 rng, counters, *state.arrays(),
             )  # fmt: skip
             stopped = counters[kernels.C_EXHAUSTED] or (counters[kernels.C_BEST] >= 0 and not keep_going)
@@ -215,6 +216,8 @@ class _TreeState:
     """The tree, the nearest-node quadtree and the duplicate table, as growable flat arrays."""
 
     def __init__(self, root: np.ndarray, n_primitives: int, max_iterations: int) -> None:
+        from .._core import kernels
+
         cap = min(max_iterations + 1, 4096)
         self.poses = np.zeros((cap, 3))
         self.parents = np.full(cap, -1, dtype=np.int64)
@@ -230,10 +233,11 @@ class _TreeState:
         # Quadtree depth from the budget: about 4 nodes a leaf when the budget is spent. The
         # depth changes speed only, never the answer (the search is exact).
         depth = int(min(10, max(2, math.ceil(math.log(max(max_iterations, 16) / 4.0, 4)))))
-        self.qt = np.zeros(5)
+        self.qt = np.zeros(kernels.QT_SIZE)
         self.qt_counts = np.zeros(((1 << (2 * (depth + 1))) - 1) // 3, dtype=np.int64)
         self.qt_head = np.full(1 << (2 * depth), -1, dtype=np.int64)
         self.qt_stack = np.zeros((4 * depth + 8, 3), dtype=np.int64)
+        self.qt_stack_d = np.zeros(4 * depth + 8)
         self._depth = depth
         self.poses[0] = root
 
@@ -241,7 +245,9 @@ class _TreeState:
         """Set the quadtree over ``bounds`` and insert the root."""
         from .._core import kernels
 
-        self.qt[:] = [bounds[0], bounds[2], bounds[1] - bounds[0], bounds[3] - bounds[2], self._depth]
+        width, height = bounds[1] - bounds[0], bounds[3] - bounds[2]
+        levels = 2.0 ** -np.arange(kernels.QT_LEVELS)
+        self.qt[:] = [bounds[0], bounds[2], width, height, self._depth, *(width * levels), *(height * levels)]
         kernels.qt_insert(0, self.poses[0, 0], self.poses[0, 1], self.qt, self.qt_counts, self.qt_head,
                           self.qt_next, self.qt_prev, self.qt_leaf)  # fmt: skip
         kernels.hash_find_or_add(
@@ -271,7 +277,7 @@ class _TreeState:
         return (
             self.poses, self.parents, self.prims, self.costs, self.used, self.free, self.checked,
             self.qt, self.qt_counts, self.qt_head, self.qt_next, self.qt_prev, self.qt_leaf, self.qt_stack,
-            self.table,
+            self.qt_stack_d, self.table,
         )  # fmt: skip
 
     def freeze(self, n: int = 1) -> Tree:

@@ -37,12 +37,16 @@ class CollisionIndex:
     edges, offsets : numpy.ndarray
         All obstacle edges ``[ax, ay, bx, by]`` (walls, then polygon boundaries) and the
         distance to subtract from each (a wall's half-width, 0 for polygons).
-    cell_blocked : numpy.ndarray of bool
-        Cells lying wholly inside a polygon.
+    cell_state : numpy.ndarray of int8
+        0 for a cell clear by the margin everywhere (nothing listed, inside the bounds by the
+        margin), 1 for a cell wholly inside a polygon, 2 for a cell needing the exact test.
     cell_poly_start, cell_polys : numpy.ndarray of int
         CSR lists of polygons whose inside test a cell needs.
     poly_start, poly_edges : numpy.ndarray
         Each polygon's boundary edges, contiguous.
+    cell_clearance : numpy.ndarray
+        A lower bound of the clearance anywhere in each cell: a node whose cell's bound exceeds
+        the margin by the primitives' reach needs no per-sample check at all.
     """
 
     margin: float
@@ -52,34 +56,52 @@ class CollisionIndex:
     cell_edges: np.ndarray
     edges: np.ndarray
     offsets: np.ndarray
-    cell_blocked: np.ndarray
+    cell_state: np.ndarray
     cell_poly_start: np.ndarray
     cell_polys: np.ndarray
     poly_start: np.ndarray
     poly_edges: np.ndarray
+    cell_clearance: np.ndarray
 
-    def arrays(self) -> tuple:
-        """The arrays in the order the kernels take them, after ``margin``."""
-        return (
-            self.bounds,
-            self.grid,
-            self.cell_start,
-            self.cell_edges,
-            self.edges,
-            self.offsets,
-            self.cell_blocked,
-            self.cell_poly_start,
-            self.cell_polys,
-            self.poly_start,
-            self.poly_edges,
-        )
+    def packed(self) -> tuple[np.ndarray, np.ndarray]:
+        """The index as the kernels take it: one float64 and one int64 array (built once).
+
+        See the layout notes in :mod:`mprrt._core.kernels`.
+        """
+        cached = self.__dict__.get("_packed")
+        if cached is None:
+            cf = np.concatenate(
+                [
+                    self.bounds,
+                    self.grid,
+                    self.edges.ravel(),
+                    self.offsets,
+                    self.poly_edges.ravel(),
+                    self.cell_clearance,
+                ]
+            ).astype(np.float64)
+            sections = [
+                self.cell_start,
+                self.cell_edges,
+                self.cell_state.astype(np.int64),
+                self.cell_poly_start,
+                self.cell_polys,
+                self.poly_start,
+            ]
+            header = 8  # kernels.I_HEADER: E, the start of each section, the clearances' start in cf
+            starts = header + np.cumsum([0] + [len(a) for a in sections[:-1]])
+            clearance_at = len(cf) - len(self.cell_clearance)
+            ci = np.concatenate([[len(self.edges)], starts, [clearance_at], *sections]).astype(np.int64)
+            cached = (np.ascontiguousarray(cf), np.ascontiguousarray(ci))
+            self.__dict__["_packed"] = cached
+        return cached
 
     def is_clear(self, points: np.ndarray) -> np.ndarray:
         """Compiled check of ``points`` (M, 2): True where the clearance is at least ``margin``."""
         from .._core.kernels import clear_points
 
         pts = np.ascontiguousarray(points, dtype=np.float64).reshape(-1, 2)
-        return clear_points(pts, self.margin, *self.arrays())
+        return clear_points(pts, self.margin, *self.packed())
 
 
 def _csr(rows: np.ndarray, cols: np.ndarray, n_rows: int) -> tuple[np.ndarray, np.ndarray]:
@@ -113,7 +135,8 @@ def build_index(world, margin: float) -> CollisionIndex:
     """
     x0, x1, y0, y1 = (float(v) for v in world.bounds)
     width, height = x1 - x0, y1 - y0
-    cell = max(margin, math.sqrt(width * height / _MAX_CELLS))
+    # Cells of half the margin: the band of cells near walls that need exact tests stays thin.
+    cell = max(0.5 * margin, math.sqrt(width * height / _MAX_CELLS))
     nx, ny = max(1, math.ceil(width / cell)), max(1, math.ceil(height / cell))
     n_cells = nx * ny
     ix, iy = np.meshgrid(np.arange(nx), np.arange(ny))
@@ -151,7 +174,29 @@ def build_index(world, margin: float) -> CollisionIndex:
         tested = np.zeros(n_cells, dtype=bool)
         tested[pairs[pairs[:, 1] == k, 0]] = True
         blocked |= inside & ~tested
+    # A cell is clear everywhere when it lists nothing and lies inside the bounds by the margin.
+    lo_x, lo_y = x0 + ix * cell, y0 + iy * cell
+    inner = (
+        (lo_x - x0 >= margin + _SLACK)
+        & (x1 - (lo_x + cell) >= margin + _SLACK)
+        & (lo_y - y0 >= margin + _SLACK)
+        & (y1 - (lo_y + cell) >= margin + _SLACK)
+    )
+    listed = (np.diff(cell_start) > 0) | (np.diff(cell_poly_start) > 0)
+    state = np.full(n_cells, 2, dtype=np.int8)
+    state[inner & ~listed] = 0
+    state[blocked] = 1
     poly_start = np.append(world.polygon_starts, len(world.polygon_edges)).astype(np.int64)
+
+    # Clearance lower bound per cell: the bounds' distance, and the nearest edge's minus the
+    # widest half-width (a bound, since the nearest edge by raw distance need not be the
+    # nearest by clearance).
+    hi_x, hi_y = lo_x + cell, lo_y + cell
+    clearance = np.minimum.reduce([lo_x - x0, x1 - hi_x, lo_y - y0, y1 - hi_y])
+    if len(edges):
+        _, dist = tree.query_nearest(boxes, return_distance=True, all_matches=False)
+        clearance = np.minimum(clearance, dist - float(offsets.max()))
+    clearance[blocked] = -np.inf
 
     return CollisionIndex(
         margin=float(margin),
@@ -161,9 +206,10 @@ def build_index(world, margin: float) -> CollisionIndex:
         cell_edges=cell_edges,
         edges=edges,
         offsets=np.ascontiguousarray(offsets, dtype=np.float64),
-        cell_blocked=blocked,
+        cell_state=state,
         cell_poly_start=cell_poly_start,
         cell_polys=cell_polys,
         poly_start=poly_start,
         poly_edges=np.ascontiguousarray(world.polygon_edges, dtype=np.float64),
+        cell_clearance=clearance,
     )
