@@ -226,16 +226,17 @@ class _TreeState:
         self.used = np.zeros((cap, n_primitives), dtype=np.bool_)
         self.free = np.zeros((cap, n_primitives), dtype=np.bool_)
         self.checked = np.zeros(cap, dtype=np.bool_)
-        self.qt_next = np.full(cap, -1, dtype=np.int64)
-        self.qt_prev = np.full(cap, -1, dtype=np.int64)
-        self.qt_leaf = np.full(cap, -1, dtype=np.int64)
+        # int32 halves the memory the nearest-node search walks through at a million nodes.
+        self.qt_next = np.full(cap, -1, dtype=np.int32)
+        self.qt_prev = np.full(cap, -1, dtype=np.int32)
+        self.qt_leaf = np.full(cap, -1, dtype=np.int32)
         self.table = np.full(_table_size(cap), -1, dtype=np.int64)
         # Quadtree depth from the budget: about 4 nodes a leaf when the budget is spent. The
         # depth changes speed only, never the answer (the search is exact).
         depth = int(min(10, max(2, math.ceil(math.log(max(max_iterations, 16) / 4.0, 4)))))
         self.qt = np.zeros(kernels.QT_SIZE)
-        self.qt_counts = np.zeros(((1 << (2 * (depth + 1))) - 1) // 3, dtype=np.int64)
-        self.qt_head = np.full(1 << (2 * depth), -1, dtype=np.int64)
+        self.qt_counts = np.zeros(((1 << (2 * (depth + 1))) - 1) // 3, dtype=np.int32)
+        self.qt_head = np.full(1 << (2 * depth), -1, dtype=np.int32)
         self.qt_stack = np.zeros((4 * depth + 8, 3), dtype=np.int64)
         self.qt_stack_d = np.zeros(4 * depth + 8)
         self._depth = depth
