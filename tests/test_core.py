@@ -56,12 +56,17 @@ def test_edge_grid_on_the_paper_mazes(maze_small, maze_large):
         assert np.array_equal(world.collision_index(0.525).is_clear(pts), world.clearance(pts) >= 0.525)
 
 
-def test_quadtree_nearest_matches_a_linear_scan():
+@pytest.mark.parametrize("spread", ["lattice", "cluster", "fine"])
+def test_quadtree_nearest_matches_a_linear_scan(spread):
     rng = np.random.default_rng(7)
     n = 3000
-    # Points on a coarse lattice make exact ties, which must go to the lowest index.
     poses = np.zeros((n, 3))
-    poses[:, :2] = np.round(rng.uniform(0, 10, (n, 2)) * 2) / 2
+    if spread == "lattice":  # exact ties, which must go to the lowest index
+        poses[:, :2] = np.round(rng.uniform(0, 10, (n, 2)) * 2) / 2
+    elif spread == "cluster":  # far queries must leave the ring search for the tree search
+        poses[:, :2] = rng.uniform(7.5, 8.5, (n, 2))
+    else:  # points near cell borders
+        poses[:, :2] = np.round(rng.uniform(0, 10, (n, 2)) * 32) / 32 + rng.normal(0, 1e-9, (n, 2))
     depth = 5
     levels = 2.0 ** -np.arange(kernels.QT_LEVELS)
     qt = np.array([0.0, 0.0, 10.0, 10.0, depth, *(10.0 * levels), *(10.0 * levels)])

@@ -8,7 +8,9 @@ Same algorithm and same collision rule as :class:`mprrt.planning.MotionPrimitive
 - every primitive is applied at the node with ``math.cos`` / ``math.sin``, sample by sample;
 - collision checks are per-call shapely: each sample point becomes a ``shapely.Point`` and is
   measured against every obstacle with one ``distance`` call per obstacle (no vectorisation, no
-  spatial culling, no caching of a node's free primitives between iterations);
+  spatial culling, no caching of a node's free primitives between iterations). As in the
+  paper's code, every wall *segment* is an obstacle of its own (``per_segment=True``); with
+  ``per_segment=False`` each wall polyline is one shapely geometry, a faster naive variant;
 - no repeat prevention, no retiring of nodes, no duplicate pruning, no goal bias by default.
 
 The rule is mprrt's: a primitive is free when every one of its samples has a clearance of at
@@ -37,13 +39,20 @@ def _wrap(angle: float) -> float:
 class _Obstacles:
     """The world's obstacles as shapely geometry, built once."""
 
-    def __init__(self, world) -> None:
+    def __init__(self, world, per_segment: bool = True) -> None:
         xmin, xmax, ymin, ymax = (float(v) for v in world.bounds)
         self.bounds = (xmin, xmax, ymin, ymax)
-        self.walls = [
-            (shapely.LineString([(float(x), float(y)) for x, y in wall.points]), float(wall.half_width))
-            for wall in world.walls
-        ]
+        if per_segment:
+            self.walls = [
+                (shapely.LineString([(float(a[0]), float(a[1])), (float(b[0]), float(b[1]))]), float(wall.half_width))
+                for wall in world.walls
+                for a, b in zip(wall.points[:-1], wall.points[1:], strict=True)
+            ]
+        else:
+            self.walls = [
+                (shapely.LineString([(float(x), float(y)) for x, y in wall.points]), float(wall.half_width))
+                for wall in world.walls
+            ]
         self.polygons = [shapely.Polygon([(float(x), float(y)) for x, y in poly]) for poly in world.polygons]
 
     def point_is_clear(self, x: float, y: float, margin: float) -> bool:
@@ -70,6 +79,7 @@ def naive_rrt(
     seed: int = 0,
     stop_at_goal: bool = True,
     goal_bias: float = 0.0,
+    per_segment: bool = True,
 ) -> dict:
     """Grow a motion-primitive tree from ``start`` with the paper's Algorithm 1, naively.
 
@@ -95,6 +105,9 @@ def naive_rrt(
         the cheapest goal node's path.
     goal_bias : float
         Probability of sampling the goal position instead of a uniform point (0: the paper).
+    per_segment : bool
+        One shapely obstacle per wall segment, as the paper's code has it (default), or one per
+        wall polyline.
 
     Returns
     -------
@@ -107,7 +120,7 @@ def naive_rrt(
     """
     t0 = time.perf_counter()
     rng = random.Random(seed)
-    obstacles = _Obstacles(world)
+    obstacles = _Obstacles(world, per_segment)
     margin = float(robot_radius) + float(pset.max_step) / 2.0
     xmin, xmax, ymin, ymax = obstacles.bounds
     gx, gy = float(goal_xy[0]), float(goal_xy[1])

@@ -280,6 +280,20 @@ def _cell_dist2(qx, qy, level, ix, iy, qt):
 
 
 @njit(cache=True, inline="always")
+def _scan_leaf(node, qx, qy, poses, nxt, best, best_i):
+    """Fold a leaf's list of nodes, starting at ``node``, into the running nearest."""
+    while node >= 0:
+        dx = poses[node, 0] - qx
+        dy = poses[node, 1] - qy
+        d = dx * dx + dy * dy
+        if d < best or (d == best and node < best_i):
+            best = d
+            best_i = node
+        node = nxt[node]
+    return best, best_i
+
+
+@njit(cache=True, inline="always")
 def qt_nearest(qx, qy, poses, qt, counts, head, nxt, stack, stack_d, order, dists):
     """Index of the active node nearest to (qx, qy), lowest index on ties; -1 if none.
 
@@ -290,8 +304,37 @@ def qt_nearest(qx, qy, poses, qt, counts, head, nxt, stack, stack_d, order, dist
     if counts[0] == 0:
         return -1
     depth = int(qt[4])
+    side = 1 << depth
     best = np.inf
     best_i = -1
+    # First the leaves around the query, ring by ring: in a dense tree the answer is there, and
+    # it is proven once no node outside the rings can be as near (strictly, so that ties still go
+    # to the lowest index). Otherwise the search below starts with this bound.
+    lx, ly = _leaf_of(qx, qy, qt)
+    w = qt[5 + depth]
+    h = qt[5 + QT_LEVELS + depth]
+    for r in range(3):
+        for jy in range(max(ly - r, 0), min(ly + r, side - 1) + 1):
+            if jy == ly - r or jy == ly + r:  # the ring's top and bottom rows, whole
+                for jx in range(max(lx - r, 0), min(lx + r, side - 1) + 1):
+                    best, best_i = _scan_leaf(head[jy * side + jx], qx, qy, poses, nxt, best, best_i)
+            else:  # the rows between: the ring's two ends
+                if lx - r >= 0:
+                    best, best_i = _scan_leaf(head[jy * side + lx - r], qx, qy, poses, nxt, best, best_i)
+                if lx + r <= side - 1:
+                    best, best_i = _scan_leaf(head[jy * side + lx + r], qx, qy, poses, nxt, best, best_i)
+        if best_i >= 0:
+            gap = np.inf  # distance from the query to the rings' outer edge, sides at the map's edge excepted
+            if lx - r > 0:
+                gap = min(gap, qx - (qt[0] + w * (lx - r)))
+            if lx + r < side - 1:
+                gap = min(gap, qt[0] + w * (lx + r + 1) - qx)
+            if ly - r > 0:
+                gap = min(gap, qy - (qt[1] + h * (ly - r)))
+            if ly + r < side - 1:
+                gap = min(gap, qt[1] + h * (ly + r + 1) - qy)
+            if best + 1e-12 < gap * gap:
+                return best_i
     # Stack rows: level, ix, iy, with the cell's distance in stack_d. A cell is searched while
     # it may hold a node at no more than the best distance so far; 1e-12 of slack keeps cells
     # whose computed bounds round a hair past a node.
@@ -308,15 +351,7 @@ def qt_nearest(qx, qy, poses, qt, counts, head, nxt, stack, stack_d, order, dist
         ix = stack[top, 1]
         iy = stack[top, 2]
         if level == depth:
-            node = head[iy * (1 << depth) + ix]
-            while node >= 0:
-                dx = poses[node, 0] - qx
-                dy = poses[node, 1] - qy
-                d = dx * dx + dy * dy
-                if d < best or (d == best and node < best_i):
-                    best = d
-                    best_i = node
-                node = nxt[node]
+            best, best_i = _scan_leaf(head[iy * side + ix], qx, qy, poses, nxt, best, best_i)
             continue
         child = level + 1
         base = _level_offset(child)
@@ -484,8 +519,8 @@ def rrt_iterate(
                     j = k
             p = cand[j]
             cand[j] = -1
-            if no_repeat:
-                used[near, p] = True
+            repeat = used[near, p]  # this expansion was made before: the same pose, bit for bit
+            used[near, p] = True
             n = counters[C_NODES]
             if prune:
                 poses[n, 0] = cand_x[j]
@@ -501,8 +536,11 @@ def rrt_iterate(
             prims[n] = p
             node_costs[n] = node_costs[near] + costs[p]
             counters[C_NODES] = n + 1
-            qt_insert(n, cand_x[j], cand_y[j], qt, qt_counts, qt_head, qt_next, qt_prev, qt_leaf)
-            counters[C_ACTIVE] += 1
+            # A repeat can never be the nearest node while its twin (lower index, same distance)
+            # is searchable, and without retiring the twin always is: leave it out of the search.
+            if not (repeat and not retire):
+                qt_insert(n, cand_x[j], cand_y[j], qt, qt_counts, qt_head, qt_next, qt_prev, qt_leaf)
+                counters[C_ACTIVE] += 1
             new = n
             break
         if retire and no_repeat:
