@@ -44,7 +44,10 @@ class _Obstacles:
         self.bounds = (xmin, xmax, ymin, ymax)
         if per_segment:
             self.walls = [
-                (shapely.LineString([(float(a[0]), float(a[1])), (float(b[0]), float(b[1]))]), float(wall.half_width))
+                (
+                    shapely.LineString([(float(a[0]), float(a[1])), (float(b[0]), float(b[1]))]),
+                    float(wall.half_width),
+                )
                 for wall in world.walls
                 for a, b in zip(wall.points[:-1], wall.points[1:], strict=True)
             ]

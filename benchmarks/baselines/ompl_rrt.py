@@ -1,9 +1,10 @@
 """OMPL baselines (the ``ompl`` PyPI package, 2.x nanobind bindings): ``oc.RRT`` with the same
 motion primitives as controls, and ``og.RRT`` in a Dubins state space.
 
-Both use the same state validity checker, a Python callback on the robot's disc:
+Both use the same state validity checker, a Python callback on the robot's disc that answers
 ``world.clearance([[x, y]]) >= robot_radius`` (``World.clearance`` already subtracts the walls'
-half-widths, and is negative outside the bounds or inside a polygon). Motions are checked at
+half-widths, and is negative outside the bounds or inside a polygon), computed by mprrt's own
+compiled clearance test so that OMPL gets the fastest checker we have. Motions are checked at
 states at most 0.05 apart, OMPL-style, with no extra margin between checks (mprrt certifies the
 continuous motion with ``robot_radius + max_step / 2`` at its samples instead; OMPL's rule is the
 less strict of the two).
@@ -109,15 +110,29 @@ def _se2_bounds(space, world) -> None:
     space.setBounds(bounds)
 
 
-def _validity_checker(world, robot_radius: float, counter: list[int]):
+def _fast_clear(world, robot_radius: float):
+    """The fastest check we can hand OMPL: mprrt's own compiled clearance test at the radius.
+
+    It answers exactly ``world.clearance(points) >= robot_radius``, in about a microsecond a
+    call instead of the tens that numpy takes for one point, so the comparison measures the
+    planners rather than the checkers.
+    """
+    from mprrt._core.kernels import clear_points
+
+    cf, ci = world.collision_index(float(robot_radius)).packed()
     r = float(robot_radius)
+    return lambda points: clear_points(points, r, cf, ci)
+
+
+def _validity_checker(world, robot_radius: float, counter: list[int]):
+    clear = _fast_clear(world, robot_radius)
     point = np.zeros((1, 2))
 
     def is_valid(state) -> bool:
         counter[0] += 1
         point[0, 0] = state.getX()
         point[0, 1] = state.getY()
-        return bool(world.clearance(point)[0] >= r)
+        return bool(clear(point)[0])
 
     return is_valid
 
@@ -220,6 +235,7 @@ def ompl_control_rrt(
         si = oc.SpaceInformation(space, cspace)
         checks = [0]
         si.setStateValidityChecker(_validity_checker(world, r, checks))
+        clear = _fast_clear(world, r)
         propagations = [0]
 
         def propagate(state, control, _duration, result) -> None:
@@ -230,7 +246,7 @@ def ompl_control_rrt(
             pts = local[i]
             px = x + c * pts[:, 0] - s * pts[:, 1]
             py = y + s * pts[:, 0] + c * pts[:, 1]
-            if world.clearance(np.column_stack([px, py])).min() < r:
+            if not clear(np.column_stack([px, py])).all():
                 result.setX(outside_x)
                 result.setY(outside_y)
                 result.setYaw(0.0)
