@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 OUT ?= results/demo
 
-.PHONY: demo test lint success clean
+.PHONY: demo test lint success bench clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -32,6 +32,14 @@ lint: $(VENV)/.stamp-dev
 # The success-rate table of the README: every paper maze and built-in set over 10 seeds.
 success: $(VENV)/.stamp-run
 	$(BIN)/python benchmarks/success.py --seeds 10
+
+# The speed table of the README, OMPL included (its PyPI package comes with the [ompl] extra).
+$(VENV)/.stamp-bench: pyproject.toml | $(BIN)/python
+	$(BIN)/python -m pip install --quiet -e '.[ompl]'
+	touch $@ $(VENV)/.stamp-run
+
+bench: $(VENV)/.stamp-bench
+	$(BIN)/python benchmarks/speed.py
 
 clean:
 	rm -rf $(VENV) results .pytest_cache

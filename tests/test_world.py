@@ -21,17 +21,6 @@ def test_clearance_against_walls_polygons_and_bounds():
     assert c[5] < 0  # inside the wall
 
 
-def test_is_clear_with_culling_agrees_with_full_check():
-    w = load_map("maze_large")
-    rng = np.random.default_rng(3)
-    for _ in range(50):
-        cx, cy = rng.uniform(0, 30, 2)
-        pts = np.array([cx, cy]) + rng.uniform(-1.5, 1.5, (40, 2))
-        radius = float(np.max(np.hypot(*(pts - [cx, cy]).T)))
-        full = w.clearance(pts) >= 0.55
-        assert np.array_equal(w.is_clear(pts, 0.55, near=(cx, cy, radius)), full)
-
-
 def test_builtin_mazes_match_the_paper_files():
     for name, hw, bounds, start, goal in [
         ("maze_small", 0.1, [-10, 10, -10, 10], [-8, -8, 0], [8, -8]),

@@ -18,6 +18,9 @@ __all__ = ["CollisionIndex", "build_index"]
 
 # Keep the grid below this many cells; finer cells list fewer edges each.
 _MAX_CELLS = 250_000
+# How far past the margin each cell's clearance bound is known: enough for the node-level
+# shortcut of any primitive set whose samples stay within this of their start.
+_LOOKAHEAD = 2.0
 # Slack on the listing test: an extra edge costs a little time, a missing one a wrong answer.
 _SLACK = 1e-9
 
@@ -135,8 +138,9 @@ def build_index(world, margin: float) -> CollisionIndex:
     """
     x0, x1, y0, y1 = (float(v) for v in world.bounds)
     width, height = x1 - x0, y1 - y0
-    # Cells of half the margin: the band of cells near walls that need exact tests stays thin.
-    cell = max(0.5 * margin, math.sqrt(width * height / _MAX_CELLS))
+    # Cells as wide as the margin: a thin band of them near walls needs exact tests, and the
+    # index builds in tens of milliseconds (finer cells plan a little faster, build slower).
+    cell = max(margin, math.sqrt(width * height / _MAX_CELLS))
     nx, ny = max(1, math.ceil(width / cell)), max(1, math.ceil(height / cell))
     n_cells = nx * ny
     ix, iy = np.meshgrid(np.arange(nx), np.arange(ny))
@@ -151,13 +155,18 @@ def build_index(world, margin: float) -> CollisionIndex:
         last = world.polygon_starts[k + 1] if k + 1 < len(world.polygon_starts) else len(world.polygon_edges)
         owner[n_wall + first : n_wall + last] = k
 
+    # One query finds every edge near each cell, far enough out for both uses: the listing
+    # (edges closer than the margin) and each cell's clearance lower bound, known up to
+    # margin + _LOOKAHEAD (a cell with nothing that near is at least that clear).
     rows = cols = np.zeros(0, dtype=np.int64)
+    edge_bound = np.full(n_cells, margin + _LOOKAHEAD)
     if len(edges):
         geoms = _edge_geometries(edges)
         tree = shapely.STRtree(geoms)
-        reach = margin + float(offsets.max()) + _SLACK
-        rows, cols = tree.query(boxes, predicate="dwithin", distance=reach)
+        look = margin + _LOOKAHEAD + float(offsets.max()) + _SLACK
+        rows, cols = tree.query(boxes, predicate="dwithin", distance=look)
         exact = shapely.distance(boxes[rows], geoms[cols]) - offsets[cols]
+        np.minimum.at(edge_bound, rows, exact)
         keep = exact < margin + _SLACK
         rows, cols = rows[keep], cols[keep]
     cell_start, cell_edges = _csr(rows, cols, n_cells)
@@ -188,14 +197,9 @@ def build_index(world, margin: float) -> CollisionIndex:
     state[blocked] = 1
     poly_start = np.append(world.polygon_starts, len(world.polygon_edges)).astype(np.int64)
 
-    # Clearance lower bound per cell: the bounds' distance, and the nearest edge's minus the
-    # widest half-width (a bound, since the nearest edge by raw distance need not be the
-    # nearest by clearance).
+    # Clearance lower bound per cell: the nearer of the bounds and the edges found above.
     hi_x, hi_y = lo_x + cell, lo_y + cell
-    clearance = np.minimum.reduce([lo_x - x0, x1 - hi_x, lo_y - y0, y1 - hi_y])
-    if len(edges):
-        _, dist = tree.query_nearest(boxes, return_distance=True, all_matches=False)
-        clearance = np.minimum(clearance, dist - float(offsets.max()))
+    clearance = np.minimum.reduce([lo_x - x0, x1 - hi_x, lo_y - y0, y1 - hi_y, edge_bound])
     clearance[blocked] = -np.inf
 
     return CollisionIndex(

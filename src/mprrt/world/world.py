@@ -160,33 +160,22 @@ class World:
         pts = np.asarray(points, dtype=np.float64).reshape(-1, 2)
         return self._clearance(pts, self._edges, self._offsets)
 
-    def is_clear(
-        self, points: np.ndarray, margin: float, *, near: tuple[float, float, float] | None = None
-    ) -> np.ndarray:
+    def is_clear(self, points: np.ndarray, margin: float) -> np.ndarray:
         """True where the clearance at each point is at least ``margin``.
+
+        The planner asks the same question of :meth:`collision_index`, compiled and faster;
+        this is the plain numpy version it is tested against.
 
         Parameters
         ----------
         points : numpy.ndarray, shape (M, 2)
         margin : float
-        near : (x, y, radius), optional
-            A promise that every point lies within ``radius`` of ``(x, y)``. Edges that cannot
-            come within ``margin`` of such points are then skipped; the answer is the same.
 
         Returns
         -------
         numpy.ndarray of bool, shape (M,)
         """
-        pts = np.asarray(points, dtype=np.float64).reshape(-1, 2)
-        edges, offsets = self._edges, self._offsets
-        if near is not None and len(edges):
-            cx, cy, radius = near
-            # By the triangle inequality, an edge farther than radius + margin from the centre
-            # is farther than margin from every point.
-            reach = point_segment_distance(np.array([[cx, cy]]), edges)[0] - offsets
-            keep = reach < radius + margin
-            edges, offsets = edges[keep], offsets[keep]
-        return self._clearance(pts, edges, offsets) >= margin
+        return self.clearance(points) >= margin
 
     def _clearance(self, pts: np.ndarray, edges: np.ndarray, offsets: np.ndarray) -> np.ndarray:
         b = self.bounds
