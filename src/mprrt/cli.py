@@ -150,7 +150,8 @@ def _plan(args: argparse.Namespace) -> int:
 
         written.append(plot_plan(world, result, out / "plan.png", robot_radius=problem.robot_radius))
     written.insert(0, write_path_file(doc, out / "path.json"))
-    compiled = f" (compiled the core first: {compile_s:.1f} s)" if compile_s > 0.05 else ""
+    # Loading the cached core takes a fraction of a second; only a real compile is worth a word.
+    compiled = f" (compiled the planning core first: {compile_s:.1f} s)" if compile_s > 1.0 else ""
     print(f"{result.summary()}{compiled} -> {', '.join(str(w) for w in written)}")
     return EXIT_FOUND if result.found else EXIT_NOT_FOUND
 
