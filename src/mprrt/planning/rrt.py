@@ -5,6 +5,10 @@ Each iteration samples a point, takes the tree node nearest to it in (x, y), kee
 primitives that are collision-free from that node, and adds the free end pose closest to the
 sample. Every edge of the tree is a whole, certified collision-free primitive, so every path
 read back from the tree is drivable as it is.
+
+The loop runs compiled (:func:`mprrt._core.kernels.rrt_iterate`); this module checks the input,
+lays out the arrays, calls the kernel in chunks (reading the clock between them) and wraps up
+the result.
 """
 
 from __future__ import annotations

@@ -1,7 +1,7 @@
-"""Vectorised exact distances used by the planner's collision checker.
+"""Vectorised exact distances in numpy, behind :meth:`mprrt.World.clearance`.
 
-These are the planner's fast routines; :mod:`mprrt.validate` re-checks paths with shapely,
-independently of them.
+The planner's compiled checker (:mod:`mprrt._core.kernels` with :mod:`mprrt.world.index`) is
+tested against these; :mod:`mprrt.validate` re-checks paths with shapely, independently of both.
 """
 
 from __future__ import annotations
