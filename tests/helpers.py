@@ -4,7 +4,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
+
 import mprrt
+from mprrt.world import Wall, World
 
 PAPER_SETS = ["FIG1", "CAR1", "CAR2", "CAR3", "CAR4", "TURTLE1", "TURTLE2", "TURTLE3"]
 SHARED = Path(__file__).resolve().parents[2] / "shared"
@@ -16,3 +19,23 @@ def problem_for(world: mprrt.World, set_name: str, **kw) -> mprrt.Problem:
     """The map's default problem with a built-in set."""
     goal = kw.pop("goal", world.goal)
     return mprrt.Problem(world, mprrt.builtin_set(set_name), world.start, goal, **kw)
+
+
+def random_world(
+    rng: np.random.Generator,
+    *,
+    wall_points: tuple[int, int] = (2, 4),
+    half_width: tuple[float, float] = (0.02, 0.2),
+    vertices: int = 3,
+    size: tuple[float, float] = (0.3, 1.0),
+) -> World:
+    """A 12 x 12 room with four random thin walls and three random convex polygons."""
+    walls = [
+        Wall(rng.uniform(1, 11, (rng.integers(*wall_points), 2)), rng.uniform(*half_width)) for _ in range(4)
+    ]
+    polys = []
+    for _ in range(3):
+        c = rng.uniform(2, 10, 2)
+        ang = np.sort(rng.uniform(0, 2 * np.pi, vertices))
+        polys.append(c + rng.uniform(*size) * np.stack([np.cos(ang), np.sin(ang)], axis=1))
+    return World([0, 12, 0, 12], walls, polys)

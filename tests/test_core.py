@@ -10,10 +10,9 @@ import numpy as np
 import pytest
 
 import mprrt
-from helpers import problem_for
+from helpers import problem_for, random_world
 from mprrt._core import kernels, warmup
 from mprrt.planning.rrt import _rng_state
-from mprrt.world import Wall, World
 from naive import Xoshiro128, naive_rrt
 
 
@@ -28,21 +27,15 @@ def test_rng_matches_the_reference_definition():
     assert not np.array_equal(_rng_state(1), _rng_state(2))
 
 
-def random_world(seed):
+def cluttered_world(seed):
     rng = np.random.default_rng(seed)
-    walls = [Wall(rng.uniform(1, 11, (3, 2)), rng.uniform(0.01, 0.3)) for _ in range(4)]
-    polys = []
-    for _ in range(3):
-        c = rng.uniform(2, 10, 2)
-        ang = np.sort(rng.uniform(0, 2 * np.pi, 5))
-        polys.append(c + rng.uniform(0.5, 2.0) * np.stack([np.cos(ang), np.sin(ang)], axis=1))
-    return World([0, 12, 0, 12], walls, polys)
+    return random_world(rng, wall_points=(3, 4), half_width=(0.01, 0.3), vertices=5, size=(0.5, 2.0))
 
 
 @pytest.mark.parametrize("seed", range(4))
 @pytest.mark.parametrize("margin", [0.05, 0.3, 0.7])
 def test_edge_grid_check_matches_exact_clearance(seed, margin):
-    world = random_world(seed)
+    world = cluttered_world(seed)
     pts = np.random.default_rng(seed + 100).uniform(-0.5, 12.5, (20000, 2))
     fast = world.collision_index(margin).is_clear(pts)
     assert np.array_equal(fast, world.clearance(pts) >= margin)

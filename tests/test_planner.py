@@ -8,10 +8,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import mprrt
-from helpers import PAPER_SETS, problem_for
+from helpers import PAPER_SETS, problem_for, random_world
 from mprrt.planning import Status
 from mprrt.validate import validate
-from mprrt.world import Wall, World
 
 SEEDS = range(5)
 
@@ -168,17 +167,6 @@ def test_bad_problem_values(maze_small, kwargs, match):
 def test_bad_goals(kwargs, match):
     with pytest.raises(mprrt.InvalidInputError, match=match):
         mprrt.Goal([1.0, 1.0], **kwargs)
-
-
-def random_world(rng: np.random.Generator) -> World:
-    """A 12 x 12 room with random thin walls and triangles, start and goal in free space."""
-    walls = [Wall(rng.uniform(1, 11, (rng.integers(2, 4), 2)), rng.uniform(0.02, 0.2)) for _ in range(4)]
-    polys = []
-    for _ in range(3):
-        c = rng.uniform(2, 10, 2)
-        ang = np.sort(rng.uniform(0, 2 * np.pi, 3))
-        polys.append(c + rng.uniform(0.3, 1.0) * np.stack([np.cos(ang), np.sin(ang)], axis=1))
-    return World([0, 12, 0, 12], walls, polys)
 
 
 @pytest.mark.parametrize("set_name", ["CAR1", "CAR2", "CAR3", "TURTLE1", "TURTLE3"])
