@@ -171,3 +171,21 @@ def test_unwritable_cache_falls_back(tmp_path):
     env = {"NUMBA_CACHE_DIR": str(blocker / "cache")}  # a folder under a file cannot exist
     out = _run(env, "maze_small", "CAR1", "200")
     assert len(out["poses"]) > 10
+
+
+def test_damaged_cache_is_rebuilt(tmp_path):
+    env = {"NUMBA_CACHE_DIR": str(tmp_path / "cache")}
+    first = _run(env, "maze_small", "CAR1", "300")
+    damaged = list((tmp_path / "cache").rglob("*.nb[ci]"))
+    assert damaged  # the first run filled the cache
+    for f in damaged:
+        f.write_text("garbage\n")
+    full_env = {**os.environ, **env}
+    proc = subprocess.run(
+        [sys.executable, "-c", _SCRIPT, "maze_small", "CAR1", "300"],
+        capture_output=True,
+        text=True,
+        env=full_env,
+    )
+    assert proc.returncode == 0 and "compiling afresh" in proc.stderr
+    assert json.loads(proc.stdout) == first  # and the answer is the same

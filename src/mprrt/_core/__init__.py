@@ -10,9 +10,14 @@ from __future__ import annotations
 import os
 import tempfile
 import time
+import warnings
 from pathlib import Path
 
-__all__ = ["warmup"]
+__all__ = ["CacheWarning", "warmup"]
+
+
+class CacheWarning(UserWarning):
+    """The compiled-code cache could not be used; the kernels were compiled afresh."""
 
 
 def _writable(folder: Path) -> bool:
@@ -49,10 +54,36 @@ from . import kernels  # noqa: E402  (after the cache folder is chosen)
 _compiled = False
 
 
+def _dispatchers() -> list:
+    from numba.core.registry import CPUDispatcher
+
+    return [obj for obj in vars(kernels).values() if isinstance(obj, CPUDispatcher)]
+
+
+def _run_every_kernel() -> None:
+    """Plan a tiny problem with every kind of obstacle, with the argument types planning uses."""
+    import numpy as np
+
+    from ..planning.problem import Problem
+    from ..planning.rrt import MotionPrimitiveRRT
+    from ..primitives import MotionPrimitive, PrimitiveSet
+    from ..world import Wall, World
+
+    world = World([0, 4, 0, 4], [Wall([[2, 0.5], [2, 1.5]], 0.05)], [[[3, 3], [3.5, 3], [3.5, 3.5]]])
+    pset = PrimitiveSet([MotionPrimitive.arc("s", 0.0, 0.3), MotionPrimitive.arc("l", 2.0, 0.3)], "warmup")
+    problem = Problem(world, pset, [1, 1, 0], [3, 1], robot_radius=0.2)
+    for planner in (MotionPrimitiveRRT(), MotionPrimitiveRRT.faithful()):
+        planner.solve(problem, max_iterations=3000, seed=0, keep_going=True)
+    problem.world.collision_index(problem.margin).is_clear([[1.0, 1.0]])
+    kernels.hash_rebuild(np.full(8, -1, dtype=np.int64), np.zeros((2, 3)), 2)
+
+
 def warmup() -> float:
     """Compile (or load from the cache) every kernel; returns the seconds it took.
 
-    Later calls return at once. Planning calls it before starting its clock.
+    Later calls return at once. Planning calls it before starting its clock. A cache that
+    cannot be read (damaged, or left by another numba) is emptied and the kernels compiled
+    again, with a :class:`CacheWarning`; if even that fails, they compile without a cache.
 
     Examples
     --------
@@ -64,24 +95,27 @@ def warmup() -> float:
     if _compiled:
         return 0.0
     t0 = time.perf_counter()
-    # A tiny problem with every kind of obstacle runs each kernel once, with the argument types
-    # the planner uses.
-    from ..planning.problem import Problem
-    from ..planning.rrt import MotionPrimitiveRRT
-    from ..primitives import MotionPrimitive, PrimitiveSet
-    from ..world import Wall, World
-
-    world = World([0, 4, 0, 4], [Wall([[2, 0.5], [2, 1.5]], 0.05)], [[[3, 3], [3.5, 3], [3.5, 3.5]]])
-    pset = PrimitiveSet([MotionPrimitive.arc("s", 0.0, 0.3), MotionPrimitive.arc("l", 2.0, 0.3)], "warmup")
-    problem = Problem(world, pset, [1, 1, 0], [3, 1], robot_radius=0.2)
     _compiled = True  # solve() calls warmup(): do not recurse
     try:
-        for planner in (MotionPrimitiveRRT(), MotionPrimitiveRRT.faithful()):
-            planner.solve(problem, max_iterations=3000, seed=0, keep_going=True)
-        problem.world.collision_index(problem.margin).is_clear([[1.0, 1.0]])
-        import numpy as np
+        try:
+            _run_every_kernel()
+        except Exception as exc:
+            warnings.warn(
+                f"mprrt: the compiled-code cache could not be read ({type(exc).__name__}: {exc}); "
+                "compiling afresh",
+                CacheWarning,
+                stacklevel=2,
+            )
+            for dispatcher in _dispatchers():
+                dispatcher._cache.flush()  # an empty index: every kernel is compiled and saved anew
+            try:
+                _run_every_kernel()
+            except Exception:
+                from numba.core.caching import NullCache
 
-        kernels.hash_rebuild(np.full(8, -1, dtype=np.int64), np.zeros((2, 3)), 2)
+                for dispatcher in _dispatchers():
+                    dispatcher._cache = NullCache()
+                _run_every_kernel()
     except BaseException:
         _compiled = False
         raise
