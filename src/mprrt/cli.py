@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import shlex
 import sys
 from collections.abc import Sequence
 from pathlib import Path as FilePath
@@ -88,6 +89,16 @@ def _build_parser() -> _ArgumentParser:
     msub.add_parser("list", help="list the built-in maps")
 
     sub.add_parser("warmup", help="compile the planning core now (it is cached for later runs)")
+
+    rep = sub.add_parser("reproduce", help="run the paper's experiment grid and write a report")
+    rep.add_argument("--out", required=True, help="output directory")
+    rep.add_argument(
+        "--seeds", type=int, default=5, help="default-planner runs per configuration (default 5)"
+    )
+    rep.add_argument("--jobs", type=int, help="worker processes (default: every core)")
+    rep.add_argument("--maps", help="comma-separated subset of maze_small,maze_large")
+    rep.add_argument("--sets", help="comma-separated subset of the built-in sets")
+    rep.add_argument("--no-animations", action="store_true", help="skip the animations")
 
     val = sub.add_parser("validate", help="check a path file against a map, independently of the planner")
     val.add_argument("path_file", metavar="PATH.json")
@@ -198,6 +209,32 @@ def _validate(args: argparse.Namespace) -> int:
     return EXIT_NOT_FOUND
 
 
+def _reproduce(args: argparse.Namespace) -> int:
+    from .bench import PAPER_MAPS, PAPER_SETS, reproduce
+
+    def names(text: str | None, default: tuple[str, ...]) -> tuple[str, ...]:
+        return default if text is None else tuple(n.strip() for n in text.split(",") if n.strip())
+
+    command = "mprrt " + shlex.join(args.argv)
+    report = reproduce(
+        args.out,
+        seeds=args.seeds,
+        jobs=args.jobs,
+        maps=names(args.maps, PAPER_MAPS),
+        sets=names(args.sets, PAPER_SETS),
+        animations=not args.no_animations,
+        progress=sys.stderr.isatty(),
+        command=command,
+    )
+    n_conf = len(report["configurations"])
+    failed = sum(bool(c["paper"]["errors"] or c["default"]["errors"]) for c in report["configurations"])
+    print(
+        f"reproduced {n_conf} configurations in {report['wall_time_s']:.0f} s"
+        f"{f', {failed} with errors' if failed else ''} -> {FilePath(args.out) / 'REPORT.md'}"
+    )
+    return 0
+
+
 def _warmup(args: argparse.Namespace) -> int:
     from . import warmup
 
@@ -212,6 +249,7 @@ _COMMANDS = {
     "maps": _maps,
     "validate": _validate,
     "warmup": _warmup,
+    "reproduce": _reproduce,
 }
 
 
@@ -227,6 +265,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args_list = _join_vector_values(list(sys.argv[1:] if argv is None else argv))
     try:
         args = _build_parser().parse_args(args_list)
+        args.argv = args_list
         return _COMMANDS[args.command](args)
     except _UsageError as exc:
         print(str(exc), file=sys.stderr)
