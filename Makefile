@@ -19,8 +19,8 @@ $(VENV)/.stamp-dev: pyproject.toml | $(BIN)/python
 	touch $@ $(VENV)/.stamp-run
 
 demo: $(VENV)/.stamp-run
-	$(BIN)/mprrt plan --map maze_small --primitives CAR1 --seed 0 --out $(OUT)
-	@echo "wrote $(OUT)/plan.png and $(OUT)/path.json"
+	$(BIN)/mprrt plan --map maze_small --primitives CAR1 --seed 0 --animate --out $(OUT)
+	@echo "wrote $(OUT)/plan.png, $(OUT)/path.json and $(OUT)/robot.gif"
 
 test: $(VENV)/.stamp-dev
 	$(BIN)/python -m pytest

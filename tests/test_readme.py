@@ -46,7 +46,8 @@ COMMANDS = [
     line.split("#")[0].strip()
     for block in blocks("bash")
     for line in block.splitlines()
-    if line.startswith(".venv/bin/mprrt ")
+    # The full reproduction takes minutes; tests/test_reproduce.py runs it on part of the grid.
+    if line.startswith(".venv/bin/mprrt ") and not line.startswith(".venv/bin/mprrt reproduce")
 ]
 
 
@@ -54,7 +55,7 @@ COMMANDS = [
 def test_cli_commands_work(command, tmp_path, monkeypatch, capsys):
     monkeypatch.chdir(tmp_path)
     argv = [a.replace("../shared/", f"{SHARED}/") for a in shlex.split(command)[1:]]
-    if argv[0] == "validate":  # validates what the first plan command wrote
+    if "results/car1/path.json" in argv:  # reads what the first plan command writes
         assert main(["plan", "--map", "maze_small", "--primitives", "CAR1", "--out", "results/car1"]) == 0
     assert main(argv) == 0, capsys.readouterr().err
     if argv[0] == "plan":  # and what each plan command writes passes the independent check

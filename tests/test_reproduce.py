@@ -1,5 +1,6 @@
 """`mprrt reproduce`: the report's tables agree with the path files it wrote."""
 
+import importlib
 import json
 import statistics
 
@@ -8,10 +9,11 @@ from PIL import Image
 
 import mprrt
 from mprrt.bench import reproduce
-from mprrt.bench import reproduce as reproduce_module
 from mprrt.cli import main
 
 SETS = ["CAR1", "TURTLE3"]
+# The module, not the function mprrt.bench re-exports under the same name.
+reproduce_module = importlib.import_module("mprrt.bench.reproduce")
 
 
 @pytest.fixture(scope="module")

@@ -76,6 +76,19 @@ def _build_parser() -> _ArgumentParser:
     p.add_argument("--keep-going", action="store_true", help="use the whole budget, return the cheapest path")
     p.add_argument("--out", default="results", help="output directory (default results)")
     p.add_argument("--no-figure", action="store_true", help="write path.json only")
+    p.add_argument("--animate", action="store_true", help="also write robot.gif: the robot driving the path")
+    p.add_argument("--show-tree", action="store_true", help="draw the tree, faint, behind the animation")
+    p.add_argument("--show-growth", action="store_true", help="also write growth.gif: the tree growing")
+    p.add_argument(
+        "--mp4", action="store_true", help="write the animations as .mp4 (needs ffmpeg on the PATH)"
+    )
+
+    an = sub.add_parser("animate", help="animate the robot driving a path file")
+    an.add_argument("path_file", metavar="PATH.json")
+    an.add_argument("--out", required=True, help="output .gif (or .mp4, with ffmpeg on the PATH)")
+    an.add_argument("--map", help="the map the path was planned on (default: the file's 'map')")
+    an.add_argument("--wall-half-width", type=float, help="wall half-width for .txt vertex maps")
+    _animation_options(an)
 
     prims = sub.add_parser("primitives", help="list or draw primitive sets")
     psub = prims.add_subparsers(dest="action", required=True, parser_class=_ArgumentParser)
@@ -105,6 +118,40 @@ def _build_parser() -> _ArgumentParser:
     val.add_argument("--map", required=True, help="the map the path was planned on")
     val.add_argument("--wall-half-width", type=float, help="wall half-width for .txt vertex maps")
     return parser
+
+
+def _animation_options(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--fps", type=float, default=25.0, help="frames per second (default 25)")
+    parser.add_argument(
+        "--speed", type=float, default=2.0, help="driving speed, map units a second (default 2)"
+    )
+    parser.add_argument(
+        "--turn-speed", type=float, default=180.0, help="in-place turn speed, deg/s (default 180)"
+    )
+    parser.add_argument("--size", type=float, default=6.0, help="figure size in inches (default 6)")
+    parser.add_argument("--dpi", type=float, default=100.0, help="dots per inch (default 100)")
+    parser.add_argument("--max-frames", type=int, default=600, help="frame limit; playback speeds up to fit")
+
+
+def _animation_kwargs(args: argparse.Namespace) -> dict:
+    return {
+        "fps": args.fps,
+        "speed": args.speed,
+        "turn_speed": math.radians(args.turn_speed),
+        "size": (args.size, args.size),
+        "dpi": args.dpi,
+        "max_frames": args.max_frames,
+        "progress": sys.stderr.isatty(),
+    }
+
+
+def _check_ffmpeg(wanted: bool) -> None:
+    import shutil
+
+    if wanted and shutil.which("ffmpeg") is None:
+        raise InvalidInputError(
+            "--mp4 needs ffmpeg, and ffmpeg is not on the PATH: leave out --mp4 to write GIFs"
+        )
 
 
 def _join_vector_values(argv: list[str]) -> list[str]:
@@ -137,6 +184,7 @@ def _plan(args: argparse.Namespace) -> int:
     goal = Goal.from_array(goal_xy, tolerance=args.goal_tolerance, yaw_tolerance=heading_tol)
     problem = Problem(world, pset, start, goal, robot_radius=args.robot_radius)
     options = {} if args.goal_bias is None else {"goal_bias": args.goal_bias}
+    _check_ffmpeg(args.mp4)  # before planning: a missing ffmpeg must not leave half the outputs
     compile_s = warmup()  # timed apart: planning time never includes compiling
     result = plan(
         problem,
@@ -155,11 +203,29 @@ def _plan(args: argparse.Namespace) -> int:
         result, map_label=str(args.map), robot_radius=problem.robot_radius, start=problem.start
     )
     written = []
+    # Figures and animations first: if drawing fails, no path file is left behind either.
     if not args.no_figure:
-        # The figure first: if drawing fails, no path file is left behind either.
         from .viz import plot_plan
 
         written.append(plot_plan(world, result, out / "plan.png", robot_radius=problem.robot_radius))
+    suffix = ".mp4" if args.mp4 else ".gif"
+    progress = sys.stderr.isatty()
+    if args.animate and result.path is not None:
+        from .viz import animate_path
+
+        tree = result.tree if args.show_tree else None
+        robot = out / f"robot{suffix}"
+        written.append(
+            animate_path(world, result.path, robot, goal=goal, robot_radius=problem.robot_radius, tree=tree,
+                         primitives=pset, progress=progress)
+        )  # fmt: skip
+    if args.show_growth:
+        from .viz import animate_growth
+
+        growth = out / f"growth{suffix}"
+        written.append(
+            animate_growth(world, result, growth, robot_radius=problem.robot_radius, progress=progress)
+        )
     written.insert(0, write_path_file(doc, out / "path.json"))
     # Loading the cached core takes a fraction of a second; only a real compile is worth a word.
     compiled = f" (compiled the planning core first: {compile_s:.1f} s)" if compile_s > 1.0 else ""
@@ -191,6 +257,33 @@ def _maps(args: argparse.Namespace) -> int:
             f"{name:11s} bounds {w.bounds.tolist()}  start {w.start.round(3).tolist()}  goal "
             f"{w.goal.round(3).tolist()}  {description}"
         )
+    return 0
+
+
+def _animate(args: argparse.Namespace) -> int:
+    from .pathfile import path_from_document, read_path_file
+    from .planning import Goal
+    from .viz import animate_path
+    from .world import load_map
+
+    doc = read_path_file(args.path_file)
+    map_spec = args.map or doc.get("map")
+    if not map_spec:
+        raise InvalidInputError(f"{args.path_file}: no 'map' field: give --map")
+    world = load_map(map_spec, half_width=args.wall_half_width)
+    path = path_from_document(doc, args.path_file)
+    if path is None:
+        raise InvalidInputError(
+            f"{args.path_file}: holds no path (reached_goal is false): nothing to animate"
+        )
+    g = doc.get("goal") or {}
+    try:
+        goal = Goal(g["position"], g.get("tolerance", 0.5), g.get("yaw"), g.get("yaw_tolerance"))
+    except (KeyError, TypeError) as exc:
+        raise InvalidInputError(f"{args.path_file}: malformed field 'goal' ({exc})") from None
+    radius = doc.get("robot_radius", 0.5)
+    written = animate_path(world, path, args.out, goal=goal, robot_radius=radius, **_animation_kwargs(args))
+    print(f"animated {len(path)} primitives -> {written}")
     return 0
 
 
@@ -250,6 +343,7 @@ _COMMANDS = {
     "validate": _validate,
     "warmup": _warmup,
     "reproduce": _reproduce,
+    "animate": _animate,
 }
 
 

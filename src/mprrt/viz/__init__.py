@@ -1,5 +1,14 @@
 """Figures of worlds, plans and primitive sets (matplotlib is imported only when drawing)."""
 
+from .animation import (
+    GrowthAnimation,
+    PathAnimation,
+    animate_growth,
+    animate_path,
+    path_frame_poses,
+    render_growth_animation,
+    render_path_animation,
+)
 from .figures import (
     PATH_COLOR,
     draw_primitive_set,
@@ -13,11 +22,18 @@ from .figures import (
 
 __all__ = [
     "PATH_COLOR",
+    "GrowthAnimation",
+    "PathAnimation",
+    "animate_growth",
+    "animate_path",
     "draw_primitive_set",
     "draw_world",
+    "path_frame_poses",
     "plot_plan",
     "plot_primitive_set",
     "plot_primitive_sets",
+    "render_growth_animation",
+    "render_path_animation",
     "render_plan",
     "render_primitive_sets",
 ]
