@@ -212,3 +212,42 @@ def test_import_loads_neither_numba_nor_matplotlib():
 
     code = "import mprrt, sys; assert 'numba' not in sys.modules and 'matplotlib' not in sys.modules"
     subprocess.run([sys.executable, "-c", code], check=True)
+
+
+def test_animate_a_planned_path(tmp_path, capsys, maze_small):
+    from PIL import Image, ImageSequence
+
+    assert (
+        main(
+            ["plan", "--map", "maze_small", "--primitives", "TURTLE2", "--out", str(tmp_path), "--no-figure"]
+        )
+        == 0
+    )
+    assert mprrt.validate_document(json.loads((tmp_path / "path.json").read_text()), maze_small).ok
+    code, out, _ = run(
+        capsys, "animate", str(tmp_path / "path.json"), "--out", str(tmp_path / "r.gif"), "--fps", "10"
+    )
+    assert code == 0 and out.startswith("animated")
+    with Image.open(tmp_path / "r.gif") as gif:
+        frames = [f.convert("RGB").copy() for f in ImageSequence.Iterator(gif)]
+    assert len(frames) > 10 and frames[0].tobytes() != frames[-1].tobytes()
+    code, _, err = run(capsys, "animate", str(tmp_path / "path.json"), "--out", str(tmp_path / "r.avi"))
+    assert code == 2 and ".avi" in err and not (tmp_path / "r.avi").exists()
+
+
+def test_plan_animate_writes_gifs(tmp_path, capsys):
+    code, out, _ = run(capsys, "plan", "--map", "maze_small", "--primitives", "CAR4", "--out", str(tmp_path),
+                       "--animate", "--show-growth", "--show-tree")  # fmt: skip
+    assert code == 0 and "robot.gif" in out and "growth.gif" in out
+    assert (tmp_path / "robot.gif").stat().st_size > 10_000 and (
+        tmp_path / "growth.gif"
+    ).stat().st_size > 10_000
+
+
+def test_mp4_without_ffmpeg_writes_nothing(tmp_path, capsys, monkeypatch):
+    import shutil
+
+    monkeypatch.setattr(shutil, "which", lambda name: None)
+    code, _, err = run(capsys, "plan", "--map", "maze_small", "--primitives", "CAR1", "--out", str(tmp_path / "o"),
+                       "--animate", "--mp4")  # fmt: skip
+    assert code == 2 and "ffmpeg" in err and not (tmp_path / "o").exists()
