@@ -217,12 +217,18 @@ def test_import_loads_neither_numba_nor_matplotlib():
 def test_animate_a_planned_path(tmp_path, capsys, maze_small):
     from PIL import Image, ImageSequence
 
-    assert (
-        main(
-            ["plan", "--map", "maze_small", "--primitives", "TURTLE2", "--out", str(tmp_path), "--no-figure"]
-        )
-        == 0
+    planned = run(
+        capsys,
+        "plan",
+        "--map",
+        "maze_small",
+        "--primitives",
+        "TURTLE2",
+        "--out",
+        str(tmp_path),
+        "--no-figure",
     )
+    assert planned[0] == 0
     assert mprrt.validate_document(json.loads((tmp_path / "path.json").read_text()), maze_small).ok
     code, out, _ = run(
         capsys, "animate", str(tmp_path / "path.json"), "--out", str(tmp_path / "r.gif"), "--fps", "10"
