@@ -12,7 +12,9 @@ def main() -> None:
     result = mprrt.plan(problem, seed=0)
     plot_plan(world, result, "docs/plan_maze_small_CAR1.png", size=(6, 6), dpi=100)
     small = {"size": (4, 4), "dpi": 75}
-    animate_path(world, result.path, "docs/robot_maze_small_CAR1.gif", goal=problem.goal, max_frames=150, **small)
+    animate_path(
+        world, result.path, "docs/robot_maze_small_CAR1.gif", goal=problem.goal, max_frames=150, **small
+    )
     sets = [mprrt.builtin_set(name) for name in mprrt.BUILTIN_SETS]
     plot_primitive_sets(sets, "docs/primitive_sets.png", ncols=4, dpi=80)
 

@@ -289,8 +289,11 @@ def reproduce(
     warmup()  # once here, not in every worker: forked workers inherit the compiled core
     for m in maps:  # and the maps' collision indexes, so that no run's time includes building one
         for s in sets:
-            world, problem = _problem(m, s.upper())
-            world.collision_index(problem.margin)
+            try:
+                world, problem = _problem(m, s.upper())
+                world.collision_index(problem.margin)
+            except Exception:  # the run itself reports it, in its table row
+                pass
     t0 = time.perf_counter()
     out_dir = FilePath(out)
     out_dir.mkdir(parents=True, exist_ok=True)
