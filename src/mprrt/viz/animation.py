@@ -47,7 +47,8 @@ from .figures import (
     PATH_COLOR,
     START_COLOR,
     TREE_COLOR,
-    _arrow,
+    _draw_goal,
+    _draw_start,
     _new_figure,
     draw_world,
 )
@@ -321,61 +322,6 @@ def _pixel_mapper(ax: Axes, height: int) -> Callable:
         return col, row
 
     return to_pixel
-
-
-def _draw_goal(ax: Axes, goal: Goal, arrow_len: float) -> list:
-    """The goal region like :func:`mprrt.viz.render_plan` draws it; return its outline and marks."""
-    from matplotlib.patches import Circle, Wedge
-
-    gx, gy = (float(v) for v in goal.position)
-    tol = float(goal.tolerance)
-    ax.add_patch(Circle((gx, gy), tol, facecolor=GOAL_COLOR, alpha=0.22, edgecolor="none", zorder=3))
-    marks = [ax.add_patch(Circle((gx, gy), tol, fill=False, edgecolor=GOAL_COLOR, linewidth=1.2, zorder=5))]
-    if goal.yaw is not None:
-        window = math.degrees(goal.yaw_tolerance or 0.0)
-        yaw = math.degrees(goal.yaw)
-        ax.add_patch(
-            Wedge(
-                (gx, gy),
-                tol,
-                yaw - window,
-                yaw + window,
-                facecolor=GOAL_COLOR,
-                alpha=0.45,
-                edgecolor="none",
-                zorder=3.5,
-            )
-        )
-        _arrow(ax, (gx, gy, goal.yaw), arrow_len, GOAL_COLOR, zorder=6)
-        marks.append(ax.texts[-1])
-    marks += ax.plot(
-        [gx], [gy], marker="X", markersize=7, color=GOAL_COLOR, markeredgecolor="white", zorder=6
-    )
-    return marks
-
-
-def _draw_start(ax: Axes, start: np.ndarray, robot_radius: float, arrow_len: float) -> list:
-    """The start: the robot's disc outlined, its heading and a dot; return the artists."""
-    from matplotlib.patches import Circle
-
-    sx, sy = float(start[0]), float(start[1])
-    disc = ax.add_patch(
-        Circle(
-            (sx, sy),
-            robot_radius,
-            fill=False,
-            edgecolor=START_COLOR,
-            linewidth=1.0,
-            linestyle="--",
-            zorder=5,
-        )
-    )
-    _arrow(ax, start, arrow_len, START_COLOR, zorder=6)
-    arrow = ax.texts[-1]
-    (dot,) = ax.plot(
-        [sx], [sy], marker="o", markersize=5, color=START_COLOR, markeredgecolor="white", zorder=6
-    )
-    return [disc, arrow, dot]
 
 
 def _arrow_outline(robot_radius: float) -> np.ndarray:

@@ -22,6 +22,7 @@ if TYPE_CHECKING:  # pragma: no cover - typing only
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
+    from ..planning.problem import Goal
     from ..planning.result import PlanResult
     from ..primitives import PrimitiveSet
     from ..world import World
@@ -326,6 +327,62 @@ def draw_primitive_set(
         ax.set_title(pset.name, fontsize=fontsize)
 
 
+def _draw_goal(ax: Axes, goal: Goal, arrow_len: float) -> list:
+    """The goal region: its disc, outline and centre, and its heading window; return the marks.
+
+    Shared by :func:`render_plan` and the animations, so that both show the goal alike.
+    """
+    from matplotlib.patches import Circle, Wedge
+
+    gx, gy = (float(v) for v in goal.position)
+    tol = float(goal.tolerance)
+    ax.add_patch(Circle((gx, gy), tol, facecolor=GOAL_COLOR, alpha=0.22, edgecolor="none", zorder=3))
+    marks = [ax.add_patch(Circle((gx, gy), tol, fill=False, edgecolor=GOAL_COLOR, linewidth=1.2, zorder=5))]
+    if goal.yaw is not None:
+        window = math.degrees(goal.yaw_tolerance or 0.0)
+        yaw = math.degrees(goal.yaw)
+        ax.add_patch(
+            Wedge(
+                (gx, gy),
+                tol,
+                yaw - window,
+                yaw + window,
+                facecolor=GOAL_COLOR,
+                alpha=0.45,
+                edgecolor="none",
+                zorder=3.5,
+            )
+        )
+        _arrow(ax, (gx, gy, goal.yaw), arrow_len, GOAL_COLOR, zorder=6)
+        marks.append(ax.texts[-1])
+    marks += ax.plot(
+        [gx], [gy], marker="X", markersize=7, color=GOAL_COLOR, markeredgecolor="white", zorder=6
+    )
+    return marks
+
+
+def _draw_start(ax: Axes, start: np.ndarray, robot_radius: float, arrow_len: float) -> list:
+    """The start: the robot's disc outlined (when ``robot_radius``), its heading and a dot.
+
+    Returns the artists drawn.
+    """
+    from matplotlib.patches import Circle
+
+    sx, sy = float(start[0]), float(start[1])
+    artists = []
+    if robot_radius:
+        circle = Circle(
+            (sx, sy), robot_radius, fill=False, edgecolor=START_COLOR, linewidth=1.0, linestyle="--", zorder=5
+        )
+        artists.append(ax.add_patch(circle))
+    _arrow(ax, start, arrow_len, START_COLOR, zorder=6)
+    arrow = ax.texts[-1]
+    (dot,) = ax.plot(
+        [sx], [sy], marker="o", markersize=5, color=START_COLOR, markeredgecolor="white", zorder=6
+    )
+    return [*artists, arrow, dot]
+
+
 # --- whole figures ----------------------------------------------------------------------------
 
 
@@ -382,7 +439,7 @@ def render_plan(
         A figure with an Agg canvas; ``fig.axes[0]`` is the map.
     """
     from matplotlib.collections import LineCollection
-    from matplotlib.patches import Circle, Wedge
+    from matplotlib.patches import Circle
 
     pset = primitives if primitives is not None else result.primitives
     fig = _new_figure(size, dpi)
@@ -402,36 +459,7 @@ def render_plan(
             segments = list(np.stack([parent, child], axis=1))
         ax.add_collection(LineCollection(segments, colors=TREE_COLOR, linewidths=0.6, zorder=1))
 
-    goal = result.goal
-    gx, gy = (float(v) for v in goal.position)
-    ax.add_patch(
-        Circle(
-            (gx, gy),
-            goal.tolerance,
-            facecolor=GOAL_COLOR,
-            alpha=0.22,
-            edgecolor="none",
-            zorder=3,
-        )
-    )
-    ax.add_patch(Circle((gx, gy), goal.tolerance, fill=False, edgecolor=GOAL_COLOR, linewidth=1.2, zorder=5))
-    if goal.yaw is not None:
-        tol = math.degrees(goal.yaw_tolerance or 0.0)
-        yaw = math.degrees(goal.yaw)
-        ax.add_patch(
-            Wedge(
-                (gx, gy),
-                goal.tolerance,
-                yaw - tol,
-                yaw + tol,
-                facecolor=GOAL_COLOR,
-                alpha=0.45,
-                edgecolor="none",
-                zorder=3.5,
-            )
-        )
-        _arrow(ax, (gx, gy, goal.yaw), arrow_len, GOAL_COLOR, zorder=6)
-    ax.plot([gx], [gy], marker="X", markersize=8, color=GOAL_COLOR, markeredgecolor="white", zorder=6)
+    _draw_goal(ax, result.goal, arrow_len)
 
     start = tree.poses[0] if len(tree) else (result.path.start if result.path is not None else None)
     path = result.path
@@ -461,21 +489,7 @@ def render_plan(
             )
             _arrow(ax, end, arrow_len, PATH_COLOR, zorder=6, lw=1.2)
     if start is not None:
-        sx, sy = float(start[0]), float(start[1])
-        if robot_radius:
-            ax.add_patch(
-                Circle(
-                    (sx, sy),
-                    robot_radius,
-                    fill=False,
-                    edgecolor=START_COLOR,
-                    linewidth=1.0,
-                    linestyle="--",
-                    zorder=5,
-                )
-            )
-        _arrow(ax, start, arrow_len, START_COLOR, zorder=6)
-        ax.plot([sx], [sy], marker="o", markersize=7, color=START_COLOR, markeredgecolor="white", zorder=6)
+        _draw_start(ax, np.asarray(start, dtype=np.float64), robot_radius or 0.0, arrow_len)
 
     if inset and pset is not None:
         where = _quietest_corner(ax, result, world) if inset is True else str(inset)
