@@ -35,8 +35,8 @@ QT_LEVELS = 11
 QT_SIZE = 5 + 2 * QT_LEVELS
 
 # Indices into the int64 ``counters`` array shared between Python and the kernel.
-C_NODES, C_ITER, C_BEST, C_EXHAUSTED, C_CHECKS, C_ACTIVE = 0, 1, 2, 3, 4, 5
-N_COUNTERS = 6
+C_NODES, C_ITER, C_BEST, C_EXHAUSTED, C_CHECKS = 0, 1, 2, 3, 4
+N_COUNTERS = 5
 
 
 # --- random numbers: xoshiro128** (Blackman and Vigna), 32-bit words ---------------------------
@@ -508,7 +508,6 @@ def rrt_iterate(
         if n_cand == 0:
             if retire:
                 qt_remove(near, qt, qt_counts, qt_head, qt_next, qt_prev, qt_leaf)
-                counters[C_ACTIVE] -= 1
             continue
         # q_new <- ClosestPose(poses, q_rand); a pose already in the tree yields to the next.
         new = -1
@@ -521,17 +520,14 @@ def rrt_iterate(
             cand[j] = -1
             repeat = used[near, p]  # this expansion was made before: the same pose, bit for bit
             used[near, p] = True
+            # Extend(G, q_near, q_new): the pose goes into the next free row first, where the
+            # duplicate table reads it; a duplicate leaves the row free for the next candidate.
             n = counters[C_NODES]
-            if prune:
-                poses[n, 0] = cand_x[j]
-                poses[n, 1] = cand_y[j]
-                poses[n, 2] = cand_t[j]
-                if hash_find_or_add(cand_x[j], cand_y[j], cand_t[j], n, table, poses) >= 0:
-                    continue
-            # Extend(G, q_near, q_new).
             poses[n, 0] = cand_x[j]
             poses[n, 1] = cand_y[j]
             poses[n, 2] = cand_t[j]
+            if prune and hash_find_or_add(cand_x[j], cand_y[j], cand_t[j], n, table, poses) >= 0:
+                continue
             parents[n] = near
             prims[n] = p
             node_costs[n] = node_costs[near] + costs[p]
@@ -540,7 +536,6 @@ def rrt_iterate(
             # is searchable, and without retiring the twin always is: leave it out of the search.
             if not (repeat and not retire):
                 qt_insert(n, cand_x[j], cand_y[j], qt, qt_counts, qt_head, qt_next, qt_prev, qt_leaf)
-                counters[C_ACTIVE] += 1
             new = n
             break
         if retire and no_repeat:
@@ -551,7 +546,6 @@ def rrt_iterate(
                     break
             if spent:
                 qt_remove(near, qt, qt_counts, qt_head, qt_next, qt_prev, qt_leaf)
-                counters[C_ACTIVE] -= 1
         if new >= 0:
             dx = poses[new, 0] - gx
             dy = poses[new, 1] - gy

@@ -146,7 +146,6 @@ class MotionPrimitiveRRT:
         )
         counters = np.zeros(kernels.N_COUNTERS, dtype=np.int64)
         counters[kernels.C_NODES] = 1
-        counters[kernels.C_ACTIVE] = 1
         counters[kernels.C_BEST] = 0 if goal.contains(problem.start[None])[0] else -1
         rng = _rng_state(seed)
         deadline = None if time_limit is None else t0 + float(time_limit)

@@ -121,10 +121,3 @@ class PrimitiveSet(Sequence[MotionPrimitive]):
     def apply_samples(self, pose: np.ndarray) -> np.ndarray:
         """All samples of every primitive applied at ``pose``, shape (P, S, 3)."""
         return compose(np.asarray(pose, dtype=np.float64), self.samples)
-
-    def min_cost_per_length(self) -> float:
-        """Least cost per unit of translation over the set (inf if nothing translates)."""
-        moving = self.lengths > 0
-        if not np.any(moving):
-            return float("inf")
-        return float(np.min(self.costs[moving] / self.lengths[moving]))
