@@ -537,8 +537,9 @@ def plot_plan(
 
     Walls filled, the tree in a light colour behind, the path in blue, the robot's disc at the
     start and end, the start (green, with its heading) and the goal region (red, with the
-    heading window if the goal has one), and the primitive set in an inset at the top left. A
-    failed plan still shows the tree, start and goal, titled ``"no path (status)"``.
+    heading window if the goal has one), and the primitive set in an inset in the corner that
+    hides the least of the path and tree. A failed plan still shows the tree, start and goal,
+    titled ``"no path (status)"``.
 
     Parameters
     ----------
