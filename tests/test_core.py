@@ -12,7 +12,7 @@ import pytest
 import mprrt
 from helpers import problem_for, random_world
 from mprrt._core import kernels, warmup
-from mprrt.planning.rrt import _rng_state
+from mprrt.planning._common import rng_state as _rng_state
 from naive import Xoshiro128, naive_rrt
 
 

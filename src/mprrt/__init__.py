@@ -13,7 +13,7 @@ True
 """
 
 from .errors import InvalidInputError, MapFormatError, MprrtError, PrimitiveError
-from .planning import Goal, Path, PlanResult, PlanStats, Problem, Status, Tree, plan
+from .planning import CostTrace, Goal, Path, PlanResult, PlanStats, Problem, Status, Tree, plan
 from .primitives import (
     BUILTIN_SETS,
     MotionPrimitive,
@@ -45,6 +45,7 @@ __version__ = "0.1.0"
 __all__ = [
     "BUILTIN_MAPS",
     "BUILTIN_SETS",
+    "CostTrace",
     "Goal",
     "InvalidInputError",
     "MapFormatError",

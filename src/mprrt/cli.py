@@ -52,6 +52,8 @@ def _floats(text: str, what: str, sizes: tuple[int, ...]) -> list[float]:
 
 
 def _build_parser() -> _ArgumentParser:
+    from .planning.api import DEFAULT_ITERATIONS, PLANNERS
+
     parser = _ArgumentParser(
         prog="mprrt",
         description="Kinodynamically feasible path planning with motion primitives and RRT.",
@@ -68,10 +70,26 @@ def _build_parser() -> _ArgumentParser:
     p.add_argument("--heading-tolerance", type=float, help="goal heading tolerance in degrees (default 15)")
     p.add_argument("--robot-radius", type=float, default=0.5, help="robot disc radius (default 0.5)")
     p.add_argument("--wall-half-width", type=float, help="wall half-width for .txt vertex maps")
-    p.add_argument("--planner", default="rrt", choices=["rrt", "rrt-faithful"], help="default rrt")
-    p.add_argument("--max-iterations", type=int, help="iteration budget (rrt 50000, rrt-faithful 6000)")
+    p.add_argument(
+        "--planner",
+        default="rrt",
+        choices=list(PLANNERS),
+        help="rrt (first path, default), rrt-faithful (the paper's), sst and ao-rrt (keep improving "
+        "until the budget is spent), lattice (Hybrid A*, deterministic)",
+    )
+    budgets = ", ".join(f"{k} {v:,}" for k, v in DEFAULT_ITERATIONS.items())
+    p.add_argument("--max-iterations", type=int, help=f"iteration budget; lattice: expansions ({budgets})")
     p.add_argument("--time-limit", type=float, help="wall-clock budget in seconds")
-    p.add_argument("--goal-bias", type=float, help="probability of sampling the goal (rrt, default 0.1)")
+    p.add_argument("--goal-bias", type=float, help="probability of sampling the goal (rrt 0.1, sst/ao-rrt 0.05)")
+    p.add_argument("--heading-weight", type=float, help="metres per radian in distances (rrt, sst, ao-rrt; 0.5)")
+    p.add_argument("--delta-bn", type=float, help="sst best-near radius (default 0.6)")
+    p.add_argument("--delta-s", type=float, help="sst witness radius (default 0.2)")
+    p.add_argument("--cost-weight", type=float, help="ao-rrt weight of cost in its metric (default 1)")
+    p.add_argument("--cell-size", type=float, help="lattice cell size in metres (default 0.2)")
+    p.add_argument("--heading-bins", type=int, help="lattice heading cells per turn (default 72)")
+    p.add_argument(
+        "--plot-cost", action="store_true", help="also write cost.png: the best cost over time (sst, ao-rrt)"
+    )
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument("--keep-going", action="store_true", help="use the whole budget, return the cheapest path")
     p.add_argument("--out", default="results", help="output directory (default results)")
@@ -171,6 +189,7 @@ def _join_vector_values(argv: list[str]) -> list[str]:
 def _plan(args: argparse.Namespace) -> int:
     from . import Goal, Problem, load_map, plan, resolve_primitive_set, warmup
     from .pathfile import path_document, write_path_file
+    from .planning import ANYTIME_PLANNERS, make_planner
 
     world = load_map(args.map, half_width=args.wall_half_width)
     pset = resolve_primitive_set(args.primitives)
@@ -183,7 +202,17 @@ def _plan(args: argparse.Namespace) -> int:
     heading_tol = None if args.heading_tolerance is None else math.radians(args.heading_tolerance)
     goal = Goal.from_array(goal_xy, tolerance=args.goal_tolerance, yaw_tolerance=heading_tol)
     problem = Problem(world, pset, start, goal, robot_radius=args.robot_radius)
-    options = {} if args.goal_bias is None else {"goal_bias": args.goal_bias}
+    options = {
+        name: getattr(args, name)
+        for name in ("goal_bias", "heading_weight", "delta_bn", "delta_s", "cost_weight", "cell_size", "heading_bins")
+        if getattr(args, name) is not None
+    }
+    make_planner(args.planner, **options)  # a bad option fails here, before anything runs
+    if args.plot_cost and args.planner not in ANYTIME_PLANNERS:
+        raise InvalidInputError(
+            f"--plot-cost draws how the cost improves over time, and {args.planner!r} returns one path: "
+            f"use --planner {' or '.join(ANYTIME_PLANNERS)}"
+        )
     _check_ffmpeg(args.mp4)  # before planning: a missing ffmpeg must not leave half the outputs
     compile_s = warmup()  # timed apart: planning time never includes compiling
     result = plan(
@@ -208,6 +237,14 @@ def _plan(args: argparse.Namespace) -> int:
         from .viz import plot_plan
 
         written.append(plot_plan(world, result, out / "plan.png", robot_radius=problem.robot_radius))
+    if args.plot_cost:
+        from .viz import plot_cost_traces
+
+        label = f"{args.planner}, seed {result.stats.seed}"
+        title = f"{FilePath(str(args.map)).stem} / {pset.name}: best cost over time"
+        written.append(
+            plot_cost_traces({label: result.trace}, out / "cost.png", title=title, end_time=result.stats.time_s)
+        )
     suffix = ".mp4" if args.mp4 else ".gif"
     progress = sys.stderr.isatty()
     if args.animate and result.path is not None:

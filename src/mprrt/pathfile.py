@@ -54,7 +54,9 @@ def path_document(result: PlanResult, *, map_label: str, robot_radius: float, st
     Returns
     -------
     dict
-        JSON-ready; a result without a path has no segments and ``reached_goal`` false.
+        JSON-ready; a result without a path has no segments and ``reached_goal`` false. An
+        anytime planner's result also has ``cost_trace``: lists ``time_s``, ``iteration`` and
+        ``cost``, one entry per improvement of the best path.
     """
     path = result.path
     pset = path.primitive_set if path is not None else None
@@ -72,6 +74,7 @@ def path_document(result: PlanResult, *, map_label: str, robot_radius: float, st
         "segments": path.segments() if path is not None else [],
         "poses": path.poses().tolist() if path is not None else [np.asarray(start, float).tolist()],
         "stats": result.stats.to_dict(),
+        **({"cost_trace": result.trace.to_dict()} if result.trace is not None else {}),
     }
 
 

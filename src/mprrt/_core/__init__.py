@@ -64,8 +64,11 @@ def _run_every_kernel() -> None:
     """Plan a tiny problem with every kind of obstacle, with the argument types planning uses."""
     import numpy as np
 
+    from ..planning.aorrt import AORRT
+    from ..planning.lattice import HybridAStar
     from ..planning.problem import Problem
     from ..planning.rrt import MotionPrimitiveRRT
+    from ..planning.sst import StableSparseRRT
     from ..primitives import MotionPrimitive, PrimitiveSet
     from ..world import Wall, World
 
@@ -74,6 +77,8 @@ def _run_every_kernel() -> None:
     problem = Problem(world, pset, [1, 1, 0], [3, 1], robot_radius=0.2)
     for planner in (MotionPrimitiveRRT(), MotionPrimitiveRRT.faithful()):
         planner.solve(problem, max_iterations=3000, seed=0, keep_going=True)
+    for planner in (StableSparseRRT(), AORRT(), HybridAStar()):
+        planner.solve(problem, max_iterations=3000, seed=0)
     problem.world.collision_index(problem.margin).is_clear([[1.0, 1.0]])
     kernels.hash_rebuild(np.full(8, -1, dtype=np.int64), np.zeros((2, 3)), 2)
 

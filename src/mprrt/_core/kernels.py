@@ -34,9 +34,12 @@ _HALF_TURN_Q = int(math.floor(math.pi / _POSE_QUANTUM + 0.5))
 QT_LEVELS = 11
 QT_SIZE = 5 + 2 * QT_LEVELS
 
-# Indices into the int64 ``counters`` array shared between Python and the kernel.
-C_NODES, C_ITER, C_BEST, C_EXHAUSTED, C_CHECKS = 0, 1, 2, 3, 4
-N_COUNTERS = 5
+# Indices into the int64 ``counters`` array shared between Python and the kernels. C_NODES is
+# the number of node rows in use; C_IMPROVED is set when the best path improved (the anytime
+# planners return then, so that Python can read the clock); C_WITNESSES, C_FREE_TOP and
+# C_HEAP size SST's witness set, its list of free node rows and the lattice search's heap.
+C_NODES, C_ITER, C_BEST, C_EXHAUSTED, C_CHECKS, C_IMPROVED, C_WITNESSES, C_FREE_TOP, C_HEAP = range(9)
+N_COUNTERS = 9
 
 
 # --- random numbers: xoshiro128** (Blackman and Vigna), 32-bit words ---------------------------
@@ -556,3 +559,780 @@ def rrt_iterate(
                 best = counters[C_BEST]
                 if best < 0 or node_costs[new] < node_costs[best]:
                     counters[C_BEST] = new
+
+
+# --- shared by the optimising planners -------------------------------------------------------------
+
+
+@njit(cache=True, inline="always")
+def se2_distance(ax, ay, at, bx, by, bt, heading_weight):
+    """Planar distance plus ``heading_weight`` metres per radian of heading difference."""
+    dx = ax - bx
+    dy = ay - by
+    return math.sqrt(dx * dx + dy * dy) + heading_weight * abs(wrap(at - bt))
+
+
+@njit(cache=True, inline="always")
+def heuristic_at(x, y, hg, hm):
+    """The cost-to-go lower bound of the cell holding (x, y); ``hm`` is ``[x0, y0, cell, nx, ny]``."""
+    ix = min(max(int((x - hm[0]) / hm[2]), 0), int(hm[3]) - 1)
+    iy = min(max(int((y - hm[1]) / hm[2]), 0), int(hm[4]) - 1)
+    return hg[iy, ix]
+
+
+@njit(cache=True, inline="always")
+def in_goal(x, y, th, goal):
+    dx = x - goal[0]
+    dy = y - goal[1]
+    if dx * dx + dy * dy > goal[2] * goal[2]:
+        return False
+    return goal[3] <= 0.0 or abs(wrap(th - goal[4])) <= goal[5]
+
+
+@njit(cache=True, inline="always")
+def sample_state(goal, goal_bias, cf, rng):
+    """A uniform state over the bounds, or with probability ``goal_bias`` one at the goal."""
+    if goal_bias > 0.0 and rng_uniform(rng) < goal_bias:
+        th = goal[4]
+        if goal[3] <= 0.0:
+            th = _TWO_PI * rng_uniform(rng) - math.pi
+        return goal[0], goal[1], th
+    x = cf[0] + (cf[1] - cf[0]) * rng_uniform(rng)
+    y = cf[2] + (cf[3] - cf[2]) * rng_uniform(rng)
+    return x, y, _TWO_PI * rng_uniform(rng) - math.pi
+
+
+@njit(cache=True, inline="always")
+def pick_untried(node, tried, rng):
+    """A uniformly chosen primitive not yet tried from ``node``, marked tried; -1 if none is left."""
+    n_prims = tried.shape[1]
+    left = 0
+    for p in range(n_prims):
+        if not tried[node, p]:
+            left += 1
+    if left == 0:
+        return -1
+    k = int(rng_uniform(rng) * left)
+    for p in range(n_prims):
+        if not tried[node, p]:
+            if k == 0:
+                tried[node, p] = True
+                return p
+            k -= 1
+    return -1
+
+
+@njit(cache=True)
+def qt_best_within(qx, qy, qth, radius, heading_weight, poses, node_costs, qt, head, nxt):
+    """The searchable node of least cost within ``radius`` (SE(2) metric) of the query; -1 if none.
+
+    Scans the leaves that overlap the square of side ``2 * radius`` around the query: the
+    planar distance never exceeds the metric, so no node within the radius lies outside it.
+    Ties go to the lowest index.
+    """
+    side = 1 << int(qt[4])
+    ix0, iy0 = _leaf_of(qx - radius, qy - radius, qt)
+    ix1, iy1 = _leaf_of(qx + radius, qy + radius, qt)
+    best = -1
+    best_c = np.inf
+    for iy in range(iy0, iy1 + 1):
+        for ix in range(ix0, ix1 + 1):
+            node = head[iy * side + ix]
+            while node >= 0:
+                c = node_costs[node]
+                if c < best_c or (c == best_c and node < best):
+                    d = se2_distance(poses[node, 0], poses[node, 1], poses[node, 2], qx, qy, qth, heading_weight)
+                    if d <= radius:
+                        best = node
+                        best_c = c
+                node = nxt[node]
+    return best
+
+
+@njit(cache=True)
+def qt_nearest_metric(qx, qy, qth, qc, heading_weight, cost_weight, poses, node_costs,
+                      qt, counts, head, nxt, stack, stack_d, order, dists):  # fmt: skip
+    """The searchable node nearest to the query in the metric
+    ``|dxy| + heading_weight |dθ| + cost_weight |cost - qc|``; -1 if none; lowest index on ties.
+
+    A depth-first search, nearest cell first, pruning cells whose planar distance (a lower
+    bound of the metric) exceeds the best so far.
+    """
+    if counts[0] == 0:
+        return -1
+    depth = int(qt[4])
+    side = 1 << depth
+    best = np.inf
+    best_i = -1
+    stack[0, 0] = 0
+    stack[0, 1] = 0
+    stack[0, 2] = 0
+    stack_d[0] = 0.0
+    top = 1
+    while top > 0:
+        top -= 1
+        if stack_d[top] > best + 1e-12:
+            continue
+        level = stack[top, 0]
+        ix = stack[top, 1]
+        iy = stack[top, 2]
+        if level == depth:
+            node = head[iy * side + ix]
+            while node >= 0:
+                d = se2_distance(poses[node, 0], poses[node, 1], poses[node, 2], qx, qy, qth, heading_weight)
+                if cost_weight > 0.0:
+                    d += cost_weight * abs(node_costs[node] - qc)
+                if d < best or (d == best and node < best_i):
+                    best = d
+                    best_i = node
+                node = nxt[node]
+            continue
+        child = level + 1
+        base = _level_offset(child)
+        n = 0
+        for k in range(4):
+            cx = 2 * ix + (k & 1)
+            cy = 2 * iy + (k >> 1)
+            if counts[base + cy * (1 << child) + cx] > 0:
+                d = math.sqrt(_cell_dist2(qx, qy, child, cx, cy, qt))
+                if d <= best + 1e-12:
+                    order[n] = k
+                    dists[n] = d
+                    n += 1
+        for a in range(n):  # farthest pushed first: the nearest child is searched first
+            far = a
+            for b in range(a + 1, n):
+                if dists[b] > dists[far]:
+                    far = b
+            tmp_d = dists[a]
+            dists[a] = dists[far]
+            dists[far] = tmp_d
+            tmp_o = order[a]
+            order[a] = order[far]
+            order[far] = tmp_o
+            k = order[a]
+            stack[top, 0] = child
+            stack[top, 1] = 2 * ix + (k & 1)
+            stack[top, 2] = 2 * iy + (k >> 1)
+            stack_d[top] = tmp_d
+            top += 1
+    return best_i
+
+
+@njit(cache=True, inline="always")
+def edge_free(near, p, x, y, th, free_node, samples, counts, margin, cf, ci):
+    """Is primitive ``p`` from node ``near`` collision-free? ``free_node[near]`` caches that the
+    node's cell is clear by more than the reach, so that no sample needs checking."""
+    if free_node[near]:
+        return True
+    return primitive_free(x, y, th, p, samples, counts, margin, cf, ci)
+
+
+# --- SST: Stable Sparse RRT (Li, Littlefield and Bekris, IJRR 2016) --------------------------------
+#
+# Witnesses live in a uniform grid of cell delta_s over (x, y): every witness within delta_s of a
+# state (in the SE(2) metric, never less than the planar distance) is in the 3 x 3 cells around
+# it. ``wmeta`` is [x0, y0, cell, nx, ny].
+
+
+@njit(cache=True, inline="always")
+def _witness_cell(x, y, wmeta):
+    nx = int(wmeta[3])
+    ix = min(max(int((x - wmeta[0]) / wmeta[2]), 0), nx - 1)
+    iy = min(max(int((y - wmeta[1]) / wmeta[2]), 0), int(wmeta[4]) - 1)
+    return ix, iy
+
+
+@njit(cache=True)
+def witness_nearest(x, y, th, heading_weight, wmeta, whead, wnext, wpos):
+    """The witness nearest to (x, y, th) among those within one grid cell; (-1, inf) if none."""
+    nx = int(wmeta[3])
+    ny = int(wmeta[4])
+    ix, iy = _witness_cell(x, y, wmeta)
+    best = -1
+    best_d = np.inf
+    for jy in range(max(iy - 1, 0), min(iy + 1, ny - 1) + 1):
+        for jx in range(max(ix - 1, 0), min(ix + 1, nx - 1) + 1):
+            w = whead[jy * nx + jx]
+            while w >= 0:
+                d = se2_distance(wpos[w, 0], wpos[w, 1], wpos[w, 2], x, y, th, heading_weight)
+                if d < best_d:
+                    best_d = d
+                    best = w
+                w = wnext[w]
+    return best, best_d
+
+
+@njit(cache=True)
+def sst_iterate(
+    max_iteration, goal, goal_bias, heading_weight, delta_bn, delta_s,
+    ends, samples, counts, costs, reach, margin, cf, ci, hg, hm,
+    rng, counters, poses, parents, prims, node_costs, children, alive, pinned, tried, free_node, free_rows,
+    qt, qt_counts, qt_head, qt_next, qt_prev, qt_leaf, qt_stack, qt_stack_d,
+    wmeta, whead, wnext, wpos, wrep,
+):  # fmt: skip
+    """Run SST iterations until ``counters[C_ITER] == max_iteration``, the best path improves
+    (``counters[C_IMPROVED]`` is set) or no node can grow.
+
+    ``alive`` is 0 for a free row, 1 for an active node, 2 for an inactive one (dominated in
+    its witness region, kept while it has children). Rows freed by pruning are reused.
+    The arrays must have room for ``max_iteration - counters[C_ITER]`` more nodes and witnesses.
+    """
+    order = np.empty(4, dtype=np.int64)
+    dists = np.empty(4)
+    counters[C_IMPROVED] = 0
+    while counters[C_ITER] < max_iteration:
+        counters[C_ITER] += 1
+        best = counters[C_BEST]
+        best_cost = np.inf if best < 0 else node_costs[best]
+        # x_rand <- Sample(X); x_selected <- BestNear(V_active, x_rand, delta_BN).
+        qx, qy, qth = sample_state(goal, goal_bias, cf, rng)
+        sel = qt_best_within(qx, qy, qth, delta_bn, heading_weight, poses, node_costs, qt, qt_head, qt_next)
+        if sel < 0:
+            sel = qt_nearest_metric(qx, qy, qth, 0.0, heading_weight, 0.0, poses, node_costs,
+                                    qt, qt_counts, qt_head, qt_next, qt_stack, qt_stack_d, order, dists)  # fmt: skip
+        if sel < 0:
+            counters[C_EXHAUSTED] = 1
+            break
+        x = poses[sel, 0]
+        y = poses[sel, 1]
+        th = poses[sel, 2]
+        # Branch and bound: a node that cannot beat the best path even in the best case, or whose
+        # every primitive was tried, can add nothing; it stops being selectable.
+        if node_costs[sel] + heuristic_at(x, y, hg, hm) >= best_cost:
+            qt_remove(sel, qt, qt_counts, qt_head, qt_next, qt_prev, qt_leaf)
+            continue
+        # x_new <- MonteCarlo-Prop(x_selected): a random primitive not yet applied here (the
+        # same primitive from the same node gives the same state, never locally better).
+        p = pick_untried(sel, tried, rng)
+        if p < 0:
+            qt_remove(sel, qt, qt_counts, qt_head, qt_next, qt_prev, qt_leaf)
+            continue
+        counters[C_CHECKS] += 1
+        if not edge_free(sel, p, x, y, th, free_node, samples, counts, margin, cf, ci):
+            continue
+        c = math.cos(th)
+        s = math.sin(th)
+        nx_ = x + c * ends[p, 0] - s * ends[p, 1]
+        ny_ = y + s * ends[p, 0] + c * ends[p, 1]
+        nt = wrap(th + ends[p, 2])
+        new_cost = node_costs[sel] + costs[p]
+        if new_cost + heuristic_at(nx_, ny_, hg, hm) >= best_cost:
+            continue
+        # IsNodeLocallyTheBest(x_new, S, delta_s): a witness farther than delta_s is created.
+        w, wd = witness_nearest(nx_, ny_, nt, heading_weight, wmeta, whead, wnext, wpos)
+        if w < 0 or wd > delta_s:
+            w = counters[C_WITNESSES]
+            counters[C_WITNESSES] = w + 1
+            wpos[w, 0] = nx_
+            wpos[w, 1] = ny_
+            wpos[w, 2] = nt
+            wrep[w] = -1
+            gx, gy = _witness_cell(nx_, ny_, wmeta)
+            cell = gy * int(wmeta[3]) + gx
+            wnext[w] = whead[cell]
+            whead[cell] = w
+        peer = wrep[w]
+        if peer >= 0 and new_cost >= node_costs[peer]:
+            continue
+        # V_active <- V_active + x_new, E <- E + (x_selected -> x_new), in a free row if any.
+        if counters[C_FREE_TOP] > 0:
+            counters[C_FREE_TOP] -= 1
+            n = free_rows[counters[C_FREE_TOP]]
+        else:
+            n = counters[C_NODES]
+            counters[C_NODES] = n + 1
+        poses[n, 0] = nx_
+        poses[n, 1] = ny_
+        poses[n, 2] = nt
+        parents[n] = sel
+        prims[n] = p
+        node_costs[n] = new_cost
+        children[n] = 0
+        children[sel] += 1
+        alive[n] = 1
+        pinned[n] = False
+        tried[n, :] = False
+        free_node[n] = surely_clear_within(nx_, ny_, reach, margin, cf, ci)
+        qt_insert(n, nx_, ny_, qt, qt_counts, qt_head, qt_next, qt_prev, qt_leaf)
+        if in_goal(nx_, ny_, nt, goal) and new_cost < best_cost:
+            if best >= 0:
+                pinned[best] = False
+            pinned[n] = True  # the best path's end is never pruned away
+            counters[C_BEST] = n
+            counters[C_IMPROVED] = 1
+        # PruneDominatedNodes: the witness's old representative turns inactive, and inactive
+        # leaves are removed up the branch.
+        wrep[w] = n
+        while peer >= 0 and alive[peer] != 0:
+            if alive[peer] == 1:
+                alive[peer] = 2
+                qt_remove(peer, qt, qt_counts, qt_head, qt_next, qt_prev, qt_leaf)
+            if children[peer] > 0 or pinned[peer] or alive[peer] != 2:
+                break
+            parent = parents[peer]
+            alive[peer] = 0
+            free_rows[counters[C_FREE_TOP]] = peer
+            counters[C_FREE_TOP] += 1
+            children[parent] -= 1
+            peer = parent
+            if alive[peer] != 2:
+                break
+        if counters[C_IMPROVED]:
+            break
+
+
+@njit(cache=True)
+def sst_refine(n_rows, n_witnesses, wmeta, whead, wnext, wpos, alive, tried, poses,
+               qt, qt_counts, qt_head, qt_next, qt_prev, qt_leaf):  # fmt: skip
+    """Start a finer epoch of SST: relink the witnesses into a grid of the new cell size
+    ``wmeta[2]``, make every primitive of every live node untried again, and make every
+    active node selectable again."""
+    whead[:] = -1
+    nx = int(wmeta[3])
+    for w in range(n_witnesses):
+        ix, iy = _witness_cell(wpos[w, 0], wpos[w, 1], wmeta)
+        wnext[w] = whead[iy * nx + ix]
+        whead[iy * nx + ix] = w
+    for n in range(n_rows):
+        if alive[n] != 0:
+            tried[n, :] = False
+        if alive[n] == 1 and qt_leaf[n] < 0:
+            qt_insert(n, poses[n, 0], poses[n, 1], qt, qt_counts, qt_head, qt_next, qt_prev, qt_leaf)
+
+
+# --- AO-RRT: RRT in state-cost space (Hauser and Zhou, IEEE T-RO 2016) --------------------------
+#
+# Once a path is known, nodes live in an implicit octree over (x, y, cost) with per-cell counts,
+# the quadtree's twin one dimension up, so that the nearest node in the state-cost metric is
+# found without scanning nodes whose cost is far from the sample's. ``ot`` is
+# [x0, y0, c0, width, height, cost_extent, depth, then 2^-level for each level].
+OT_SIZE = 7 + QT_LEVELS
+
+
+@njit(cache=True, inline="always")
+def _ot_level_offset(level):
+    return ((1 << (3 * level)) - 1) // 7  # 1 + 8 + ... + 8^(level-1)
+
+
+@njit(cache=True, inline="always")
+def _ot_leaf_of(x, y, c, ot):
+    side = 1 << int(ot[6])
+    ix = min(max(int((x - ot[0]) / ot[3] * side), 0), side - 1)
+    iy = min(max(int((y - ot[1]) / ot[4] * side), 0), side - 1)
+    ic = min(max(int((c - ot[2]) / ot[5] * side), 0), side - 1)
+    return ix, iy, ic
+
+
+@njit(cache=True, inline="always")
+def ot_insert(node, x, y, c, ot, counts, head, nxt, prv, leaf_of):
+    depth = int(ot[6])
+    ix, iy, ic = _ot_leaf_of(x, y, c, ot)
+    for level in range(depth + 1):
+        sh = depth - level
+        side = 1 << level
+        counts[_ot_level_offset(level) + ((ic >> sh) * side + (iy >> sh)) * side + (ix >> sh)] += 1
+    side = 1 << depth
+    leaf = (ic * side + iy) * side + ix
+    leaf_of[node] = leaf
+    prv[node] = -1
+    nxt[node] = head[leaf]
+    if head[leaf] >= 0:
+        prv[head[leaf]] = node
+    head[leaf] = node
+
+
+@njit(cache=True, inline="always")
+def ot_remove(node, ot, counts, head, nxt, prv, leaf_of):
+    leaf = leaf_of[node]
+    if leaf < 0:
+        return
+    depth = int(ot[6])
+    side = 1 << depth
+    ix = leaf % side
+    iy = (leaf // side) % side
+    ic = leaf // (side * side)
+    for level in range(depth + 1):
+        sh = depth - level
+        s = 1 << level
+        counts[_ot_level_offset(level) + ((ic >> sh) * s + (iy >> sh)) * s + (ix >> sh)] -= 1
+    if prv[node] >= 0:
+        nxt[prv[node]] = nxt[node]
+    else:
+        head[leaf] = nxt[node]
+    if nxt[node] >= 0:
+        prv[nxt[node]] = prv[node]
+    leaf_of[node] = -1
+
+
+@njit(cache=True, inline="always")
+def _ot_cell_bound(qx, qy, qc, cost_weight, level, ix, iy, ic, ot):
+    """A lower bound of the state-cost metric from the query to any node in a cell."""
+    f = ot[7 + level]
+    w = ot[3] * f
+    h = ot[4] * f
+    d = ot[5] * f
+    x0 = ot[0] + w * ix
+    y0 = ot[1] + h * iy
+    c0 = ot[2] + d * ic
+    dx = max(x0 - qx, 0.0, qx - (x0 + w))
+    dy = max(y0 - qy, 0.0, qy - (y0 + h))
+    dc = max(c0 - qc, 0.0, qc - (c0 + d))
+    if ic == (1 << level) - 1:
+        dc = max(c0 - qc, 0.0)  # the top layer also holds the costs clamped into it
+    return math.sqrt(dx * dx + dy * dy) + cost_weight * dc
+
+
+@njit(cache=True)
+def ot_nearest(qx, qy, qth, qc, heading_weight, cost_weight, poses, node_costs, ot, counts, head, nxt,
+               stack, stack_d, order, dists):  # fmt: skip
+    """The octree node nearest to the query in ``|dxy| + heading_weight |dθ| + cost_weight |dc|``;
+    -1 if none; lowest index on ties. ``stack`` (8 * depth + 8, 4) int, ``order``/``dists`` (8,)."""
+    if counts[0] == 0:
+        return -1
+    depth = int(ot[6])
+    side = 1 << depth
+    best = np.inf
+    best_i = -1
+    stack[0, 0] = 0
+    stack[0, 1] = 0
+    stack[0, 2] = 0
+    stack[0, 3] = 0
+    stack_d[0] = 0.0
+    top = 1
+    while top > 0:
+        top -= 1
+        if stack_d[top] > best + 1e-12:
+            continue
+        level = stack[top, 0]
+        ix = stack[top, 1]
+        iy = stack[top, 2]
+        ic = stack[top, 3]
+        if level == depth:
+            node = head[(ic * side + iy) * side + ix]
+            while node >= 0:
+                d = se2_distance(poses[node, 0], poses[node, 1], poses[node, 2], qx, qy, qth, heading_weight)
+                d += cost_weight * abs(node_costs[node] - qc)
+                if d < best or (d == best and node < best_i):
+                    best = d
+                    best_i = node
+                node = nxt[node]
+            continue
+        child = level + 1
+        base = _ot_level_offset(child)
+        cs = 1 << child
+        n = 0
+        for k in range(8):
+            cx = 2 * ix + (k & 1)
+            cy = 2 * iy + ((k >> 1) & 1)
+            cc = 2 * ic + (k >> 2)
+            if counts[base + (cc * cs + cy) * cs + cx] > 0:
+                d = _ot_cell_bound(qx, qy, qc, cost_weight, child, cx, cy, cc, ot)
+                if d <= best + 1e-12:
+                    order[n] = k
+                    dists[n] = d
+                    n += 1
+        for a in range(n):  # farthest pushed first: the nearest child is searched first
+            far = a
+            for b in range(a + 1, n):
+                if dists[b] > dists[far]:
+                    far = b
+            tmp_d = dists[a]
+            dists[a] = dists[far]
+            dists[far] = tmp_d
+            tmp_o = order[a]
+            order[a] = order[far]
+            order[far] = tmp_o
+            k = order[a]
+            stack[top, 0] = child
+            stack[top, 1] = 2 * ix + (k & 1)
+            stack[top, 2] = 2 * iy + ((k >> 1) & 1)
+            stack[top, 3] = 2 * ic + (k >> 2)
+            stack_d[top] = tmp_d
+            top += 1
+    return best_i
+
+
+@njit(cache=True)
+def ot_rebuild(n_nodes, best_cost, poses, node_costs, hg, hm, ot, counts, head, nxt, prv, leaf_of):
+    """Put every node that may still lead to a path cheaper than ``best_cost`` into the octree
+    (whose cost axis spans [0, best_cost]); the rest are pruned for good."""
+    counts[:] = 0
+    head[:] = -1
+    for n in range(n_nodes):
+        leaf_of[n] = -1
+        if node_costs[n] + heuristic_at(poses[n, 0], poses[n, 1], hg, hm) < best_cost:
+            ot_insert(n, poses[n, 0], poses[n, 1], node_costs[n], ot, counts, head, nxt, prv, leaf_of)
+
+
+@njit(cache=True)
+def aorrt_iterate(
+    max_iteration, goal, goal_bias, heading_weight, cost_weight,
+    ends, samples, counts, costs, reach, margin, cf, ci, hg, hm,
+    rng, counters, poses, parents, prims, node_costs, tried, free_node,
+    qt, qt_counts, qt_head, qt_next, qt_prev, qt_leaf, qt_stack, qt_stack_d,
+    ot, ot_counts, ot_head, ot_stack, ot_stack_d,
+):  # fmt: skip
+    """Run AO-RRT iterations until ``counters[C_ITER] == max_iteration``, the best path improves
+    or no node can grow. Nodes are in the (x, y) quadtree until a path is known, then in the
+    octree (rebuilt by :func:`ot_rebuild` at each improvement); ``qt_next``, ``qt_prev`` and
+    ``qt_leaf`` link whichever is in use. The arrays must have room for the remaining
+    iterations' nodes."""
+    order = np.empty(8, dtype=np.int64)
+    dists = np.empty(8)
+    counters[C_IMPROVED] = 0
+    while counters[C_ITER] < max_iteration:
+        counters[C_ITER] += 1
+        best = counters[C_BEST]
+        solved = best >= 0
+        best_cost = node_costs[best] if solved else np.inf
+        # (x_rand, c_rand): a state, and a cost below the best so far (none before a solution).
+        qx, qy, qth = sample_state(goal, goal_bias, cf, rng)
+        if solved:
+            qc = best_cost * rng_uniform(rng)
+            near = ot_nearest(qx, qy, qth, qc, heading_weight, cost_weight, poses, node_costs,
+                              ot, ot_counts, ot_head, qt_next, ot_stack, ot_stack_d, order, dists)  # fmt: skip
+        else:
+            near = qt_nearest_metric(qx, qy, qth, 0.0, heading_weight, 0.0, poses, node_costs,
+                                     qt, qt_counts, qt_head, qt_next, qt_stack, qt_stack_d, order, dists)  # fmt: skip
+        if near < 0:
+            counters[C_EXHAUSTED] = 1
+            break
+        x = poses[near, 0]
+        y = poses[near, 1]
+        th = poses[near, 2]
+        # Nodes that cannot lead to a better path, or have tried every primitive, are dropped.
+        p = -1
+        if node_costs[near] + heuristic_at(x, y, hg, hm) < best_cost:
+            p = pick_untried(near, tried, rng)  # Extend with a random control, each at most once
+        if p < 0:
+            if solved:
+                ot_remove(near, ot, ot_counts, ot_head, qt_next, qt_prev, qt_leaf)
+            else:
+                qt_remove(near, qt, qt_counts, qt_head, qt_next, qt_prev, qt_leaf)
+            continue
+        counters[C_CHECKS] += 1
+        if not edge_free(near, p, x, y, th, free_node, samples, counts, margin, cf, ci):
+            continue
+        c = math.cos(th)
+        s = math.sin(th)
+        nx_ = x + c * ends[p, 0] - s * ends[p, 1]
+        ny_ = y + s * ends[p, 0] + c * ends[p, 1]
+        nt = wrap(th + ends[p, 2])
+        new_cost = node_costs[near] + costs[p]
+        if new_cost + heuristic_at(nx_, ny_, hg, hm) >= best_cost:
+            continue
+        n = counters[C_NODES]
+        counters[C_NODES] = n + 1
+        poses[n, 0] = nx_
+        poses[n, 1] = ny_
+        poses[n, 2] = nt
+        parents[n] = near
+        prims[n] = p
+        node_costs[n] = new_cost
+        free_node[n] = surely_clear_within(nx_, ny_, reach, margin, cf, ci)
+        if solved:
+            ot_insert(n, nx_, ny_, new_cost, ot, ot_counts, ot_head, qt_next, qt_prev, qt_leaf)
+        else:
+            qt_insert(n, nx_, ny_, qt, qt_counts, qt_head, qt_next, qt_prev, qt_leaf)
+        if in_goal(nx_, ny_, nt, goal):
+            counters[C_BEST] = n
+            counters[C_IMPROVED] = 1
+            break
+
+
+# --- binary heap on (key, tie, value): least key first, then least tie, then least value -----------
+
+
+@njit(cache=True, inline="always")
+def _heap_less(hk, ht, hv, a, b):
+    if hk[a] != hk[b]:
+        return hk[a] < hk[b]
+    if ht[a] != ht[b]:
+        return ht[a] < ht[b]
+    return hv[a] < hv[b]
+
+
+@njit(cache=True, inline="always")
+def _heap_swap(hk, ht, hv, a, b):
+    k = hk[a]
+    hk[a] = hk[b]
+    hk[b] = k
+    t = ht[a]
+    ht[a] = ht[b]
+    ht[b] = t
+    v = hv[a]
+    hv[a] = hv[b]
+    hv[b] = v
+
+
+@njit(cache=True)
+def heap_push(hk, ht, hv, size, key, tie, value):
+    """Push onto a heap of ``size`` entries; returns the new size."""
+    i = size
+    hk[i] = key
+    ht[i] = tie
+    hv[i] = value
+    while i > 0:
+        up = (i - 1) >> 1
+        if not _heap_less(hk, ht, hv, i, up):
+            break
+        _heap_swap(hk, ht, hv, i, up)
+        i = up
+    return size + 1
+
+
+@njit(cache=True)
+def heap_pop(hk, ht, hv, size):
+    """Remove the least entry; returns (key, tie, value, new size). ``size`` must be > 0."""
+    key = hk[0]
+    tie = ht[0]
+    value = hv[0]
+    size -= 1
+    if size > 0:
+        hk[0] = hk[size]
+        ht[0] = ht[size]
+        hv[0] = hv[size]
+        i = 0
+        while True:
+            a = 2 * i + 1
+            if a >= size:
+                break
+            b = a + 1
+            if b < size and _heap_less(hk, ht, hv, b, a):
+                a = b
+            if not _heap_less(hk, ht, hv, a, i):
+                break
+            _heap_swap(hk, ht, hv, i, a)
+            i = a
+    return key, tie, value, size
+
+
+# --- the obstacle-aware 2-D distance to the goal ------------------------------------------------------
+
+
+@njit(cache=True)
+def grid_dijkstra(free, sources, cell):
+    """Shortest 8-connected distances (centre to centre) from the ``sources`` cells through ``free``
+    cells; inf where unreachable. ``free`` and ``sources`` are (ny, nx) bool."""
+    ny, nx = free.shape
+    dist = np.full((ny, nx), np.inf)
+    done = np.zeros((ny, nx), dtype=np.bool_)
+    cap = 8 * ny * nx + 1
+    hk = np.empty(cap)
+    ht = np.zeros(cap)
+    hv = np.empty(cap, dtype=np.int64)
+    size = 0
+    for iy in range(ny):
+        for ix in range(nx):
+            if sources[iy, ix] and free[iy, ix]:
+                dist[iy, ix] = 0.0
+                size = heap_push(hk, ht, hv, size, 0.0, 0.0, iy * nx + ix)
+    diag = cell * math.sqrt(2.0)
+    while size > 0:
+        d, _, v, size = heap_pop(hk, ht, hv, size)
+        iy = v // nx
+        ix = v % nx
+        if done[iy, ix]:
+            continue
+        done[iy, ix] = True
+        for dy in range(-1, 2):
+            for dx in range(-1, 2):
+                if dx == 0 and dy == 0:
+                    continue
+                jy = iy + dy
+                jx = ix + dx
+                if jy < 0 or jy >= ny or jx < 0 or jx >= nx or not free[jy, jx] or done[jy, jx]:
+                    continue
+                step = cell if dx == 0 or dy == 0 else diag
+                if d + step < dist[jy, jx]:
+                    dist[jy, jx] = d + step
+                    size = heap_push(hk, ht, hv, size, d + step, 0.0, jy * nx + jx)
+    return dist
+
+
+# --- Hybrid A* over (x, y, heading) cells (Dolgov, Thrun, Montemerlo and Diebel, 2008) -------------
+#
+# ``lmeta`` is [x0, y0, cell, nx, ny, n_headings, yaw0]: cell (0, 0) is centred on (x0, y0) and
+# heading bin 0 on yaw0, so that the start is a cell centre and lattice-aligned sets stay exact.
+
+
+@njit(cache=True, inline="always")
+def lattice_cell(x, y, th, lmeta):
+    """Index of the (x, y, heading) cell holding a state; -1 outside the grid."""
+    ix = int(math.floor((x - lmeta[0]) / lmeta[2] + 0.5))
+    iy = int(math.floor((y - lmeta[1]) / lmeta[2] + 0.5))
+    nx = int(lmeta[3])
+    ny = int(lmeta[4])
+    if ix < 0 or iy < 0 or ix >= nx or iy >= ny:
+        return -1
+    nth = int(lmeta[5])
+    k = int(math.floor(wrap(th - lmeta[6]) / (_TWO_PI / nth) + 0.5)) % nth
+    return (iy * nx + ix) * nth + k
+
+
+@njit(cache=True)
+def lattice_expand(
+    max_iteration, goal, ends, samples, counts, costs, reach, margin, cf, ci, hg, hm, lmeta, cells,
+    counters, poses, parents, prims, g, closed, hk, ht, hv,
+):  # fmt: skip
+    """Expand Hybrid A* nodes until ``counters[C_ITER] == max_iteration``, a node in the goal is
+    expanded (``counters[C_BEST]``) or the open list empties (``counters[C_EXHAUSTED]``).
+
+    ``cells`` maps each cell to its node (-1 for none). A cell keeps one continuous state, the
+    cheapest to arrive while it is open; a cheaper arrival at an expanded cell opens a new node
+    there (the old one keeps its children), so an admissible heuristic finds the cheapest chain
+    over the cell-pruned graph. The arrays must have room for the remaining expansions' nodes
+    and heap entries (``n_primitives`` per expansion).
+    """
+    n_prims = ends.shape[0]
+    size = counters[C_HEAP]
+    while counters[C_ITER] < max_iteration:
+        if size == 0:
+            counters[C_EXHAUSTED] = 1
+            break
+        _, neg_g, node, size = heap_pop(hk, ht, hv, size)
+        if closed[node] or -neg_g > g[node]:
+            continue  # expanded already, or replaced in its cell by a cheaper state
+        closed[node] = True
+        counters[C_ITER] += 1
+        x = poses[node, 0]
+        y = poses[node, 1]
+        th = poses[node, 2]
+        if in_goal(x, y, th, goal):
+            counters[C_BEST] = node
+            break
+        clear = surely_clear_within(x, y, reach, margin, cf, ci)
+        c = math.cos(th)
+        s = math.sin(th)
+        for p in range(n_prims):
+            ex = x + c * ends[p, 0] - s * ends[p, 1]
+            ey = y + s * ends[p, 0] + c * ends[p, 1]
+            et = wrap(th + ends[p, 2])
+            key = lattice_cell(ex, ey, et, lmeta)
+            if key < 0:
+                continue
+            gn = g[node] + costs[p]
+            m = cells[key]
+            if m >= 0 and gn >= g[m] - 1e-9:
+                continue
+            h = heuristic_at(ex, ey, hg, hm)
+            if h == np.inf:
+                continue
+            counters[C_CHECKS] += 1
+            if not clear and not primitive_free(x, y, th, p, samples, counts, margin, cf, ci):
+                continue
+            if m < 0 or closed[m]:
+                m = counters[C_NODES]
+                counters[C_NODES] = m + 1
+                cells[key] = m
+                closed[m] = False
+            poses[m, 0] = ex
+            poses[m, 1] = ey
+            poses[m, 2] = et
+            parents[m] = node
+            prims[m] = p
+            g[m] = gn
+            # Ties on f go to the deeper node (larger g): it is nearer the goal.
+            size = heap_push(hk, ht, hv, size, gn + h, -gn, m)
+    counters[C_HEAP] = size

@@ -2,24 +2,36 @@
 
 from __future__ import annotations
 
+import dataclasses
 import operator
 from collections.abc import Callable
 
 from ..errors import InvalidInputError
+from .aorrt import AORRT
+from .lattice import HybridAStar
 from .problem import Problem
 from .result import PlanResult
 from .rrt import MotionPrimitiveRRT
+from .sst import StableSparseRRT
 
-__all__ = ["DEFAULT_ITERATIONS", "PLANNERS", "make_planner", "plan"]
+__all__ = ["ANYTIME_PLANNERS", "DEFAULT_ITERATIONS", "PLANNERS", "make_planner", "plan"]
 
 #: Planner name -> factory taking the planner's options as keywords.
-PLANNERS: dict[str, Callable[..., MotionPrimitiveRRT]] = {
+PLANNERS: dict[str, Callable[..., object]] = {
     "rrt": MotionPrimitiveRRT,
     "rrt-faithful": lambda **kw: MotionPrimitiveRRT.faithful() if not kw else _no_options("rrt-faithful", kw),
+    "sst": StableSparseRRT,
+    "ao-rrt": AORRT,
+    "lattice": HybridAStar,
 }
 
-#: Default iteration budget per planner: the paper's K = 6000 for the faithful one.
-DEFAULT_ITERATIONS = {"rrt": 50_000, "rrt-faithful": 6000}
+#: Default iteration budget per planner: the paper's K = 6000 for the faithful one; for the
+#: anytime planners about a second of refinement on the paper's mazes; node expansions for the
+#: lattice search, which stops at the goal long before.
+DEFAULT_ITERATIONS = {"rrt": 50_000, "rrt-faithful": 6000, "sst": 300_000, "ao-rrt": 100_000, "lattice": 5_000_000}
+
+#: The planners that keep improving until the budget is spent, with a cost trace.
+ANYTIME_PLANNERS = ("sst", "ao-rrt")
 
 
 def _no_options(name: str, options: dict):
@@ -28,7 +40,7 @@ def _no_options(name: str, options: dict):
     )
 
 
-def make_planner(name: str, **options) -> MotionPrimitiveRRT:
+def make_planner(name: str, **options):
     """Build the planner called ``name`` with ``options``.
 
     Raises
@@ -38,8 +50,16 @@ def make_planner(name: str, **options) -> MotionPrimitiveRRT:
     """
     if name not in PLANNERS:
         raise InvalidInputError(f"unknown planner {name!r}; planners are {', '.join(PLANNERS)}")
+    factory = PLANNERS[name]
+    if dataclasses.is_dataclass(factory):
+        known = [f.name for f in dataclasses.fields(factory) if f.name != "name"]
+        unknown = sorted(set(options) - set(known))
+        if unknown:
+            raise InvalidInputError(
+                f"planner {name!r} has no option {', '.join(map(repr, unknown))}; its options are {', '.join(known)}"
+            )
     try:
-        return PLANNERS[name](**options)
+        return factory(**options)
     except TypeError as exc:
         raise InvalidInputError(f"planner {name!r}: {exc}") from None
 
@@ -59,16 +79,23 @@ def plan(
     Parameters
     ----------
     problem : Problem
-    planner : {"rrt", "rrt-faithful"}
+    planner : {"rrt", "rrt-faithful", "sst", "ao-rrt", "lattice"}
+        ``rrt`` (:class:`MotionPrimitiveRRT`) returns the first path it finds; ``rrt-faithful``
+        is the paper's Algorithm 1; ``sst`` (:class:`StableSparseRRT`) and ``ao-rrt``
+        (:class:`AORRT`) keep improving the path until the budget is spent; ``lattice``
+        (:class:`HybridAStar`) is a deterministic search for the cheapest path at a resolution.
     max_iterations : int, optional
-        Defaults to 50000 for ``rrt`` and the paper's 6000 for ``rrt-faithful``.
+        Samples drawn (node expansions for ``lattice``). Defaults: :data:`DEFAULT_ITERATIONS`.
     time_limit : float, optional
-        Seconds of wall time.
+        Seconds of wall time; whichever budget runs out first ends the run.
     seed : int, optional
+        The same seed and iteration budget give the same result (``lattice`` ignores it).
     keep_going : bool
-        Use the whole budget and return the cheapest path found.
+        ``rrt``: use the whole budget and return the cheapest path found. The anytime planners
+        always do; ``lattice`` stops at the cheapest path.
     **options
-        Planner options, e.g. ``goal_bias=0.2`` (see :class:`MotionPrimitiveRRT`).
+        Planner options, e.g. ``goal_bias=0.2`` for ``rrt``, ``delta_s=0.1`` for ``sst``,
+        ``cell_size=0.1`` for ``lattice`` (see each planner's class).
 
     Returns
     -------
@@ -85,6 +112,9 @@ def plan(
     <Status.FOUND: 'found'>
     >>> mprrt.validate(result.path, world, 0.5, goal=problem.goal).ok
     True
+    >>> best = mprrt.plan(problem, "sst", max_iterations=100_000, seed=1)
+    >>> best.path.cost < result.path.cost, len(best.trace) > 0
+    (True, True)
     """
     planner_obj = make_planner(planner, **options)
     if max_iterations is None:

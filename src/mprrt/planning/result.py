@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import enum
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -11,7 +11,7 @@ from ..primitives import PrimitiveSet
 from ..se2 import compose
 from .problem import Goal
 
-__all__ = ["Path", "PlanResult", "PlanStats", "Status", "Tree"]
+__all__ = ["CostTrace", "Path", "PlanResult", "PlanStats", "Status", "Tree"]
 
 
 class Status(str, enum.Enum):
@@ -136,7 +136,7 @@ class Path:
 
 @dataclass
 class PlanStats:
-    """Counters of a planning run."""
+    """Counters of a planning run; ``details`` holds a planner's own (e.g. SST's epochs)."""
 
     planner: str
     seed: int | None
@@ -144,6 +144,7 @@ class PlanStats:
     nodes: int = 0
     collision_checks: int = 0
     time_s: float = 0.0
+    details: dict = field(default_factory=dict)
 
     def to_dict(self) -> dict:
         return {
@@ -153,6 +154,46 @@ class PlanStats:
             "nodes": self.nodes,
             "collision_checks": self.collision_checks,
             "time_s": self.time_s,
+            **self.details,
+        }
+
+
+@dataclass(frozen=True, eq=False)
+class CostTrace:
+    """How the best path's cost fell during an anytime run: one entry per improvement.
+
+    Attributes
+    ----------
+    times : numpy.ndarray, shape (K,)
+        Seconds from the start of planning (compiling excluded).
+    iterations : numpy.ndarray of int, shape (K,)
+    costs : numpy.ndarray, shape (K,)
+        Strictly decreasing.
+
+    Examples
+    --------
+    >>> t = CostTrace(np.array([0.1, 0.5]), np.array([10, 90]), np.array([40.0, 31.5]))
+    >>> t.cost_at(0.05), t.cost_at(0.2), t.cost_at(9.0)
+    (inf, 40.0, 31.5)
+    """
+
+    times: np.ndarray
+    iterations: np.ndarray
+    costs: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.costs)
+
+    def cost_at(self, seconds: float) -> float:
+        """Cost of the best path known after ``seconds`` (``inf`` before the first)."""
+        k = int(np.searchsorted(self.times, seconds, side="right"))
+        return float(self.costs[k - 1]) if k else float("inf")
+
+    def to_dict(self) -> dict:
+        return {
+            "time_s": self.times.tolist(),
+            "iteration": self.iterations.tolist(),
+            "cost": self.costs.tolist(),
         }
 
 
@@ -172,6 +213,9 @@ class PlanResult:
         The set the tree's primitive indices refer to.
     message : str
         Why the start or goal is invalid, or a short summary.
+    trace : CostTrace or None
+        For the planners that keep improving (``sst`` and ``ao-rrt``): the best cost each
+        time it fell.
     """
 
     status: Status
@@ -181,6 +225,7 @@ class PlanResult:
     goal: Goal
     primitives: PrimitiveSet | None = None
     message: str = ""
+    trace: CostTrace | None = None
 
     @property
     def found(self) -> bool:

@@ -14,7 +14,6 @@ the result.
 from __future__ import annotations
 
 import math
-import numbers
 import time
 from dataclasses import dataclass
 
@@ -22,6 +21,7 @@ import numpy as np
 
 from .._checks import finite_float
 from ..errors import InvalidInputError
+from ._common import PsetArrays, check_run, goal_array, rng_state
 from .problem import Problem
 from .result import Path, PlanResult, PlanStats, Status, Tree
 
@@ -112,16 +112,11 @@ class MotionPrimitiveRRT:
         -------
         PlanResult
         """
-        if time_limit is not None and finite_float(time_limit, "time limit") <= 0:
-            raise InvalidInputError(f"time limit must be greater than 0, got {time_limit!r}")
-        if seed is not None and (not isinstance(seed, numbers.Integral) or seed < 0):
-            raise InvalidInputError(f"seed must be a non-negative integer, got {seed!r}")
+        seed = check_run(time_limit, seed)
         from .._core import kernels, warmup
 
         warmup()  # compile before the clock starts: planning time never includes it
         t0 = time.perf_counter()
-        if seed is None:
-            seed = int(np.random.SeedSequence().entropy)  # recorded, so the run can be repeated
         stats = PlanStats(planner=self.name, seed=seed)
         pset, goal = problem.primitives, problem.goal
         state = _TreeState(problem.start, len(pset), max_iterations)
@@ -132,22 +127,13 @@ class MotionPrimitiveRRT:
             return PlanResult(Status(status), None, state.freeze(), stats, goal, pset, message)
 
         index = problem.world.collision_index(problem.margin)
-        arrays = _PsetArrays.of(pset)
+        arrays = PsetArrays.of(pset)
         state.place(index.bounds)
-        goal_arr = np.array(
-            [
-                goal.position[0],
-                goal.position[1],
-                goal.tolerance,
-                0.0 if goal.yaw is None else 1.0,
-                0.0 if goal.yaw is None else goal.yaw,
-                0.0 if goal.yaw is None else goal.yaw_tolerance,
-            ]
-        )
+        goal_arr = goal_array(goal)
         counters = np.zeros(kernels.N_COUNTERS, dtype=np.int64)
         counters[kernels.C_NODES] = 1
         counters[kernels.C_BEST] = 0 if goal.contains(problem.start[None])[0] else -1
-        rng = _rng_state(seed)
+        rng = rng_state(seed)
         deadline = None if time_limit is None else t0 + float(time_limit)
         chunk = 1024
         while counters[kernels.C_ITER] < max_iterations:
@@ -182,37 +168,6 @@ class MotionPrimitiveRRT:
         chain = frozen.branch(best)
         path = Path(problem.start.copy(), pset, frozen.primitives[chain[1:]], frozen.poses[chain])
         return PlanResult(Status.FOUND, path, frozen, stats, goal, pset)
-
-
-def _rng_state(seed: int) -> np.ndarray:
-    """The xoshiro128** state for ``seed``: four 32-bit words from numpy's SeedSequence."""
-    words = np.random.SeedSequence(seed).generate_state(4, dtype=np.uint32).astype(np.uint64)
-    if not words.any():
-        words[0] = 1  # the all-zero state is a fixed point
-    return words
-
-
-@dataclass(frozen=True, eq=False)
-class _PsetArrays:
-    """A primitive set's arrays, contiguous and typed for the kernels (cached per set)."""
-
-    ends: np.ndarray
-    samples: np.ndarray
-    counts: np.ndarray
-    costs: np.ndarray
-
-    @classmethod
-    def of(cls, pset) -> _PsetArrays:
-        cached = pset.__dict__.get("_kernel_arrays")
-        if cached is None:
-            cached = cls(
-                np.ascontiguousarray(pset.ends, dtype=np.float64),
-                np.ascontiguousarray(pset.samples, dtype=np.float64),
-                np.ascontiguousarray(pset.counts, dtype=np.int64),
-                np.ascontiguousarray(pset.costs, dtype=np.float64),
-            )
-            pset.__dict__["_kernel_arrays"] = cached
-        return cached
 
 
 class _TreeState:

@@ -9,6 +9,7 @@ from .animation import (
     render_growth_animation,
     render_path_animation,
 )
+from .cost import plot_cost_traces, render_cost_traces
 from .figures import (
     PATH_COLOR,
     draw_primitive_set,
@@ -29,9 +30,11 @@ __all__ = [
     "draw_primitive_set",
     "draw_world",
     "path_frame_poses",
+    "plot_cost_traces",
     "plot_plan",
     "plot_primitive_set",
     "plot_primitive_sets",
+    "render_cost_traces",
     "render_growth_animation",
     "render_path_animation",
     "render_plan",

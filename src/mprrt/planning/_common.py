@@ -1,0 +1,145 @@
+"""What every planner's ``solve`` shares: argument checks, the arrays the kernels take, growth."""
+
+from __future__ import annotations
+
+import math
+import numbers
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._checks import finite_float
+from ..errors import InvalidInputError
+from .problem import Goal
+
+__all__ = ["NodeArrays", "PsetArrays", "Quadtree", "check_run", "goal_array", "rng_state"]
+
+
+def check_run(time_limit: float | None, seed: int | None) -> int:
+    """Check a run's time limit and seed; return the seed to use (fresh entropy for ``None``)."""
+    if time_limit is not None and finite_float(time_limit, "time limit") <= 0:
+        raise InvalidInputError(f"time limit must be greater than 0, got {time_limit!r}")
+    if seed is not None and (not isinstance(seed, numbers.Integral) or seed < 0):
+        raise InvalidInputError(f"seed must be a non-negative integer, got {seed!r}")
+    if seed is None:
+        seed = int(np.random.SeedSequence().entropy)  # recorded, so the run can be repeated
+    return int(seed)
+
+
+def goal_array(goal: Goal) -> np.ndarray:
+    """The goal as the kernels take it: ``[x, y, tolerance, has_yaw, yaw, yaw_tolerance]``."""
+    has_yaw = goal.yaw is not None
+    return np.array(
+        [
+            goal.position[0],
+            goal.position[1],
+            goal.tolerance,
+            1.0 if has_yaw else 0.0,
+            goal.yaw if has_yaw else 0.0,
+            goal.yaw_tolerance if has_yaw else 0.0,
+        ]
+    )
+
+
+def rng_state(seed: int) -> np.ndarray:
+    """The xoshiro128** state for ``seed``: four 32-bit words from numpy's SeedSequence."""
+    words = np.random.SeedSequence(seed).generate_state(4, dtype=np.uint32).astype(np.uint64)
+    if not words.any():
+        words[0] = 1  # the all-zero state is a fixed point
+    return words
+
+
+@dataclass(frozen=True, eq=False)
+class PsetArrays:
+    """A primitive set's arrays, contiguous and typed for the kernels (cached per set)."""
+
+    ends: np.ndarray
+    samples: np.ndarray
+    counts: np.ndarray
+    costs: np.ndarray
+
+    @classmethod
+    def of(cls, pset) -> PsetArrays:
+        cached = pset.__dict__.get("_kernel_arrays")
+        if cached is None:
+            cached = cls(
+                np.ascontiguousarray(pset.ends, dtype=np.float64),
+                np.ascontiguousarray(pset.samples, dtype=np.float64),
+                np.ascontiguousarray(pset.counts, dtype=np.int64),
+                np.ascontiguousarray(pset.costs, dtype=np.float64),
+            )
+            pset.__dict__["_kernel_arrays"] = cached
+        return cached
+
+
+class NodeArrays:
+    """Per-node arrays that grow together: ``spec`` maps a name to (trailing shape, dtype, fill).
+
+    The arrays are attributes by name; :meth:`reserve` grows every one of them, keeping the
+    rows in use.
+    """
+
+    def __init__(self, spec: dict[str, tuple[tuple, type, object]], capacity: int) -> None:
+        self._spec = spec
+        for name, (shape, dtype, fill) in spec.items():
+            setattr(self, name, np.full((capacity, *shape), fill, dtype=dtype))
+
+    @property
+    def capacity(self) -> int:
+        return len(getattr(self, next(iter(self._spec))))
+
+    def reserve(self, n: int) -> bool:
+        """Make room for ``n`` rows; True when the arrays were reallocated."""
+        cap = self.capacity
+        if n <= cap:
+            return False
+        new_cap = max(n, 2 * cap)
+        for name, (shape, dtype, fill) in self._spec.items():
+            grown = np.full((new_cap, *shape), fill, dtype=dtype)
+            grown[:cap] = getattr(self, name)
+            setattr(self, name, grown)
+        return True
+
+
+#: The per-node arrays of a quadtree over the nodes (see :class:`Quadtree`).
+QUADTREE_NODE_SPEC = {
+    "qt_next": ((), np.int32, -1),
+    "qt_prev": ((), np.int32, -1),
+    "qt_leaf": ((), np.int32, -1),
+}
+
+
+class Quadtree:
+    """The fixed arrays of the kernels' counting quadtree over ``bounds``, ``depth`` levels deep.
+
+    The per-node links live in a :class:`NodeArrays` built with :data:`QUADTREE_NODE_SPEC`.
+    """
+
+    def __init__(self, bounds: np.ndarray, depth: int) -> None:
+        from .._core import kernels
+
+        depth = int(min(10, max(2, depth)))
+        self.depth = depth
+        width, height = bounds[1] - bounds[0], bounds[3] - bounds[2]
+        levels = 2.0 ** -np.arange(kernels.QT_LEVELS)
+        self.qt = np.array([bounds[0], bounds[2], width, height, depth, *(width * levels), *(height * levels)])
+        self.counts = np.zeros(((1 << (2 * (depth + 1))) - 1) // 3, dtype=np.int32)
+        self.head = np.full(1 << (2 * depth), -1, dtype=np.int32)
+        self.stack = np.zeros((4 * depth + 8, 3), dtype=np.int64)
+        self.stack_d = np.zeros(4 * depth + 8)
+
+    @staticmethod
+    def depth_for(bounds: np.ndarray, leaf_size: float) -> int:
+        """The depth whose leaves are about ``leaf_size`` across (at least that, at most 10 levels)."""
+        extent = max(bounds[1] - bounds[0], bounds[3] - bounds[2])
+        return int(min(10, max(2, math.floor(math.log2(max(extent / leaf_size, 1.0))))))
+
+    def insert(self, node: int, x: float, y: float, links: NodeArrays) -> None:
+        from .._core import kernels
+
+        kernels.qt_insert(node, x, y, self.qt, self.counts, self.head, links.qt_next, links.qt_prev, links.qt_leaf)
+
+    def arrays(self, links: NodeArrays) -> tuple:
+        """The quadtree arguments in the kernels' order."""
+        return (self.qt, self.counts, self.head, links.qt_next, links.qt_prev, links.qt_leaf, self.stack,
+                self.stack_d)  # fmt: skip

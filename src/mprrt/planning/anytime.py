@@ -1,0 +1,111 @@
+"""The run loop the anytime planners share: call a kernel in chunks, read the clock between
+chunks and at every improvement, keep the cost trace, and wrap up the result."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._common import PsetArrays
+from .heuristic import DistanceHeuristic
+from .result import CostTrace, Path, PlanResult, PlanStats, Status, Tree
+
+__all__ = ["SearchSetup", "invalid", "run_anytime", "setup_search", "wrap_up"]
+
+
+@dataclass(frozen=True, eq=False)
+class SearchSetup:
+    """What a search kernel needs of the problem: the checker, the primitives, the heuristic."""
+
+    bounds: np.ndarray
+    margin: float
+    cf: np.ndarray
+    ci: np.ndarray
+    arrays: PsetArrays
+    reach: float
+    heuristic: DistanceHeuristic
+
+    def kernel_args(self) -> tuple:
+        """``ends, samples, counts, costs, reach, margin, cf, ci, hg, hm``, in the kernels' order."""
+        a, h = self.arrays, self.heuristic
+        return (a.ends, a.samples, a.counts, a.costs, self.reach, self.margin, self.cf, self.ci, h.values, h.meta)
+
+
+def setup_search(problem, heuristic_cell: float, stats: PlanStats) -> SearchSetup:
+    """The collision index, primitive arrays and cost-to-go bound for ``problem``; the seconds
+    spent on the bound go in ``stats.details["heuristic_s"]`` (0 when it was cached)."""
+    index = problem.world.collision_index(problem.margin)
+    cf, ci = index.packed()
+    t0 = time.perf_counter()
+    heuristic = DistanceHeuristic.of(problem, heuristic_cell)
+    stats.details["heuristic_s"] = time.perf_counter() - t0
+    return SearchSetup(index.bounds, index.margin, cf, ci, PsetArrays.of(problem.primitives),
+                       problem.primitives.reach, heuristic)  # fmt: skip
+
+
+def run_anytime(
+    step: Callable[[int], None],
+    counters: np.ndarray,
+    node_costs: Callable[[], np.ndarray],
+    *,
+    max_iterations: int,
+    time_limit: float | None,
+    t0: float,
+    on_exhausted: Callable[[], bool] | None = None,
+) -> CostTrace:
+    """Call ``step(target_iteration)`` until the budget is spent or the search is exhausted.
+
+    ``step`` runs the kernel up to the target iteration; the kernel returns early, with
+    ``C_IMPROVED`` set, whenever the best path improves, so that the trace's times are exact.
+    When the kernel reports exhaustion, ``on_exhausted()`` may refine the search and return True
+    to go on.
+    """
+    from .._core import kernels
+
+    times: list[float] = []
+    iterations: list[int] = []
+    costs: list[float] = []
+    deadline = None if time_limit is None else t0 + float(time_limit)
+    chunk = 1024
+    while counters[kernels.C_ITER] < max_iterations:
+        target = min(max_iterations, int(counters[kernels.C_ITER]) + chunk)
+        step(target)
+        now = time.perf_counter()
+        if counters[kernels.C_IMPROVED]:
+            times.append(now - t0)
+            iterations.append(int(counters[kernels.C_ITER]))
+            costs.append(float(node_costs()[counters[kernels.C_BEST]]))
+        if counters[kernels.C_EXHAUSTED]:
+            if on_exhausted is None or not on_exhausted():
+                break
+            counters[kernels.C_EXHAUSTED] = 0
+        if deadline is not None and now > deadline:
+            break
+        if not counters[kernels.C_IMPROVED]:
+            chunk = min(2 * chunk, 16384)  # a chunk stays short: the time limit is kept closely
+    return CostTrace(np.array(times), np.array(iterations, dtype=np.int64), np.array(costs))
+
+
+def wrap_up(problem, tree: Tree, best: int, stats: PlanStats, trace: CostTrace | None,
+            exhausted: bool) -> PlanResult:  # fmt: skip
+    """The result of a run whose best goal node is ``best`` (-1 for none) in ``tree``."""
+    pset, goal = problem.primitives, problem.goal
+    if best < 0:
+        why = "no node reached the goal region within the budget"
+        if exhausted:
+            why = "every chain of primitives from the start is blocked before the goal (search exhausted)"
+        return PlanResult(Status.NOT_FOUND, None, tree, stats, goal, pset, why, trace)
+    chain = tree.branch(best)
+    path = Path(problem.start.copy(), pset, tree.primitives[chain[1:]], tree.poses[chain])
+    return PlanResult(Status.FOUND, path, tree, stats, goal, pset, "", trace)
+
+
+def invalid(problem, status: str, message: str, stats: PlanStats, t0: float) -> PlanResult:
+    """The result for a start or goal that cannot be used."""
+    stats.nodes = 1
+    stats.time_s = time.perf_counter() - t0
+    root = Tree(problem.start[None].copy(), np.array([-1]), np.array([-1]), np.zeros(1))
+    return PlanResult(Status(status), None, root, stats, problem.goal, problem.primitives, message)

@@ -1,0 +1,191 @@
+"""AO-RRT over motion primitives (Hauser and Zhou, "Asymptotically optimal planning by feasible
+kinodynamic planning in a state-cost space", IEEE T-RO 2016).
+
+AO-RRT runs a plain kinodynamic RRT in the space of (state, cost): each sample is a state and a
+cost below the best path's, and the nearest node is chosen in a metric that counts the cost
+difference too. Nodes that cannot beat the best path are pruned. Only forward propagation is
+needed, so primitives serve as the controls directly.
+
+The loop runs compiled (:func:`mprrt._core.kernels.aorrt_iterate`).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._checks import finite_float
+from ..errors import InvalidInputError
+from ._common import QUADTREE_NODE_SPEC, NodeArrays, Quadtree, check_run, goal_array, rng_state
+from .anytime import invalid, run_anytime, setup_search, wrap_up
+from .problem import Problem
+from .result import PlanResult, PlanStats, Tree
+
+__all__ = ["AORRT"]
+
+
+@dataclass(frozen=True)
+class AORRT:
+    """AO-RRT with the primitive set as its controls: asymptotically optimal and anytime.
+
+    Parameters
+    ----------
+    heading_weight : float
+        Metres per radian of heading difference in the state distance ``|dxy| + w |dθ|``.
+    cost_weight : float
+        Metres of state distance per unit of cost difference in the state-cost metric
+        ``|dxy| + w |dθ| + cost_weight |dc|``.
+    goal_bias : float
+        Probability, in [0, 1), of sampling at the goal.
+    heuristic_cell : float
+        Cell size of the cost-to-go lower bound used to prune nodes that cannot beat the best
+        path (:class:`~mprrt.planning.heuristic.DistanceHeuristic`).
+
+    Notes
+    -----
+    Before the first solution the cost coordinate is left out (there is no bound to sample
+    below) and the planner is an RRT over states. The paper proves asymptotic optimality when
+    the underlying RRT is probabilistically complete in state-cost space; the extension here
+    applies a uniformly random primitive not yet tried from the node, as the paper's random
+    control does, rather than the one closest to the sample, which can make a kinodynamic RRT
+    incomplete. Each (node, primitive) pair is applied once (twice would give the same state
+    at the same cost). No finite-time bound is given. The anytime trace records
+    (time, iteration, cost) at every improvement.
+
+    Why AO-RRT rather than another forward-propagation method: it is a thin layer over the RRT
+    this package already compiles (same sampling, nearest-node search and extension), with the
+    cost as one more coordinate, so it inherits the speed of that core; and it needs no
+    tuning radii, which makes it a fair, parameter-light contrast to SST.
+    """
+
+    heading_weight: float = 0.5
+    cost_weight: float = 1.0
+    goal_bias: float = 0.05
+    heuristic_cell: float = 0.1
+    name: str = "ao-rrt"
+
+    def __post_init__(self) -> None:
+        for field in ("heading_weight", "cost_weight"):
+            if finite_float(getattr(self, field), field.replace("_", " ")) < 0:
+                raise InvalidInputError(f"{field.replace('_', ' ')} must be >= 0, got {getattr(self, field)!r}")
+        if finite_float(self.heuristic_cell, "heuristic cell") <= 0:
+            raise InvalidInputError(f"heuristic cell must be greater than 0, got {self.heuristic_cell!r}")
+        bias = finite_float(self.goal_bias, "goal bias")
+        if not 0.0 <= bias < 1.0:
+            raise InvalidInputError(f"goal bias must be in [0, 1), got {self.goal_bias!r}")
+
+    def solve(
+        self,
+        problem: Problem,
+        *,
+        max_iterations: int,
+        time_limit: float | None = None,
+        seed: int | None = 0,
+        keep_going: bool = True,
+    ) -> PlanResult:
+        """Grow the tree in state-cost space until the budget is spent; return the cheapest path.
+
+        Parameters
+        ----------
+        problem : Problem
+        max_iterations : int
+            Iteration budget (samples drawn), >= 1.
+        time_limit : float, optional
+            Wall-clock budget in seconds.
+        seed : int, optional
+            The same seed gives the same tree, given the same budget in iterations.
+        keep_going : bool
+            Ignored: an anytime planner always uses its whole budget.
+
+        Returns
+        -------
+        PlanResult
+            With ``trace``, the best cost at every improvement.
+        """
+        seed = check_run(time_limit, seed)
+        from .._core import kernels, warmup
+
+        warmup()
+        t0 = time.perf_counter()
+        stats = PlanStats(planner=self.name, seed=seed)
+        status, message = problem.check()
+        if status is not None:
+            return invalid(problem, status, message, stats, t0)
+        s = setup_search(problem, self.heuristic_cell, stats)
+        pset = problem.primitives
+        nodes = NodeArrays(
+            {
+                "poses": ((3,), np.float64, 0.0),
+                "parents": ((), np.int64, -1),
+                "prims": ((), np.int64, -1),
+                "costs": ((), np.float64, 0.0),
+                "tried": ((len(pset),), np.bool_, False),
+                "free_node": ((), np.bool_, False),
+                **QUADTREE_NODE_SPEC,
+            },
+            min(max_iterations + 1, 4096),
+        )
+        # About four nodes a leaf when the budget is spent: the depth changes speed, not answers.
+        area = (s.bounds[1] - s.bounds[0]) * (s.bounds[3] - s.bounds[2])
+        quad = Quadtree(s.bounds, Quadtree.depth_for(s.bounds, (4.0 * area / max(max_iterations, 16)) ** 0.5))
+        start = problem.start
+        nodes.poses[0] = start
+        nodes.free_node[0] = kernels.surely_clear_within(start[0], start[1], pset.reach, s.margin, s.cf, s.ci)
+        quad.insert(0, start[0], start[1], nodes)
+        counters = np.zeros(kernels.N_COUNTERS, dtype=np.int64)
+        counters[kernels.C_NODES] = 1
+        counters[kernels.C_BEST] = 0 if problem.goal.contains(start[None])[0] else -1
+        goal = goal_array(problem.goal)
+        rng = rng_state(seed)
+        octree = _Octree(s.bounds, quad.depth)
+
+        def step(target: int) -> None:
+            nodes.reserve(int(counters[kernels.C_NODES]) + target - int(counters[kernels.C_ITER]))
+            kernels.aorrt_iterate(
+                target, goal, float(self.goal_bias), float(self.heading_weight), float(self.cost_weight),
+                *s.kernel_args(), rng, counters,
+                nodes.poses, nodes.parents, nodes.prims, nodes.costs, nodes.tried, nodes.free_node,
+                *quad.arrays(nodes), *octree.arrays(),
+            )  # fmt: skip
+            if counters[kernels.C_IMPROVED]:
+                # A cheaper path bounds the cost axis anew: nodes that cannot beat it leave.
+                octree.rebuild(nodes, int(counters[kernels.C_NODES]), float(nodes.costs[counters[kernels.C_BEST]]), s)
+
+        trace = run_anytime(step, counters, lambda: nodes.costs, max_iterations=max_iterations,
+                            time_limit=time_limit, t0=t0)  # fmt: skip
+        n = int(counters[kernels.C_NODES])
+        tree = Tree(nodes.poses[:n].copy(), nodes.parents[:n].copy(), nodes.prims[:n].copy(), nodes.costs[:n].copy())
+        stats.iterations = int(counters[kernels.C_ITER])
+        stats.nodes = n
+        stats.collision_checks = int(counters[kernels.C_CHECKS])
+        stats.time_s = time.perf_counter() - t0
+        return wrap_up(problem, tree, int(counters[kernels.C_BEST]), stats, trace, bool(counters[kernels.C_EXHAUSTED]))
+
+
+class _Octree:
+    """The kernels' counting octree over (x, y, cost), for the nearest node in state-cost space."""
+
+    def __init__(self, bounds: np.ndarray, depth: int) -> None:
+        from .._core import kernels
+
+        self.depth = int(min(6, max(2, depth)))
+        self.ot = np.zeros(kernels.OT_SIZE)
+        self.ot[:6] = [bounds[0], bounds[2], 0.0, bounds[1] - bounds[0], bounds[3] - bounds[2], 1.0]
+        self.ot[6] = self.depth
+        self.ot[7:] = 2.0 ** -np.arange(kernels.QT_LEVELS)
+        self.counts = np.zeros(((1 << (3 * (self.depth + 1))) - 1) // 7, dtype=np.int32)
+        self.head = np.full(1 << (3 * self.depth), -1, dtype=np.int32)
+        self.stack = np.zeros((8 * self.depth + 8, 4), dtype=np.int64)
+        self.stack_d = np.zeros(8 * self.depth + 8)
+
+    def rebuild(self, nodes: NodeArrays, n: int, best_cost: float, s) -> None:
+        from .._core import kernels
+
+        self.ot[5] = max(best_cost, 1e-9)
+        kernels.ot_rebuild(n, best_cost, nodes.poses, nodes.costs, s.heuristic.values, s.heuristic.meta, self.ot,
+                           self.counts, self.head, nodes.qt_next, nodes.qt_prev, nodes.qt_leaf)  # fmt: skip
+
+    def arrays(self) -> tuple:
+        return self.ot, self.counts, self.head, self.stack, self.stack_d

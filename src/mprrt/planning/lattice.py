@@ -1,0 +1,177 @@
+"""A resolution-complete search over the primitives: Hybrid A* (Dolgov, Thrun, Montemerlo and
+Diebel, "Practical search techniques in path planning for autonomous driving", 2008).
+
+The search expands the real primitives from continuous states, in order of cost so far plus an
+admissible cost-to-go, and keeps one continuous state per (x, y, heading) cell: the cheapest to
+arrive while the cell is open. It is deterministic: no seed changes it.
+
+The loop runs compiled (:func:`mprrt._core.kernels.lattice_expand`).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._checks import finite_float
+from ..errors import InvalidInputError
+from ._common import NodeArrays, check_run, goal_array
+from .anytime import invalid, setup_search, wrap_up
+from .problem import Problem
+from .result import PlanResult, PlanStats, Tree
+
+__all__ = ["HybridAStar"]
+
+# The largest (x, y, heading) grid the search allocates, in cells (a byte-and-int per cell).
+_MAX_CELLS = 200_000_000
+
+
+@dataclass(frozen=True)
+class HybridAStar:
+    """Hybrid A* over the primitive set: deterministic and resolution complete.
+
+    Parameters
+    ----------
+    cell_size : float
+        Side of the (x, y) cells, in metres. The grid is aligned so that the start is a cell
+        centre.
+    heading_bins : int
+        Number of heading cells over a full turn; bin 0 is centred on the start heading.
+    heuristic_cell : float
+        Cell size of the obstacle-aware distance heuristic
+        (:class:`~mprrt.planning.heuristic.DistanceHeuristic`).
+
+    Notes
+    -----
+    What it guarantees:
+
+    - Every path it returns is a chain of the set's primitives from the start, each certified
+      collision-free along its continuous motion, ending inside the goal region.
+    - It is deterministic, and complete over the cell-pruned graph: if any chain of primitives
+      in which no two states share a cell reaches the goal, it finds one (resolution
+      completeness), and reports exhaustion otherwise.
+    - The heuristic is a lower bound of the cost to go (the obstacle-aware 2-D distance on a
+      conservatively inflated grid, stretched out and shrunk by a cell, times the least cost per
+      unit length), and a cheaper arrival at an expanded cell is expanded again, so the path is
+      the cheapest over the cell-pruned graph.
+    - On lattice-aligned sets (every primitive ends on a cell centre and a heading bin centre,
+      from a cell centre; TURTLE3 is one at the default cell size) a cell holds exactly one
+      state, nothing is pruned, and the path is the cheapest chain of primitives there is.
+
+    What it does not guarantee: on other sets the continuous states reaching one cell differ,
+    and only the first cheapest is kept, so a cheaper chain through a discarded state can be
+    missed; the cost is then an upper bound of the optimum, typically close to it, and finer
+    cells and more heading bins bring it closer at a higher cost in time and memory. A path
+    that needs two states in one cell (a tight turn-around) can be missed entirely.
+    """
+
+    cell_size: float = 0.2
+    heading_bins: int = 72
+    heuristic_cell: float = 0.1
+    name: str = "lattice"
+
+    def __post_init__(self) -> None:
+        if finite_float(self.cell_size, "cell size") <= 0:
+            raise InvalidInputError(f"cell size must be greater than 0, got {self.cell_size!r}")
+        if finite_float(self.heuristic_cell, "heuristic cell") <= 0:
+            raise InvalidInputError(f"heuristic cell must be greater than 0, got {self.heuristic_cell!r}")
+        if not isinstance(self.heading_bins, int) or isinstance(self.heading_bins, bool) or self.heading_bins < 1:
+            raise InvalidInputError(f"heading bins must be a positive integer, got {self.heading_bins!r}")
+
+    def solve(
+        self,
+        problem: Problem,
+        *,
+        max_iterations: int,
+        time_limit: float | None = None,
+        seed: int | None = 0,
+        keep_going: bool = False,
+    ) -> PlanResult:
+        """Search until a node in the goal region is expanded or the budget runs out.
+
+        Parameters
+        ----------
+        problem : Problem
+        max_iterations : int
+            Budget of node expansions, >= 1.
+        time_limit : float, optional
+            Wall-clock budget in seconds.
+        seed : int, optional
+            Recorded only: the search is deterministic.
+        keep_going : bool
+            Ignored: the first goal node expanded is the cheapest.
+
+        Returns
+        -------
+        PlanResult
+        """
+        seed = check_run(time_limit, seed)
+        from .._core import kernels, warmup
+
+        warmup()
+        t0 = time.perf_counter()
+        stats = PlanStats(planner=self.name, seed=seed)
+        status, message = problem.check()
+        if status is not None:
+            return invalid(problem, status, message, stats, t0)
+
+        pset = problem.primitives
+        s = setup_search(problem, self.heuristic_cell, stats)
+        start = problem.start
+        cell = float(self.cell_size)
+        xmin, xmax, ymin, ymax = (float(b) for b in s.bounds)
+        ix0 = math.floor((xmin - start[0]) / cell + 0.5)
+        iy0 = math.floor((ymin - start[1]) / cell + 0.5)
+        nx = math.floor((xmax - start[0]) / cell + 0.5) - ix0 + 1
+        ny = math.floor((ymax - start[1]) / cell + 0.5) - iy0 + 1
+        n_cells = nx * ny * self.heading_bins
+        if n_cells > _MAX_CELLS:
+            raise InvalidInputError(
+                f"lattice grid of {nx} x {ny} x {self.heading_bins} cells is too fine (at most "
+                f"{_MAX_CELLS:,}): raise cell_size or lower heading_bins"
+            )
+        lmeta = np.array([start[0] + ix0 * cell, start[1] + iy0 * cell, cell, nx, ny, self.heading_bins, start[2]])
+        cells = np.full(n_cells, -1, dtype=np.int32)
+        n_prims = len(pset)
+        cap = 4096
+        nodes = NodeArrays({"poses": ((3,), np.float64, 0.0), "parents": ((), np.int64, -1),
+                            "prims": ((), np.int64, -1), "g": ((), np.float64, np.inf),
+                            "closed": ((), np.bool_, False)}, cap)  # fmt: skip
+        heap = NodeArrays({"hk": ((), np.float64, 0.0), "ht": ((), np.float64, 0.0),
+                           "hv": ((), np.int64, -1)}, cap)  # fmt: skip
+        nodes.poses[0] = start
+        nodes.g[0] = 0.0
+        cells[kernels.lattice_cell(start[0], start[1], start[2], lmeta)] = 0
+        counters = np.zeros(kernels.N_COUNTERS, dtype=np.int64)
+        counters[kernels.C_NODES] = 1
+        counters[kernels.C_BEST] = -1
+        size = kernels.heap_push(heap.hk, heap.ht, heap.hv, 0, float(s.heuristic.at(start[None, :2])[0]), 0.0, 0)
+        counters[kernels.C_HEAP] = size
+        goal = goal_array(problem.goal)
+        deadline = None if time_limit is None else t0 + float(time_limit)
+        chunk = 2048
+        while counters[kernels.C_ITER] < max_iterations:
+            target = min(max_iterations, int(counters[kernels.C_ITER]) + chunk)
+            room = (target - int(counters[kernels.C_ITER])) * n_prims
+            nodes.reserve(int(counters[kernels.C_NODES]) + room)
+            heap.reserve(int(counters[kernels.C_HEAP]) + room)
+            kernels.lattice_expand(
+                target, goal, *s.kernel_args(), lmeta, cells,
+                counters, nodes.poses, nodes.parents, nodes.prims, nodes.g, nodes.closed, heap.hk, heap.ht, heap.hv,
+            )  # fmt: skip
+            if counters[kernels.C_BEST] >= 0 or counters[kernels.C_EXHAUSTED]:
+                break
+            if deadline is not None and time.perf_counter() > deadline:
+                break
+            chunk = min(2 * chunk, 65536)
+
+        n = int(counters[kernels.C_NODES])
+        tree = Tree(nodes.poses[:n].copy(), nodes.parents[:n].copy(), nodes.prims[:n].copy(), nodes.g[:n].copy())
+        stats.iterations = int(counters[kernels.C_ITER])
+        stats.nodes = n
+        stats.collision_checks = int(counters[kernels.C_CHECKS])
+        stats.time_s = time.perf_counter() - t0
+        return wrap_up(problem, tree, int(counters[kernels.C_BEST]), stats, None, bool(counters[kernels.C_EXHAUSTED]))

@@ -1,0 +1,232 @@
+"""Stable Sparse RRT over motion primitives (Li, Littlefield and Bekris, "Asymptotically optimal
+sampling-based kinodynamic planning", IJRR 2016).
+
+SST needs no steering function, only forward propagation, which is what a primitive set gives.
+Each iteration samples a state, selects the cheapest active node within ``delta_bn`` of it
+(the nearest one if none is that close), and applies a random primitive there. The new node is
+kept only if it is the cheapest in its witness's region: the witness set is a sparse set of
+states at least ``delta_s`` apart, each represented by the cheapest node reaching its region.
+The node it displaces turns inactive, and inactive leaves are removed, so the tree stays sparse
+while its paths keep getting cheaper.
+
+The loop runs compiled (:func:`mprrt._core.kernels.sst_iterate`).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._checks import finite_float
+from ..errors import InvalidInputError
+from ._common import QUADTREE_NODE_SPEC, NodeArrays, Quadtree, check_run, goal_array, rng_state
+from .anytime import invalid, run_anytime, setup_search, wrap_up
+from .problem import Problem
+from .result import PlanResult, PlanStats, Tree
+
+__all__ = ["StableSparseRRT"]
+
+
+@dataclass(frozen=True)
+class StableSparseRRT:
+    """SST with the primitive set as its controls: asymptotically near-optimal and anytime.
+
+    Parameters
+    ----------
+    delta_bn : float
+        Best-near radius: the node to expand is the cheapest active node within this distance
+        of the sample.
+    delta_s : float
+        Witness radius: of the nodes within this distance of a witness, only the cheapest
+        survives. Smaller values keep more nodes and approach the optimum more closely, slower.
+    heading_weight : float
+        Metres per radian of heading difference in the distance ``|dxy| + w |dθ|`` used for
+        both radii. With the default 0.5, states 45 degrees apart in heading are 0.39 apart.
+    goal_bias : float
+        Probability, in [0, 1), of sampling at the goal.
+    heuristic_cell : float
+        Cell size of the cost-to-go lower bound (:class:`~mprrt.planning.heuristic.DistanceHeuristic`)
+        used to prune: a node whose cost plus the bound is no better than the best path is
+        never expanded or added. Pruning so removes only nodes that cannot improve the path.
+    shrink : float
+        When the search at the current radii has nothing left to try (every selectable node has
+        tried every primitive), both radii are multiplied by this, in (0, 1), and the search
+        goes on: SST*'s shrinking schedule, run as each epoch converges.
+    min_delta_s : float
+        Radii stop shrinking below this witness radius; the run then ends early, exhausted.
+
+    Notes
+    -----
+    Guarantees (from the paper, for primitives as the control set): SST is probabilistically
+    complete and asymptotically delta-robust near-optimal: with probability approaching one,
+    the best path's cost approaches within a factor that shrinks with ``delta_s`` and
+    ``delta_bn`` of the best cost over paths with clearance. It gives no bound at a finite
+    time. Applying the same primitive twice from one node gives the same state, so each
+    (node, primitive) pair is tried once; a node whose every primitive has been tried stops
+    being selectable. The search reports exhaustion when no node is left to select.
+    The anytime trace records (time, iteration, cost) at every improvement.
+    """
+
+    delta_bn: float = 0.6
+    delta_s: float = 0.2
+    heading_weight: float = 0.5
+    goal_bias: float = 0.05
+    heuristic_cell: float = 0.1
+    shrink: float = 0.5
+    min_delta_s: float = 0.01
+    name: str = "sst"
+
+    def __post_init__(self) -> None:
+        for field, what in (("delta_bn", "best-near radius"), ("delta_s", "witness radius"),
+                            ("heuristic_cell", "heuristic cell")):  # fmt: skip
+            if finite_float(getattr(self, field), what) <= 0:
+                raise InvalidInputError(f"{what} ({field}) must be greater than 0, got {getattr(self, field)!r}")
+        if finite_float(self.heading_weight, "heading weight") < 0:
+            raise InvalidInputError(f"heading weight must be >= 0, got {self.heading_weight!r}")
+        if not 0.0 < finite_float(self.shrink, "shrink factor") < 1.0:
+            raise InvalidInputError(f"shrink factor must be in (0, 1), got {self.shrink!r}")
+        if finite_float(self.min_delta_s, "smallest witness radius") <= 0:
+            raise InvalidInputError(f"smallest witness radius must be > 0, got {self.min_delta_s!r}")
+        bias = finite_float(self.goal_bias, "goal bias")
+        if not 0.0 <= bias < 1.0:
+            raise InvalidInputError(f"goal bias must be in [0, 1), got {self.goal_bias!r}")
+
+    def solve(
+        self,
+        problem: Problem,
+        *,
+        max_iterations: int,
+        time_limit: float | None = None,
+        seed: int | None = 0,
+        keep_going: bool = True,
+    ) -> PlanResult:
+        """Grow and refine the tree until the budget is spent; return the cheapest path found.
+
+        Parameters
+        ----------
+        problem : Problem
+        max_iterations : int
+            Iteration budget (samples drawn), >= 1.
+        time_limit : float, optional
+            Wall-clock budget in seconds.
+        seed : int, optional
+            The same seed gives the same tree, given the same budget in iterations.
+        keep_going : bool
+            Ignored: an anytime planner always uses its whole budget.
+
+        Returns
+        -------
+        PlanResult
+            With ``trace``, the best cost at every improvement.
+        """
+        seed = check_run(time_limit, seed)
+        from .._core import kernels, warmup
+
+        warmup()
+        t0 = time.perf_counter()
+        stats = PlanStats(planner=self.name, seed=seed)
+        status, message = problem.check()
+        if status is not None:
+            return invalid(problem, status, message, stats, t0)
+
+        pset = problem.primitives
+        s = setup_search(problem, self.heuristic_cell, stats)
+        bounds = s.bounds
+        cap = min(max_iterations + 1, 4096)
+        nodes = NodeArrays(
+            {
+                "poses": ((3,), np.float64, 0.0),
+                "parents": ((), np.int64, -1),
+                "prims": ((), np.int64, -1),
+                "costs": ((), np.float64, 0.0),
+                "children": ((), np.int32, 0),
+                "alive": ((), np.int8, 0),
+                "pinned": ((), np.bool_, False),
+                "tried": ((len(pset),), np.bool_, False),
+                "free_node": ((), np.bool_, False),
+                "free_rows": ((), np.int64, -1),
+                **QUADTREE_NODE_SPEC,
+            },
+            cap,
+        )
+        witnesses = NodeArrays({"wpos": ((3,), np.float64, 0.0), "wrep": ((), np.int64, -1),
+                                "wnext": ((), np.int64, -1)}, cap)  # fmt: skip
+        cell = float(self.delta_s)
+        wnx = max(1, math.ceil((bounds[1] - bounds[0]) / cell))
+        wny = max(1, math.ceil((bounds[3] - bounds[2]) / cell))
+        wmeta = np.array([bounds[0], bounds[2], cell, float(wnx), float(wny)])
+        grid = [np.full(wnx * wny, -1, dtype=np.int64)]  # the witness grid's list heads, remade per epoch
+        quad = Quadtree(bounds, Quadtree.depth_for(bounds, self.delta_bn))
+
+        # The root: the only node, active, the representative of the first witness.
+        start = problem.start
+        nodes.poses[0] = start
+        nodes.alive[0] = 1
+        nodes.free_node[0] = kernels.surely_clear_within(start[0], start[1], pset.reach, s.margin, s.cf, s.ci)
+        quad.insert(0, start[0], start[1], nodes)
+        witnesses.wpos[0] = start
+        witnesses.wrep[0] = 0
+        wx = min(max(int((start[0] - wmeta[0]) / cell), 0), wnx - 1)
+        wy = min(max(int((start[1] - wmeta[1]) / cell), 0), wny - 1)
+        grid[0][wy * wnx + wx] = 0
+        counters = np.zeros(kernels.N_COUNTERS, dtype=np.int64)
+        counters[kernels.C_NODES] = 1
+        counters[kernels.C_WITNESSES] = 1
+        counters[kernels.C_BEST] = 0 if problem.goal.contains(start[None])[0] else -1
+        goal = goal_array(problem.goal)
+        rng = rng_state(seed)
+
+        def step(target: int) -> None:
+            room = target - int(counters[kernels.C_ITER])
+            nodes.reserve(int(counters[kernels.C_NODES]) + room)
+            witnesses.reserve(int(counters[kernels.C_WITNESSES]) + room)
+            kernels.sst_iterate(
+                target, goal, float(self.goal_bias), float(self.heading_weight), radii[0], radii[1],
+                *s.kernel_args(), rng, counters, nodes.poses, nodes.parents, nodes.prims, nodes.costs, nodes.children, nodes.alive,
+                nodes.pinned, nodes.tried, nodes.free_node, nodes.free_rows,
+                *quad.arrays(nodes),
+                wmeta, grid[0], witnesses.wnext, witnesses.wpos, witnesses.wrep,
+            )  # fmt: skip
+
+        stats.details["epochs"] = 1
+        radii = [float(self.delta_bn), cell]  # the current epoch's delta_BN and delta_s
+
+        def refine() -> bool:
+            # SST*'s schedule, driven by convergence: the search at these radii has nothing left
+            # to try, so both radii shrink and every live node may grow again.
+            if radii[1] * self.shrink < self.min_delta_s:
+                return False
+            radii[0] *= self.shrink
+            radii[1] *= self.shrink
+            wmeta[2] = radii[1]
+            wmeta[3] = max(1, math.ceil((bounds[1] - bounds[0]) / radii[1]))
+            wmeta[4] = max(1, math.ceil((bounds[3] - bounds[2]) / radii[1]))
+            grid[0] = np.full(int(wmeta[3]) * int(wmeta[4]), -1, dtype=np.int64)
+            kernels.sst_refine(int(counters[kernels.C_NODES]), int(counters[kernels.C_WITNESSES]), wmeta, grid[0],
+                               witnesses.wnext, witnesses.wpos, nodes.alive, nodes.tried, nodes.poses,
+                               *quad.arrays(nodes)[:6])  # fmt: skip
+            stats.details["epochs"] += 1
+            return True
+
+        trace = run_anytime(step, counters, lambda: nodes.costs, max_iterations=max_iterations,
+                            time_limit=time_limit, t0=t0, on_exhausted=refine)  # fmt: skip
+        tree, best = _alive_tree(nodes, int(counters[kernels.C_NODES]), int(counters[kernels.C_BEST]))
+        stats.iterations = int(counters[kernels.C_ITER])
+        stats.nodes = len(tree)
+        stats.collision_checks = int(counters[kernels.C_CHECKS])
+        stats.time_s = time.perf_counter() - t0
+        return wrap_up(problem, tree, best, stats, trace, bool(counters[kernels.C_EXHAUSTED]))
+
+
+def _alive_tree(nodes: NodeArrays, n_rows: int, best: int) -> tuple[Tree, int]:
+    """The live nodes as a :class:`Tree` (parents renumbered), and the best node's new index."""
+    keep = np.flatnonzero(nodes.alive[:n_rows] != 0)
+    renumber = np.full(n_rows, -1, dtype=np.int64)
+    renumber[keep] = np.arange(len(keep))
+    parents = nodes.parents[keep]
+    parents = np.where(parents >= 0, renumber[np.maximum(parents, 0)], -1)
+    tree = Tree(nodes.poses[keep].copy(), parents, nodes.prims[keep].copy(), nodes.costs[keep].copy())
+    return tree, (int(renumber[best]) if best >= 0 else -1)
