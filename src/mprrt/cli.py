@@ -80,8 +80,12 @@ def _build_parser() -> _ArgumentParser:
     budgets = ", ".join(f"{k} {v:,}" for k, v in DEFAULT_ITERATIONS.items())
     p.add_argument("--max-iterations", type=int, help=f"iteration budget; lattice: expansions ({budgets})")
     p.add_argument("--time-limit", type=float, help="wall-clock budget in seconds")
-    p.add_argument("--goal-bias", type=float, help="probability of sampling the goal (rrt 0.1, sst/ao-rrt 0.05)")
-    p.add_argument("--heading-weight", type=float, help="metres per radian in distances (rrt, sst, ao-rrt; 0.5)")
+    p.add_argument(
+        "--goal-bias", type=float, help="probability of sampling the goal (rrt 0.1, sst/ao-rrt 0.05)"
+    )
+    p.add_argument(
+        "--heading-weight", type=float, help="metres per radian in distances (rrt, sst, ao-rrt; 0.5)"
+    )
     p.add_argument("--delta-bn", type=float, help="sst best-near radius (default 0.6)")
     p.add_argument("--delta-s", type=float, help="sst witness radius (default 0.2)")
     p.add_argument("--cost-weight", type=float, help="ao-rrt weight of cost in its metric (default 1)")
@@ -204,7 +208,15 @@ def _plan(args: argparse.Namespace) -> int:
     problem = Problem(world, pset, start, goal, robot_radius=args.robot_radius)
     options = {
         name: getattr(args, name)
-        for name in ("goal_bias", "heading_weight", "delta_bn", "delta_s", "cost_weight", "cell_size", "heading_bins")
+        for name in (
+            "goal_bias",
+            "heading_weight",
+            "delta_bn",
+            "delta_s",
+            "cost_weight",
+            "cell_size",
+            "heading_bins",
+        )
         if getattr(args, name) is not None
     }
     make_planner(args.planner, **options)  # a bad option fails here, before anything runs
@@ -243,7 +255,9 @@ def _plan(args: argparse.Namespace) -> int:
         label = f"{args.planner}, seed {result.stats.seed}"
         title = f"{FilePath(str(args.map)).stem} / {pset.name}: best cost over time"
         written.append(
-            plot_cost_traces({label: result.trace}, out / "cost.png", title=title, end_time=result.stats.time_s)
+            plot_cost_traces(
+                {label: result.trace}, out / "cost.png", title=title, end_time=result.stats.time_s
+            )
         )
     suffix = ".mp4" if args.mp4 else ".gif"
     progress = sys.stderr.isatty()

@@ -122,7 +122,9 @@ class Quadtree:
         self.depth = depth
         width, height = bounds[1] - bounds[0], bounds[3] - bounds[2]
         levels = 2.0 ** -np.arange(kernels.QT_LEVELS)
-        self.qt = np.array([bounds[0], bounds[2], width, height, depth, *(width * levels), *(height * levels)])
+        self.qt = np.array(
+            [bounds[0], bounds[2], width, height, depth, *(width * levels), *(height * levels)]
+        )
         self.counts = np.zeros(((1 << (2 * (depth + 1))) - 1) // 3, dtype=np.int32)
         self.head = np.full(1 << (2 * depth), -1, dtype=np.int32)
         self.stack = np.zeros((4 * depth + 8, 3), dtype=np.int64)
@@ -137,7 +139,9 @@ class Quadtree:
     def insert(self, node: int, x: float, y: float, links: NodeArrays) -> None:
         from .._core import kernels
 
-        kernels.qt_insert(node, x, y, self.qt, self.counts, self.head, links.qt_next, links.qt_prev, links.qt_leaf)
+        kernels.qt_insert(
+            node, x, y, self.qt, self.counts, self.head, links.qt_next, links.qt_prev, links.qt_leaf
+        )
 
     def arrays(self, links: NodeArrays) -> tuple:
         """The quadtree arguments in the kernels' order."""

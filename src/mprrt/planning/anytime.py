@@ -31,7 +31,18 @@ class SearchSetup:
     def kernel_args(self) -> tuple:
         """``ends, samples, counts, costs, reach, margin, cf, ci, hg, hm``, in the kernels' order."""
         a, h = self.arrays, self.heuristic
-        return (a.ends, a.samples, a.counts, a.costs, self.reach, self.margin, self.cf, self.ci, h.values, h.meta)
+        return (
+            a.ends,
+            a.samples,
+            a.counts,
+            a.costs,
+            self.reach,
+            self.margin,
+            self.cf,
+            self.ci,
+            h.values,
+            h.meta,
+        )
 
 
 def setup_search(problem, heuristic_cell: float, stats: PlanStats) -> SearchSetup:

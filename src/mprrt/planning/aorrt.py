@@ -69,7 +69,9 @@ class AORRT:
     def __post_init__(self) -> None:
         for field in ("heading_weight", "cost_weight"):
             if finite_float(getattr(self, field), field.replace("_", " ")) < 0:
-                raise InvalidInputError(f"{field.replace('_', ' ')} must be >= 0, got {getattr(self, field)!r}")
+                raise InvalidInputError(
+                    f"{field.replace('_', ' ')} must be >= 0, got {getattr(self, field)!r}"
+                )
         if finite_float(self.heuristic_cell, "heuristic cell") <= 0:
             raise InvalidInputError(f"heuristic cell must be greater than 0, got {self.heuristic_cell!r}")
         bias = finite_float(self.goal_bias, "goal bias")
@@ -151,17 +153,23 @@ class AORRT:
             )  # fmt: skip
             if counters[kernels.C_IMPROVED]:
                 # A cheaper path bounds the cost axis anew: nodes that cannot beat it leave.
-                octree.rebuild(nodes, int(counters[kernels.C_NODES]), float(nodes.costs[counters[kernels.C_BEST]]), s)
+                octree.rebuild(
+                    nodes, int(counters[kernels.C_NODES]), float(nodes.costs[counters[kernels.C_BEST]]), s
+                )
 
         trace = run_anytime(step, counters, lambda: nodes.costs, max_iterations=max_iterations,
                             time_limit=time_limit, t0=t0)  # fmt: skip
         n = int(counters[kernels.C_NODES])
-        tree = Tree(nodes.poses[:n].copy(), nodes.parents[:n].copy(), nodes.prims[:n].copy(), nodes.costs[:n].copy())
+        tree = Tree(
+            nodes.poses[:n].copy(), nodes.parents[:n].copy(), nodes.prims[:n].copy(), nodes.costs[:n].copy()
+        )
         stats.iterations = int(counters[kernels.C_ITER])
         stats.nodes = n
         stats.collision_checks = int(counters[kernels.C_CHECKS])
         stats.time_s = time.perf_counter() - t0
-        return wrap_up(problem, tree, int(counters[kernels.C_BEST]), stats, trace, bool(counters[kernels.C_EXHAUSTED]))
+        return wrap_up(
+            problem, tree, int(counters[kernels.C_BEST]), stats, trace, bool(counters[kernels.C_EXHAUSTED])
+        )
 
 
 class _Octree:

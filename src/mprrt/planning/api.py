@@ -28,7 +28,13 @@ PLANNERS: dict[str, Callable[..., object]] = {
 #: Default iteration budget per planner: the paper's K = 6000 for the faithful one; for the
 #: anytime planners about a second of refinement on the paper's mazes; node expansions for the
 #: lattice search, which stops at the goal long before.
-DEFAULT_ITERATIONS = {"rrt": 50_000, "rrt-faithful": 6000, "sst": 300_000, "ao-rrt": 100_000, "lattice": 5_000_000}
+DEFAULT_ITERATIONS = {
+    "rrt": 50_000,
+    "rrt-faithful": 6000,
+    "sst": 300_000,
+    "ao-rrt": 100_000,
+    "lattice": 5_000_000,
+}
 
 #: The planners that keep improving until the budget is spent, with a cost trace.
 ANYTIME_PLANNERS = ("sst", "ao-rrt")

@@ -78,7 +78,11 @@ class HybridAStar:
             raise InvalidInputError(f"cell size must be greater than 0, got {self.cell_size!r}")
         if finite_float(self.heuristic_cell, "heuristic cell") <= 0:
             raise InvalidInputError(f"heuristic cell must be greater than 0, got {self.heuristic_cell!r}")
-        if not isinstance(self.heading_bins, int) or isinstance(self.heading_bins, bool) or self.heading_bins < 1:
+        if (
+            not isinstance(self.heading_bins, int)
+            or isinstance(self.heading_bins, bool)
+            or self.heading_bins < 1
+        ):
             raise InvalidInputError(f"heading bins must be a positive integer, got {self.heading_bins!r}")
 
     def solve(
@@ -133,7 +137,9 @@ class HybridAStar:
                 f"lattice grid of {nx} x {ny} x {self.heading_bins} cells is too fine (at most "
                 f"{_MAX_CELLS:,}): raise cell_size or lower heading_bins"
             )
-        lmeta = np.array([start[0] + ix0 * cell, start[1] + iy0 * cell, cell, nx, ny, self.heading_bins, start[2]])
+        lmeta = np.array(
+            [start[0] + ix0 * cell, start[1] + iy0 * cell, cell, nx, ny, self.heading_bins, start[2]]
+        )
         cells = np.full(n_cells, -1, dtype=np.int32)
         n_prims = len(pset)
         cap = 4096
@@ -148,7 +154,9 @@ class HybridAStar:
         counters = np.zeros(kernels.N_COUNTERS, dtype=np.int64)
         counters[kernels.C_NODES] = 1
         counters[kernels.C_BEST] = -1
-        size = kernels.heap_push(heap.hk, heap.ht, heap.hv, 0, float(s.heuristic.at(start[None, :2])[0]), 0.0, 0)
+        size = kernels.heap_push(
+            heap.hk, heap.ht, heap.hv, 0, float(s.heuristic.at(start[None, :2])[0]), 0.0, 0
+        )
         counters[kernels.C_HEAP] = size
         goal = goal_array(problem.goal)
         deadline = None if time_limit is None else t0 + float(time_limit)
@@ -169,9 +177,13 @@ class HybridAStar:
             chunk = min(2 * chunk, 65536)
 
         n = int(counters[kernels.C_NODES])
-        tree = Tree(nodes.poses[:n].copy(), nodes.parents[:n].copy(), nodes.prims[:n].copy(), nodes.g[:n].copy())
+        tree = Tree(
+            nodes.poses[:n].copy(), nodes.parents[:n].copy(), nodes.prims[:n].copy(), nodes.g[:n].copy()
+        )
         stats.iterations = int(counters[kernels.C_ITER])
         stats.nodes = n
         stats.collision_checks = int(counters[kernels.C_CHECKS])
         stats.time_s = time.perf_counter() - t0
-        return wrap_up(problem, tree, int(counters[kernels.C_BEST]), stats, None, bool(counters[kernels.C_EXHAUSTED]))
+        return wrap_up(
+            problem, tree, int(counters[kernels.C_BEST]), stats, None, bool(counters[kernels.C_EXHAUSTED])
+        )

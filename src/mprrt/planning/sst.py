@@ -83,7 +83,9 @@ class StableSparseRRT:
         for field, what in (("delta_bn", "best-near radius"), ("delta_s", "witness radius"),
                             ("heuristic_cell", "heuristic cell")):  # fmt: skip
             if finite_float(getattr(self, field), what) <= 0:
-                raise InvalidInputError(f"{what} ({field}) must be greater than 0, got {getattr(self, field)!r}")
+                raise InvalidInputError(
+                    f"{what} ({field}) must be greater than 0, got {getattr(self, field)!r}"
+                )
         if finite_float(self.heading_weight, "heading weight") < 0:
             raise InvalidInputError(f"heading weight must be >= 0, got {self.heading_weight!r}")
         if not 0.0 < finite_float(self.shrink, "shrink factor") < 1.0:
