@@ -84,9 +84,9 @@ def _build_parser() -> _ArgumentParser:
         "--goal-bias", type=float, help="probability of sampling the goal (rrt 0.1, sst/ao-rrt 0.05)"
     )
     p.add_argument(
-        "--heading-weight", type=float, help="metres per radian in distances (rrt, sst, ao-rrt; 0.5)"
+        "--heading-weight", type=float, help="metres per radian in distances (rrt 0.5, sst and ao-rrt 0.2)"
     )
-    p.add_argument("--delta-bn", type=float, help="sst best-near radius (default 0.6)")
+    p.add_argument("--delta-bn", type=float, help="sst best-near radius (default 1.0)")
     p.add_argument("--delta-s", type=float, help="sst witness radius (default 0.2)")
     p.add_argument("--cost-weight", type=float, help="ao-rrt weight of cost in its metric (default 1)")
     p.add_argument("--cell-size", type=float, help="lattice cell size in metres (default 0.2)")

@@ -60,7 +60,7 @@ class AORRT:
     tuning radii, which makes it a fair, parameter-light contrast to SST.
     """
 
-    heading_weight: float = 0.5
+    heading_weight: float = 0.2
     cost_weight: float = 1.0
     goal_bias: float = 0.05
     heuristic_cell: float = 0.1

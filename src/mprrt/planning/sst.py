@@ -44,7 +44,9 @@ class StableSparseRRT:
         survives. Smaller values keep more nodes and approach the optimum more closely, slower.
     heading_weight : float
         Metres per radian of heading difference in the distance ``|dxy| + w |dθ|`` used for
-        both radii. With the default 0.5, states 45 degrees apart in heading are 0.39 apart.
+        both radii. With the default 0.2, states 45 degrees apart in heading are 0.16 apart,
+        within one witness radius: a heading weight much above the radii over-splits the
+        witness regions by heading and slows convergence (measured on the paper's mazes).
     goal_bias : float
         Probability, in [0, 1), of sampling at the goal.
     heuristic_cell : float
@@ -70,9 +72,9 @@ class StableSparseRRT:
     The anytime trace records (time, iteration, cost) at every improvement.
     """
 
-    delta_bn: float = 0.6
+    delta_bn: float = 1.0
     delta_s: float = 0.2
-    heading_weight: float = 0.5
+    heading_weight: float = 0.2
     goal_bias: float = 0.05
     heuristic_cell: float = 0.1
     shrink: float = 0.5
