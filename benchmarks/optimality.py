@@ -100,7 +100,9 @@ def summarise(raw: dict, budgets: list[float]) -> list[dict]:
             traces = [CostTrace(**_trace_arrays(r["trace"])) for r in conf[planner]]
             row[planner] = {str(b): _median([t.cost_at(b) for t in traces]) for b in budgets}
             row[f"{planner}_iterations"] = _median([r["iterations"] for r in conf[planner]])
-        row["valid"] = all(r["valid"] for p in ("rrt", *ANYTIME) for r in conf[p]) and conf["lattice"]["valid"]
+        row["valid"] = (
+            all(r["valid"] for p in ("rrt", *ANYTIME) for r in conf[p]) and conf["lattice"]["valid"]
+        )
         rows.append(row)
     return rows
 
@@ -135,7 +137,9 @@ def tables(rows: list[dict], budgets: list[float], check_at: float) -> str:
             sst = r["sst"][str(check_at)]
             ok = lat is not None and math.isfinite(sst)
             cells.append(f"{sst / lat:.3f}" if ok else "-")
-            cells.append(f"{sst / r['rrt_first']:.3f}" if math.isfinite(sst) and math.isfinite(r["rrt_first"]) else "-")
+            cells.append(
+                f"{sst / r['rrt_first']:.3f}" if math.isfinite(sst) and math.isfinite(r["rrt_first"]) else "-"
+            )
             out.append("| " + " | ".join(cells) + " |")
     return "\n".join(out)
 

@@ -39,3 +39,15 @@ def random_world(
         ang = np.sort(rng.uniform(0, 2 * np.pi, vertices))
         polys.append(c + rng.uniform(*size) * np.stack([np.cos(ang), np.sin(ang)], axis=1))
     return World([0, 12, 0, 12], walls, polys)
+
+
+def plan_and_validate(problem: mprrt.Problem, planner: str = "rrt", **kw) -> mprrt.PlanResult:
+    """Plan, and check any path found with the independent :func:`mprrt.validate`."""
+    result = mprrt.plan(problem, planner, **kw)
+    if result.found:
+        report = mprrt.validate(
+            result.path, problem.world, problem.robot_radius, goal=problem.goal, start=problem.start
+        )
+        assert report.ok, report.problems
+        assert report.min_clearance >= problem.robot_radius
+    return result

@@ -116,3 +116,76 @@ def naive_rrt(problem, rng_words, max_iterations, *, goal_bias, no_repeat, retir
         if new >= 0 and goal.contains(np.array([poses[new]]))[0]:
             best = new
     return np.array(poses), np.array(parents), np.array(prims), best
+
+
+def naive_cheapest_chain(problem, max_states=200_000):
+    """Uniform-cost search over exact states (poses keyed to 1e-4): the cheapest chain of the
+    problem's primitives into the goal, or inf. Only finite when the states are few, as on a
+    lattice-aligned set."""
+    import heapq
+
+    from mprrt.se2 import compose
+
+    world, pset, goal = problem.world, problem.primitives, problem.goal
+    start = tuple(float(v) for v in problem.start)
+    best = {pose_key(*start): 0.0}
+    heap = [(0.0, start)]
+    done = set()
+    while heap:
+        cost, pose = heapq.heappop(heap)
+        key = pose_key(*pose)
+        if key in done:
+            continue
+        done.add(key)
+        if len(done) > max_states:
+            raise RuntimeError("too many states for the naive search")
+        if goal.contains(np.array([pose]))[0]:
+            return cost
+        samples = compose(np.array(pose), pset.samples)
+        for p in range(len(pset)):
+            pts = samples[p, : pset.counts[p], :2]
+            if not world.is_clear(pts, problem.margin).all():
+                continue
+            end = compose(np.array(pose), pset.ends[p])
+            nxt = (float(end[0]), float(end[1]), float(end[2]))
+            k = pose_key(*nxt)
+            c = cost + float(pset.costs[p])
+            if k not in done and c < best.get(k, math.inf) - 1e-12:
+                best[k] = c
+                heapq.heappush(heap, (c, nxt))
+    return math.inf
+
+
+def naive_grid_dijkstra(free, sources, cell):
+    """8-connected Dijkstra with heapq, the twin of ``kernels.grid_dijkstra``."""
+    import heapq
+
+    ny, nx = free.shape
+    dist = np.full((ny, nx), np.inf)
+    heap = []
+    for iy, ix in zip(*np.nonzero(sources & free), strict=True):
+        dist[iy, ix] = 0.0
+        heap.append((0.0, int(iy), int(ix)))
+    heapq.heapify(heap)
+    while heap:
+        d, iy, ix = heapq.heappop(heap)
+        if d > dist[iy, ix]:
+            continue
+        for dy in (-1, 0, 1):
+            for dx in (-1, 0, 1):
+                jy, jx = iy + dy, ix + dx
+                if (dx or dy) and 0 <= jy < ny and 0 <= jx < nx and free[jy, jx]:
+                    nd = d + (cell if dx == 0 or dy == 0 else cell * math.sqrt(2.0))
+                    if nd < dist[jy, jx]:
+                        dist[jy, jx] = nd
+                        heapq.heappush(heap, (nd, jy, jx))
+    return dist
+
+
+def se2_metric(a, b, heading_weight, cost_a=0.0, cost_b=0.0, cost_weight=0.0):
+    """``|dxy| + w |dθ| + cost_weight |dc|``, the anytime planners' distance."""
+    return (
+        math.hypot(a[0] - b[0], a[1] - b[1])
+        + heading_weight * abs(wrap(a[2] - b[2]))
+        + cost_weight * abs(cost_a - cost_b)
+    )

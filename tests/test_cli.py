@@ -257,3 +257,47 @@ def test_mp4_without_ffmpeg_writes_nothing(tmp_path, capsys, monkeypatch):
     code, _, err = run(capsys, "plan", "--map", "maze_small", "--primitives", "CAR1", "--out", str(tmp_path / "o"),
                        "--animate", "--mp4")  # fmt: skip
     assert code == 2 and "ffmpeg" in err and not (tmp_path / "o").exists()
+
+
+def test_plan_with_sst_plots_the_cost_over_time(tmp_path, capsys, maze_small):
+    argv = ["plan", "--map", "maze_small", "--primitives", "CAR2", "--planner", "sst", "--plot-cost"]
+    code, out, err = run(capsys, *argv, "--max-iterations", "40000", "--seed", "3", "--out", str(tmp_path))
+    assert code == 0 and out.startswith("found: cost") and "sst" in out and err == ""
+    doc = json.loads((tmp_path / "path.json").read_text())
+    assert validate_document(doc, maze_small).ok
+    trace = doc["cost_trace"]
+    assert trace["cost"][-1] == pytest.approx(doc["cost"]) and trace["cost"] == sorted(
+        trace["cost"], reverse=True
+    )
+    assert len(trace["time_s"]) == len(trace["iteration"]) == len(trace["cost"]) >= 1
+    assert (tmp_path / "cost.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.mark.parametrize("planner", ["ao-rrt", "lattice"])
+def test_plan_with_the_other_optimising_planners(tmp_path, capsys, maze_small, planner):
+    argv = ["plan", "--map", "maze_small", "--primitives", "TURTLE3", "--planner", planner, "--no-figure"]
+    code, out, _ = run(capsys, *argv, "--max-iterations", "30000", "--out", str(tmp_path))
+    assert code == 0 and planner in out
+    doc = json.loads((tmp_path / "path.json").read_text())
+    assert validate_document(doc, maze_small).ok and doc["stats"]["planner"] == planner
+    assert ("cost_trace" in doc) == (planner == "ao-rrt")
+
+
+@pytest.mark.parametrize(
+    ("extra", "match"),
+    [
+        (["--planner", "lattice", "--plot-cost"], "--plot-cost draws how the cost improves"),
+        (["--planner", "rrt", "--plot-cost"], "use --planner sst or ao-rrt"),
+        (["--planner", "lattice", "--delta-s", "0.1"], "planner 'lattice' has no option 'delta_s'"),
+        (["--planner", "sst", "--delta-s", "0"], "witness radius"),
+        (["--planner", "lattice", "--heading-bins", "0"], "heading bins"),
+        (["--planner", "astar"], "invalid choice: 'astar'"),
+    ],
+)
+def test_optimising_planner_bad_options_write_nothing(tmp_path, capsys, extra, match):
+    out_dir = tmp_path / "out"
+    code, _, err = run(
+        capsys, "plan", "--map", "maze_small", "--primitives", "CAR1", *extra, "--out", str(out_dir)
+    )
+    assert code == 2 and match in err and err.count("\n") == 1
+    assert not out_dir.exists()

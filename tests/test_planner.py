@@ -8,22 +8,11 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import mprrt
-from helpers import PAPER_SETS, problem_for, random_world
+from helpers import PAPER_SETS, plan_and_validate, problem_for, random_world
 from mprrt.planning import Status
 from mprrt.validate import validate
 
 SEEDS = range(5)
-
-
-def plan_and_validate(problem, planner="rrt", **kw):
-    result = mprrt.plan(problem, planner, **kw)
-    if result.found:
-        report = validate(
-            result.path, problem.world, problem.robot_radius, goal=problem.goal, start=problem.start
-        )
-        assert report.ok, report.problems
-        assert report.min_clearance >= problem.robot_radius
-    return result
 
 
 @pytest.mark.parametrize("set_name", PAPER_SETS)

@@ -17,11 +17,16 @@ def blocks(lang: str) -> list[str]:
     return re.findall(rf"```{lang}\n(.*?)```", README, flags=re.S)
 
 
-def test_python_example_runs(tmp_path, monkeypatch):
+def test_python_examples_run(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    (code,) = blocks("python")
-    exec(compile(code, "README.md", "exec"), {})
+    namespace: dict = {}
+    for code in blocks("python"):  # in order, each going on from the one before
+        exec(compile(code, "README.md", "exec"), namespace)
     assert (tmp_path / "path.json").exists() and (tmp_path / "plan.png").exists()
+    assert (tmp_path / "cost.png").exists()
+    best, lattice, problem = namespace["best"], namespace["lattice"], namespace["problem"]
+    for result in (best, lattice):
+        assert mprrt.validate(result.path, problem.world, problem.robot_radius, goal=problem.goal).ok
 
 
 def test_map_example_plans_without_changes(tmp_path, capsys):

@@ -29,15 +29,17 @@ from .validate import ValidationReport, validate, validate_document
 from .world import BUILTIN_MAPS, Wall, World, load_map, save_map
 
 
-def warmup() -> float:
+def warmup(*planners: str) -> float:
     """Compile the planning core ahead of time (or load it from the cache); returns seconds.
 
-    Planning calls this itself before starting its clock, so it is only needed to move the
-    one-off compile out of the first plan. It loads numba, which ``import mprrt`` does not.
+    With planner names (``"rrt"``, ``"sst"``, ``"ao-rrt"``, ``"lattice"``) only their kernels,
+    otherwise every planner's. Planning calls this itself before starting its clock, so it is
+    only needed to move the one-off compile out of the first plan. It loads numba, which
+    ``import mprrt`` does not.
     """
     from ._core import warmup as _warmup
 
-    return _warmup()
+    return _warmup(*planners)
 
 
 __version__ = "0.1.0"

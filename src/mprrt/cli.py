@@ -226,7 +226,7 @@ def _plan(args: argparse.Namespace) -> int:
             f"use --planner {' or '.join(ANYTIME_PLANNERS)}"
         )
     _check_ffmpeg(args.mp4)  # before planning: a missing ffmpeg must not leave half the outputs
-    compile_s = warmup()  # timed apart: planning time never includes compiling
+    compile_s = warmup(args.planner)  # timed apart: planning time never includes compiling
     result = plan(
         problem,
         args.planner,

@@ -51,8 +51,6 @@ _choose_cache_dir()
 
 from . import kernels  # noqa: E402  (after the cache folder is chosen)
 
-_compiled = False
-
 
 def _dispatchers() -> list:
     from numba.core.registry import CPUDispatcher
@@ -60,8 +58,13 @@ def _dispatchers() -> list:
     return [obj for obj in vars(kernels).values() if isinstance(obj, CPUDispatcher)]
 
 
-def _run_every_kernel() -> None:
-    """Plan a tiny problem with every kind of obstacle, with the argument types planning uses."""
+#: The kernel groups :func:`warmup` compiles, by the planner whose kernels they are.
+GROUPS = ("rrt", "sst", "ao-rrt", "lattice")
+
+
+def _run_kernels(groups: set[str]) -> None:
+    """Plan a tiny problem with every kind of obstacle with each planner in ``groups``, with
+    the argument types planning uses."""
     import numpy as np
 
     from ..planning.aorrt import AORRT
@@ -75,35 +78,45 @@ def _run_every_kernel() -> None:
     world = World([0, 4, 0, 4], [Wall([[2, 0.5], [2, 1.5]], 0.05)], [[[3, 3], [3.5, 3], [3.5, 3.5]]])
     pset = PrimitiveSet([MotionPrimitive.arc("s", 0.0, 0.3), MotionPrimitive.arc("l", 2.0, 0.3)], "warmup")
     problem = Problem(world, pset, [1, 1, 0], [3, 1], robot_radius=0.2)
-    for planner in (MotionPrimitiveRRT(), MotionPrimitiveRRT.faithful()):
-        planner.solve(problem, max_iterations=3000, seed=0, keep_going=True)
-    for planner in (StableSparseRRT(), AORRT(), HybridAStar()):
-        planner.solve(problem, max_iterations=3000, seed=0)
-    problem.world.collision_index(problem.margin).is_clear([[1.0, 1.0]])
-    kernels.hash_rebuild(np.full(8, -1, dtype=np.int64), np.zeros((2, 3)), 2)
+    if "rrt" in groups:
+        for planner in (MotionPrimitiveRRT(), MotionPrimitiveRRT.faithful()):
+            planner.solve(problem, max_iterations=3000, seed=0, keep_going=True)
+        problem.world.collision_index(problem.margin).is_clear([[1.0, 1.0]])
+        kernels.hash_rebuild(np.full(8, -1, dtype=np.int64), np.zeros((2, 3)), 2)
+    others = {"sst": StableSparseRRT(), "ao-rrt": AORRT(), "lattice": HybridAStar()}
+    for name in sorted(groups & set(others)):
+        others[name].solve(problem, max_iterations=3000, seed=0)
 
 
-def warmup() -> float:
-    """Compile (or load from the cache) every kernel; returns the seconds it took.
+_ready: set[str] = set()
 
-    Later calls return at once. Planning calls it before starting its clock. A cache that
-    cannot be read (damaged, or left by another numba) is emptied and the kernels compiled
-    again, with a :class:`CacheWarning`; if even that fails, they compile without a cache.
+
+def warmup(*planners: str) -> float:
+    """Compile (or load from the cache) the kernels of ``planners`` (default: every planner);
+    returns the seconds it took.
+
+    Later calls for the same planners return at once. Each planner calls it for itself before
+    starting its clock. A cache that cannot be read (damaged, or left by another numba) is
+    emptied and the kernels compiled again, with a :class:`CacheWarning`; if even that fails,
+    they compile without a cache.
 
     Examples
     --------
-    >>> seconds = warmup()
-    >>> warmup() == 0.0
+    >>> seconds = warmup("rrt")
+    >>> warmup("rrt") == 0.0
     True
     """
-    global _compiled
-    if _compiled:
+    unknown = set(planners) - set(GROUPS) - {"rrt-faithful"}
+    if unknown:
+        raise ValueError(f"no kernels for planner {sorted(unknown)}; planners are {', '.join(GROUPS)}")
+    wanted = {"rrt" if p == "rrt-faithful" else p for p in (planners or GROUPS)} - _ready
+    if not wanted:
         return 0.0
     t0 = time.perf_counter()
-    _compiled = True  # solve() calls warmup(): do not recurse
+    _ready.update(wanted)  # the planners call warmup() themselves: do not recurse
     try:
         try:
-            _run_every_kernel()
+            _run_kernels(wanted)
         except Exception as exc:
             warnings.warn(
                 f"mprrt: the compiled-code cache could not be read ({type(exc).__name__}: {exc}); "
@@ -114,14 +127,14 @@ def warmup() -> float:
             for dispatcher in _dispatchers():
                 dispatcher._cache.flush()  # an empty index: every kernel is compiled and saved anew
             try:
-                _run_every_kernel()
+                _run_kernels(wanted)
             except Exception:
                 from numba.core.caching import NullCache
 
                 for dispatcher in _dispatchers():
                     dispatcher._cache = NullCache()
-                _run_every_kernel()
+                _run_kernels(wanted)
     except BaseException:
-        _compiled = False
+        _ready.difference_update(wanted)
         raise
     return time.perf_counter() - t0

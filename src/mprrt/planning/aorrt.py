@@ -109,7 +109,7 @@ class AORRT:
         seed = check_run(time_limit, seed)
         from .._core import kernels, warmup
 
-        warmup()
+        warmup("ao-rrt")  # compile before the clock starts: planning time never includes it
         t0 = time.perf_counter()
         stats = PlanStats(planner=self.name, seed=seed)
         status, message = problem.check()

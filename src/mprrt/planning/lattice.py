@@ -115,7 +115,7 @@ class HybridAStar:
         seed = check_run(time_limit, seed)
         from .._core import kernels, warmup
 
-        warmup()
+        warmup("lattice")  # compile before the clock starts: planning time never includes it
         t0 = time.perf_counter()
         stats = PlanStats(planner=self.name, seed=seed)
         status, message = problem.check()

@@ -115,7 +115,7 @@ class MotionPrimitiveRRT:
         seed = check_run(time_limit, seed)
         from .._core import kernels, warmup
 
-        warmup()  # compile before the clock starts: planning time never includes it
+        warmup("rrt")  # compile before the clock starts: planning time never includes it
         t0 = time.perf_counter()
         stats = PlanStats(planner=self.name, seed=seed)
         pset, goal = problem.primitives, problem.goal

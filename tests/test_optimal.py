@@ -1,0 +1,216 @@
+"""The optimising planners: sst, ao-rrt and lattice. Every path found goes through validate."""
+
+import math
+
+import numpy as np
+import pytest
+
+import mprrt
+from helpers import PAPER_SETS, plan_and_validate, problem_for, random_world
+from mprrt.errors import InvalidInputError
+from mprrt.planning import DistanceHeuristic, HybridAStar, Status
+from mprrt.primitives import MotionPrimitive, PrimitiveSet
+from mprrt.se2 import compose
+from mprrt.world import World
+from naive import naive_cheapest_chain
+
+ANYTIME = ["sst", "ao-rrt"]
+OPTIMISING = [*ANYTIME, "lattice"]
+
+
+def _check_tree(result):
+    """Every tree edge is a whole primitive from its parent, and costs add up along it."""
+    tree, pset = result.tree, result.primitives
+    kids = np.flatnonzero(tree.parents >= 0)
+    assert tree.parents[0] == -1 and np.all(tree.parents[kids] < len(tree))
+    ends = compose(tree.poses[tree.parents[kids]], pset.ends[tree.primitives[kids]])
+    assert np.allclose(ends[:, :2], tree.poses[kids, :2], atol=1e-9)
+    assert np.allclose(np.cos(ends[:, 2] - tree.poses[kids, 2]), 1.0, atol=1e-9)
+    assert np.allclose(tree.costs[kids], tree.costs[tree.parents[kids]] + pset.costs[tree.primitives[kids]])
+
+
+@pytest.mark.parametrize("set_name", PAPER_SETS)
+@pytest.mark.parametrize("map_name", ["maze_small", "maze_large"])
+def test_lattice_solves_every_paper_configuration(map_name, set_name, request):
+    problem = problem_for(request.getfixturevalue(map_name), set_name)
+    result = plan_and_validate(problem, "lattice")
+    if (map_name, set_name) == ("maze_large", "FIG1"):  # geometrically impossible (see test_planner)
+        assert result.status is Status.NOT_FOUND and "exhausted" in result.message
+        return
+    assert result.found
+    _check_tree(result)
+    # No path is cheaper than the cost-to-go bound at the start.
+    assert DistanceHeuristic.of(problem).at(problem.start[None, :2])[0] <= result.path.cost + 1e-9
+
+
+@pytest.mark.parametrize("planner", ANYTIME)
+@pytest.mark.parametrize("set_name", ["CAR1", "CAR4", "TURTLE2", "TURTLE3"])
+def test_anytime_planners_solve_paper_mazes_over_seeds(planner, set_name, maze_large):
+    problem = problem_for(maze_large, set_name)
+    results = [plan_and_validate(problem, planner, seed=s, max_iterations=60_000) for s in range(4)]
+    assert sum(r.found for r in results) == 4
+    for r in results:
+        _check_tree(r)
+        t = r.trace
+        assert len(t) >= 1 and t.costs[-1] == pytest.approx(r.path.cost)
+        assert (
+            np.all(np.diff(t.costs) < 0)
+            and np.all(np.diff(t.iterations) > 0)
+            and np.all(np.diff(t.times) >= 0)
+        )
+        assert t.iterations[-1] <= r.stats.iterations
+
+
+def test_sst_improves_on_rrt_and_approaches_the_lattice_cost(maze_small):
+    problem = problem_for(maze_small, "CAR1")
+    lattice = plan_and_validate(problem, "lattice").path.cost
+    rrt = [plan_and_validate(problem, "rrt", seed=s).path.cost for s in range(5)]
+    sst = [plan_and_validate(problem, "sst", seed=s, max_iterations=300_000).path.cost for s in range(5)]
+    assert np.median(sst) < np.median(rrt)
+    assert np.median(sst) <= 1.10 * lattice
+
+
+def test_ao_rrt_improves_on_its_first_solution(maze_small):
+    problem = problem_for(maze_small, "TURTLE2")
+    results = [plan_and_validate(problem, "ao-rrt", seed=s, max_iterations=50_000) for s in range(4)]
+    assert all(r.trace.costs[-1] < r.trace.costs[0] for r in results)
+
+
+def _free_point(world, rng, clearance):
+    while True:
+        p = rng.uniform(1, 11, 2)
+        if world.clearance(p[None])[0] >= clearance:
+            return p
+
+
+@pytest.mark.parametrize("planner", OPTIMISING)
+def test_every_path_validates_on_random_worlds(planner):
+    found = 0
+    for seed in range(16):
+        rng = np.random.default_rng(seed)
+        world = random_world(rng)
+        set_name = ["CAR1", "CAR2", "TURTLE1", "TURTLE3"][seed % 4]
+        start = [*_free_point(world, rng, 0.6), rng.uniform(-np.pi, np.pi)]
+        goal = _free_point(world, rng, 0.6)
+        problem = mprrt.Problem(world, mprrt.builtin_set(set_name), start, goal, robot_radius=0.3)
+        result = plan_and_validate(problem, planner, seed=seed, max_iterations=20_000)
+        _check_tree(result)
+        found += result.found
+        if result.found:
+            bound = DistanceHeuristic.of(problem).at(result.path.nodes[:, :2])
+            to_go = result.path.cost - np.concatenate(
+                [[0], np.cumsum(result.path.primitive_set.costs[result.path.indices])]
+            )
+            assert np.all(bound <= to_go + 1e-9)  # admissible along the whole path
+    assert found >= 10
+
+
+def _aligned_world(rng):
+    """Random square blocks on a 12 x 12 room, for lattice-aligned sets."""
+    blocks = []
+    for _ in range(6):
+        x, y = rng.integers(1, 10, 2) + 0.5
+        blocks.append([[x, y], [x + 1.0, y], [x + 1.0, y + 1.0], [x, y + 1.0]])
+    return World([0, 12, 0, 12], [], blocks)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_lattice_is_exact_on_a_lattice_aligned_set(seed):
+    rng = np.random.default_rng(seed)
+    world = _aligned_world(rng)
+    pset = mprrt.builtin_set("TURTLE3") if seed % 2 else mprrt.turtle_set([0, 90, 180, -90], 0.5, name="grid")
+    start = [float(rng.integers(1, 11)), float(rng.integers(1, 11)), float(rng.choice([0, np.pi / 2]))]
+    goal = [float(rng.integers(1, 11)), float(rng.integers(1, 11))]
+    problem = mprrt.Problem(world, pset, start, mprrt.Goal(goal, 0.3), robot_radius=0.3)
+    if problem.check()[0] is not None:
+        pytest.skip("start or goal in a block")
+    result = plan_and_validate(problem, "lattice", max_iterations=10**6)
+    best = naive_cheapest_chain(problem)
+    if math.isinf(best):
+        assert result.status is Status.NOT_FOUND
+    else:
+        assert result.found and result.path.cost == pytest.approx(best, abs=1e-9)
+
+
+def test_lattice_is_deterministic_and_ignores_the_seed(maze_small):
+    problem = problem_for(maze_small, "CAR3")
+    a, b = mprrt.plan(problem, "lattice", seed=1), mprrt.plan(problem, "lattice", seed=99)
+    assert np.array_equal(a.tree.poses, b.tree.poses) and np.array_equal(a.path.indices, b.path.indices)
+
+
+@pytest.mark.parametrize("planner", ANYTIME)
+def test_same_seed_same_result_in_iterations(planner, maze_small):
+    problem = problem_for(maze_small, "CAR2")
+    a, b = (mprrt.plan(problem, planner, seed=7, max_iterations=20_000) for _ in range(2))
+    c = mprrt.plan(problem, planner, seed=8, max_iterations=20_000)
+    assert np.array_equal(a.tree.poses, b.tree.poses) and np.array_equal(a.trace.costs, b.trace.costs)
+    assert not np.array_equal(a.tree.poses[: len(c.tree)], c.tree.poses[: len(a.tree)])
+
+
+def test_lattice_heading_goal_is_met_exactly(maze_small):
+    problem = problem_for(
+        maze_small, "CAR1", goal=mprrt.Goal([8.0, -8.0], 0.5, yaw=math.pi / 2, yaw_tolerance=0.01)
+    )
+    for planner in OPTIMISING:
+        result = plan_and_validate(problem, planner, max_iterations=200_000)
+        assert result.found
+        assert abs(math.remainder(result.path.end[2] - math.pi / 2, 2 * math.pi)) <= 0.01
+
+
+def test_sst_prunes_its_tree_and_refines_its_radii(maze_small):
+    problem = problem_for(maze_small, "CAR1")
+    result = mprrt.plan(problem, "sst", seed=0, max_iterations=200_000)
+    # Pruning keeps far fewer nodes than an RRT adds (about one per iteration).
+    assert len(result.tree) < result.stats.iterations / 4
+    assert result.stats.details["epochs"] >= 2  # converged at least once and shrank its radii
+
+
+def test_unreachable_goal_exhausts_every_optimising_planner():
+    box = [[5, 5], [7, 5], [7, 7], [5, 7]]
+    walls = [mprrt.Wall([box[i], box[(i + 1) % 4]], 0.05) for i in range(4)]
+    problem = mprrt.Problem(
+        World([0, 12, 0, 12], walls), mprrt.builtin_set("TURTLE3"), [2, 2, 0], [6, 6], 0.3
+    )
+    for planner in OPTIMISING:
+        result = plan_and_validate(problem, planner, max_iterations=10**6)
+        assert result.status is Status.NOT_FOUND and "exhausted" in result.message
+
+
+@pytest.mark.parametrize("planner", OPTIMISING)
+def test_start_in_collision_is_a_status(planner, maze_small):
+    problem = mprrt.Problem(maze_small, mprrt.builtin_set("CAR1"), [-10, -10, 0], maze_small.goal)
+    result = mprrt.plan(problem, planner)
+    assert result.status is Status.INVALID_START and result.path is None
+
+
+@pytest.mark.parametrize(
+    ("planner", "options", "match"),
+    [
+        ("sst", {"delta_s": 0.0}, "witness radius"),
+        ("sst", {"delta_bn": float("nan")}, "best-near radius"),
+        ("sst", {"shrink": 1.5}, "shrink"),
+        ("sst", {"cell_size": 0.1}, "has no option 'cell_size'"),
+        ("ao-rrt", {"cost_weight": -1.0}, "cost weight"),
+        ("ao-rrt", {"goal_bias": 1.0}, "goal bias"),
+        ("lattice", {"heading_bins": 0}, "heading bins"),
+        ("lattice", {"cell_size": -0.2}, "cell size"),
+        ("lattice", {"goal_bias": 0.1}, "its options are cell_size, heading_bins, heuristic_cell"),
+    ],
+)
+def test_bad_options_name_the_option(planner, options, match, maze_small):
+    with pytest.raises(InvalidInputError, match=match):
+        mprrt.plan(problem_for(maze_small, "CAR1"), planner, **options)
+
+
+def test_lattice_refuses_a_grid_too_fine_to_allocate(maze_large):
+    with pytest.raises(InvalidInputError, match="too fine"):
+        HybridAStar(cell_size=0.001).solve(problem_for(maze_large, "CAR1"), max_iterations=10)
+
+
+def test_in_place_turn_sets_have_a_heuristic():
+    spin = PrimitiveSet([MotionPrimitive.turn_then_straight("spin", math.pi / 2, 0.0, cost=0.5),
+                         MotionPrimitive.turn_then_straight("go", 0.0, 1.0)], "spin")  # fmt: skip
+    world = World([0, 10, 0, 10])
+    problem = mprrt.Problem(world, spin, [2, 2, 0], [8, 2], robot_radius=0.3)
+    result = plan_and_validate(problem, "lattice")
+    assert result.found and result.path.cost == pytest.approx(6.0)

@@ -1,0 +1,145 @@
+"""The optimising planners' kernels against slow, obvious twins."""
+
+import math
+
+import numpy as np
+import pytest
+
+from mprrt._core import kernels
+from mprrt.planning._common import QUADTREE_NODE_SPEC, NodeArrays, Quadtree
+from mprrt.planning.aorrt import _Octree
+from naive import naive_grid_dijkstra, se2_metric
+
+BOUNDS = np.array([-3.0, 7.0, 0.0, 5.0])
+
+
+def _random_nodes(rng, n):
+    poses = np.column_stack(
+        [
+            rng.uniform(BOUNDS[0], BOUNDS[1], n),
+            rng.uniform(BOUNDS[2], BOUNDS[3], n),
+            rng.uniform(-np.pi, np.pi, n),
+        ]
+    )
+    # Clusters and exact duplicates: ties must go to the lowest index, as in a linear scan.
+    poses[n // 2 :] = np.round(poses[n // 2 :], 1)
+    costs = np.round(rng.uniform(0, 20, n), 1)
+    return poses, costs
+
+
+def _quadtree_of(poses, active, depth):
+    links = NodeArrays(QUADTREE_NODE_SPEC, len(poses))
+    quad = Quadtree(BOUNDS, depth)
+    for i in np.flatnonzero(active):
+        quad.insert(int(i), poses[i, 0], poses[i, 1], links)
+    return quad, links
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_best_within_and_metric_nearest_match_a_linear_scan(seed):
+    rng = np.random.default_rng(seed)
+    poses, costs = _random_nodes(rng, 400)
+    active = rng.random(400) < 0.7
+    quad, links = _quadtree_of(poses, active, depth=int(rng.integers(2, 6)))
+    order, dists = np.empty(4, dtype=np.int64), np.empty(4)
+    for _ in range(300):
+        q = [rng.uniform(BOUNDS[0] - 1, BOUNDS[1] + 1), rng.uniform(BOUNDS[2] - 1, BOUNDS[3] + 1)]
+        q.append(rng.uniform(-np.pi, np.pi))
+        w, radius = float(rng.choice([0.0, 0.2, 1.0])), float(rng.uniform(0.05, 1.5))
+        d = np.array([se2_metric(p, q, w) if a else np.inf for p, a in zip(poses, active, strict=True)])
+        inside = np.flatnonzero(d <= radius)
+        want = inside[np.lexsort((inside, costs[inside]))][0] if len(inside) else -1
+        got = kernels.qt_best_within(
+            q[0], q[1], q[2], radius, w, poses, costs, quad.qt, quad.head, links.qt_next
+        )
+        assert got == want
+        want_near = int(np.argmin(d))  # argmin: lowest index on ties
+        got_near = kernels.qt_nearest_metric(q[0], q[1], q[2], 0.0, w, 0.0, poses, costs, quad.qt, quad.counts,
+                                             quad.head, links.qt_next, quad.stack, quad.stack_d, order, dists)  # fmt: skip
+        assert got_near == want_near
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_octree_nearest_in_state_cost_space_matches_a_linear_scan(seed):
+    rng = np.random.default_rng(10 + seed)
+    n = 500
+    poses, costs = _random_nodes(rng, n)
+    costs[:20] = 25.0  # past the cost axis: clamped into the top layer, still found
+    links = NodeArrays(QUADTREE_NODE_SPEC, n)
+    octree = _Octree(BOUNDS, int(rng.integers(2, 5)))
+    octree.ot[5] = 20.0
+    active = rng.random(n) < 0.8
+    for i in np.flatnonzero(active):
+        kernels.ot_insert(int(i), poses[i, 0], poses[i, 1], costs[i], octree.ot, octree.counts, octree.head,
+                          links.qt_next, links.qt_prev, links.qt_leaf)  # fmt: skip
+    for i in np.flatnonzero(active)[::3]:  # removal keeps the counts and lists right
+        kernels.ot_remove(
+            int(i), octree.ot, octree.counts, octree.head, links.qt_next, links.qt_prev, links.qt_leaf
+        )
+        active[i] = False
+    assert octree.counts[0] == active.sum()
+    order, dists = np.empty(8, dtype=np.int64), np.empty(8)
+    for _ in range(300):
+        q = [rng.uniform(BOUNDS[0], BOUNDS[1]), rng.uniform(BOUNDS[2], BOUNDS[3]), rng.uniform(-np.pi, np.pi)]
+        qc, w, cw = (
+            float(rng.uniform(0, 30)),
+            float(rng.choice([0.0, 0.2])),
+            float(rng.choice([0.5, 1.0, 3.0])),
+        )
+        d = [
+            se2_metric(p, q, w, c, qc, cw) if a else np.inf
+            for p, c, a in zip(poses, costs, active, strict=True)
+        ]
+        got = kernels.ot_nearest(q[0], q[1], q[2], qc, w, cw, poses, costs, octree.ot, octree.counts, octree.head,
+                                 links.qt_next, octree.stack, octree.stack_d, order, dists)  # fmt: skip
+        assert got == int(np.argmin(d))
+
+
+def test_witness_nearest_finds_every_witness_within_a_cell():
+    rng = np.random.default_rng(3)
+    cell = 0.3
+    nx, ny = math.ceil(10 / cell), math.ceil(5 / cell)
+    wmeta = np.array([BOUNDS[0], BOUNDS[2], cell, nx, ny])
+    wpos, _ = _random_nodes(rng, 300)
+    whead = np.full(nx * ny, -1, dtype=np.int64)
+    wnext = np.full(300, -1, dtype=np.int64)
+    for w in range(300):
+        ix = min(max(int((wpos[w, 0] - wmeta[0]) / cell), 0), nx - 1)
+        iy = min(max(int((wpos[w, 1] - wmeta[1]) / cell), 0), ny - 1)
+        wnext[w], whead[iy * nx + ix] = whead[iy * nx + ix], w
+    for _ in range(400):
+        q = [rng.uniform(BOUNDS[0], BOUNDS[1]), rng.uniform(BOUNDS[2], BOUNDS[3]), rng.uniform(-np.pi, np.pi)]
+        d = np.array([se2_metric(p, q, 0.2) for p in wpos])
+        got, got_d = kernels.witness_nearest(q[0], q[1], q[2], 0.2, wmeta, whead, wnext, wpos)
+        if d.min() <= cell:  # within the radius: the true nearest witness, always
+            assert got == int(np.argmin(d)) and got_d == pytest.approx(d.min())
+        else:  # none within the radius: whatever is returned is farther than it
+            assert got < 0 or got_d > cell
+
+
+def test_heap_pops_in_key_tie_value_order():
+    rng = np.random.default_rng(0)
+    n = 2000
+    keys = np.round(rng.uniform(0, 10, n), 1)
+    ties = rng.integers(0, 3, n).astype(float)
+    hk, ht, hv = np.empty(n), np.empty(n), np.empty(n, dtype=np.int64)
+    size = 0
+    for i in range(n):
+        size = kernels.heap_push(hk, ht, hv, size, keys[i], ties[i], i)
+    popped = []
+    while size:
+        k, t, v, size = kernels.heap_pop(hk, ht, hv, size)
+        popped.append((k, t, v))
+    assert popped == sorted(zip(keys.tolist(), ties.tolist(), range(n), strict=True))
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_grid_dijkstra_matches_heapq(seed):
+    rng = np.random.default_rng(seed)
+    free = rng.random((30, 40)) < 0.75
+    sources = np.zeros_like(free)
+    sources[rng.integers(0, 30, 3), rng.integers(0, 40, 3)] = True
+    got = kernels.grid_dijkstra(free, sources, 0.25)
+    want = naive_grid_dijkstra(free, sources, 0.25)
+    assert np.array_equal(np.isinf(got), np.isinf(want))
+    assert np.allclose(got[np.isfinite(want)], want[np.isfinite(want)], rtol=0, atol=1e-9)
