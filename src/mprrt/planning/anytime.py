@@ -10,10 +10,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from ._common import PsetArrays
+from .base import Run
 from .heuristic import DistanceHeuristic
-from .result import CostTrace, Path, PlanResult, PlanStats, Status, Tree
+from .result import CostTrace, PlanStats
 
-__all__ = ["SearchSetup", "invalid", "run_anytime", "setup_search", "wrap_up"]
+__all__ = ["SearchSetup", "run_anytime", "setup_search"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -61,10 +62,8 @@ def run_anytime(
     step: Callable[[int], None],
     counters: np.ndarray,
     node_costs: Callable[[], np.ndarray],
+    run: Run,
     *,
-    max_iterations: int,
-    time_limit: float | None,
-    t0: float,
     on_exhausted: Callable[[], bool] | None = None,
 ) -> CostTrace:
     """Call ``step(target_iteration)`` until the budget is spent or the search is exhausted.
@@ -79,10 +78,10 @@ def run_anytime(
     times: list[float] = []
     iterations: list[int] = []
     costs: list[float] = []
-    deadline = None if time_limit is None else t0 + float(time_limit)
+    deadline, t0 = run.deadline, run.t0
     chunk = 1024
-    while counters[kernels.C_ITER] < max_iterations:
-        target = min(max_iterations, int(counters[kernels.C_ITER]) + chunk)
+    while counters[kernels.C_ITER] < run.max_iterations:
+        target = min(run.max_iterations, int(counters[kernels.C_ITER]) + chunk)
         step(target)
         now = time.perf_counter()
         if counters[kernels.C_IMPROVED]:
@@ -98,25 +97,3 @@ def run_anytime(
         if not counters[kernels.C_IMPROVED]:
             chunk = min(2 * chunk, 16384)  # a chunk stays short: the time limit is kept closely
     return CostTrace(np.array(times), np.array(iterations, dtype=np.int64), np.array(costs))
-
-
-def wrap_up(problem, tree: Tree, best: int, stats: PlanStats, trace: CostTrace | None,
-            exhausted: bool) -> PlanResult:  # fmt: skip
-    """The result of a run whose best goal node is ``best`` (-1 for none) in ``tree``."""
-    pset, goal = problem.primitives, problem.goal
-    if best < 0:
-        why = "no node reached the goal region within the budget"
-        if exhausted:
-            why = "every chain of primitives from the start is blocked before the goal (search exhausted)"
-        return PlanResult(Status.NOT_FOUND, None, tree, stats, goal, pset, why, trace)
-    chain = tree.branch(best)
-    path = Path(problem.start.copy(), pset, tree.primitives[chain[1:]], tree.poses[chain])
-    return PlanResult(Status.FOUND, path, tree, stats, goal, pset, "", trace)
-
-
-def invalid(problem, status: str, message: str, stats: PlanStats, t0: float) -> PlanResult:
-    """The result for a start or goal that cannot be used."""
-    stats.nodes = 1
-    stats.time_s = time.perf_counter() - t0
-    root = Tree(problem.start[None].copy(), np.array([-1]), np.array([-1]), np.zeros(1))
-    return PlanResult(Status(status), None, root, stats, problem.goal, problem.primitives, message)

@@ -11,23 +11,24 @@ The loop runs compiled (:func:`mprrt._core.kernels.aorrt_iterate`).
 
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
 from .._checks import finite_float
 from ..errors import InvalidInputError
-from ._common import QUADTREE_NODE_SPEC, NodeArrays, Quadtree, check_run, goal_array, rng_state
-from .anytime import invalid, run_anytime, setup_search, wrap_up
+from ._common import QUADTREE_NODE_SPEC, NodeArrays, Quadtree, goal_array, rng_state
+from .anytime import run_anytime, setup_search
+from .base import Planner, Run
 from .problem import Problem
-from .result import PlanResult, PlanStats, Tree
+from .result import PlanResult, Tree
 
 __all__ = ["AORRT"]
 
 
 @dataclass(frozen=True)
-class AORRT:
+class AORRT(Planner):
     """AO-RRT with the primitive set as its controls: asymptotically optimal and anytime.
 
     Parameters
@@ -65,6 +66,7 @@ class AORRT:
     goal_bias: float = 0.05
     heuristic_cell: float = 0.1
     name: str = "ao-rrt"
+    kernels: ClassVar[str] = "ao-rrt"
 
     def __post_init__(self) -> None:
         for field in ("heading_weight", "cost_weight"):
@@ -78,44 +80,11 @@ class AORRT:
         if not 0.0 <= bias < 1.0:
             raise InvalidInputError(f"goal bias must be in [0, 1), got {self.goal_bias!r}")
 
-    def solve(
-        self,
-        problem: Problem,
-        *,
-        max_iterations: int,
-        time_limit: float | None = None,
-        seed: int | None = 0,
-        keep_going: bool = True,
-    ) -> PlanResult:
-        """Grow the tree in state-cost space until the budget is spent; return the cheapest path.
+    def _search(self, problem: Problem, run: Run) -> PlanResult:
+        from .._core import kernels
 
-        Parameters
-        ----------
-        problem : Problem
-        max_iterations : int
-            Iteration budget (samples drawn), >= 1.
-        time_limit : float, optional
-            Wall-clock budget in seconds.
-        seed : int, optional
-            The same seed gives the same tree, given the same budget in iterations.
-        keep_going : bool
-            Ignored: an anytime planner always uses its whole budget.
-
-        Returns
-        -------
-        PlanResult
-            With ``trace``, the best cost at every improvement.
-        """
-        seed = check_run(time_limit, seed)
-        from .._core import kernels, warmup
-
-        warmup("ao-rrt")  # compile before the clock starts: planning time never includes it
-        t0 = time.perf_counter()
-        stats = PlanStats(planner=self.name, seed=seed)
-        status, message = problem.check()
-        if status is not None:
-            return invalid(problem, status, message, stats, t0)
-        s = setup_search(problem, self.heuristic_cell, stats)
+        max_iterations = run.max_iterations
+        s = setup_search(problem, self.heuristic_cell, run.stats)
         pset = problem.primitives
         nodes = NodeArrays(
             {
@@ -140,7 +109,7 @@ class AORRT:
         counters[kernels.C_NODES] = 1
         counters[kernels.C_BEST] = 0 if problem.goal.contains(start[None])[0] else -1
         goal = goal_array(problem.goal)
-        rng = rng_state(seed)
+        rng = rng_state(run.seed)
         octree = _Octree(s.bounds, quad.depth)
 
         def step(target: int) -> None:
@@ -157,19 +126,12 @@ class AORRT:
                     nodes, int(counters[kernels.C_NODES]), float(nodes.costs[counters[kernels.C_BEST]]), s
                 )
 
-        trace = run_anytime(step, counters, lambda: nodes.costs, max_iterations=max_iterations,
-                            time_limit=time_limit, t0=t0)  # fmt: skip
+        trace = run_anytime(step, counters, lambda: nodes.costs, run)
         n = int(counters[kernels.C_NODES])
         tree = Tree(
             nodes.poses[:n].copy(), nodes.parents[:n].copy(), nodes.prims[:n].copy(), nodes.costs[:n].copy()
         )
-        stats.iterations = int(counters[kernels.C_ITER])
-        stats.nodes = n
-        stats.collision_checks = int(counters[kernels.C_CHECKS])
-        stats.time_s = time.perf_counter() - t0
-        return wrap_up(
-            problem, tree, int(counters[kernels.C_BEST]), stats, trace, bool(counters[kernels.C_EXHAUSTED])
-        )
+        return run.finish(problem, tree, int(counters[kernels.C_BEST]), counters, trace=trace)
 
 
 class _Octree:

@@ -13,15 +13,17 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
 from .._checks import finite_float
 from ..errors import InvalidInputError
-from ._common import NodeArrays, check_run, goal_array
-from .anytime import invalid, setup_search, wrap_up
+from ._common import NodeArrays, goal_array
+from .anytime import setup_search
+from .base import Planner, Run
 from .problem import Problem
-from .result import PlanResult, PlanStats, Tree
+from .result import PlanResult, Tree
 
 __all__ = ["HybridAStar"]
 
@@ -30,7 +32,7 @@ _MAX_CELLS = 200_000_000
 
 
 @dataclass(frozen=True)
-class HybridAStar:
+class HybridAStar(Planner):
     """Hybrid A* over the primitive set: deterministic and resolution complete.
 
     Parameters
@@ -72,6 +74,7 @@ class HybridAStar:
     heading_bins: int = 72
     heuristic_cell: float = 0.1
     name: str = "lattice"
+    kernels: ClassVar[str] = "lattice"
 
     def __post_init__(self) -> None:
         if finite_float(self.cell_size, "cell size") <= 0:
@@ -85,45 +88,11 @@ class HybridAStar:
         ):
             raise InvalidInputError(f"heading bins must be a positive integer, got {self.heading_bins!r}")
 
-    def solve(
-        self,
-        problem: Problem,
-        *,
-        max_iterations: int,
-        time_limit: float | None = None,
-        seed: int | None = 0,
-        keep_going: bool = False,
-    ) -> PlanResult:
-        """Search until a node in the goal region is expanded or the budget runs out.
-
-        Parameters
-        ----------
-        problem : Problem
-        max_iterations : int
-            Budget of node expansions, >= 1.
-        time_limit : float, optional
-            Wall-clock budget in seconds.
-        seed : int, optional
-            Recorded only: the search is deterministic.
-        keep_going : bool
-            Ignored: the first goal node expanded is the cheapest.
-
-        Returns
-        -------
-        PlanResult
-        """
-        seed = check_run(time_limit, seed)
-        from .._core import kernels, warmup
-
-        warmup("lattice")  # compile before the clock starts: planning time never includes it
-        t0 = time.perf_counter()
-        stats = PlanStats(planner=self.name, seed=seed)
-        status, message = problem.check()
-        if status is not None:
-            return invalid(problem, status, message, stats, t0)
+    def _search(self, problem: Problem, run: Run) -> PlanResult:
+        from .._core import kernels
 
         pset = problem.primitives
-        s = setup_search(problem, self.heuristic_cell, stats)
+        s = setup_search(problem, self.heuristic_cell, run.stats)
         start = problem.start
         cell = float(self.cell_size)
         xmin, xmax, ymin, ymax = (float(b) for b in s.bounds)
@@ -159,10 +128,10 @@ class HybridAStar:
         )
         counters[kernels.C_HEAP] = size
         goal = goal_array(problem.goal)
-        deadline = None if time_limit is None else t0 + float(time_limit)
+        deadline = run.deadline
         chunk = 2048
-        while counters[kernels.C_ITER] < max_iterations:
-            target = min(max_iterations, int(counters[kernels.C_ITER]) + chunk)
+        while counters[kernels.C_ITER] < run.max_iterations:
+            target = min(run.max_iterations, int(counters[kernels.C_ITER]) + chunk)
             room = (target - int(counters[kernels.C_ITER])) * n_prims
             nodes.reserve(int(counters[kernels.C_NODES]) + room)
             heap.reserve(int(counters[kernels.C_HEAP]) + room)
@@ -180,10 +149,4 @@ class HybridAStar:
         tree = Tree(
             nodes.poses[:n].copy(), nodes.parents[:n].copy(), nodes.prims[:n].copy(), nodes.g[:n].copy()
         )
-        stats.iterations = int(counters[kernels.C_ITER])
-        stats.nodes = n
-        stats.collision_checks = int(counters[kernels.C_CHECKS])
-        stats.time_s = time.perf_counter() - t0
-        return wrap_up(
-            problem, tree, int(counters[kernels.C_BEST]), stats, None, bool(counters[kernels.C_EXHAUSTED])
-        )
+        return run.finish(problem, tree, int(counters[kernels.C_BEST]), counters)

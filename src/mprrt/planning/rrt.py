@@ -16,20 +16,22 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
 from .._checks import finite_float
 from ..errors import InvalidInputError
-from ._common import PsetArrays, check_run, goal_array, rng_state
+from ._common import PsetArrays, goal_array, rng_state
+from .base import Planner, Run
 from .problem import Problem
-from .result import Path, PlanResult, PlanStats, Status, Tree
+from .result import PlanResult, Tree
 
 __all__ = ["MotionPrimitiveRRT"]
 
 
 @dataclass(frozen=True)
-class MotionPrimitiveRRT:
+class MotionPrimitiveRRT(Planner):
     """RRT that grows its tree with whole motion primitives.
 
     Parameters
@@ -65,6 +67,7 @@ class MotionPrimitiveRRT:
     prune_duplicates: bool = True
     heading_weight: float = 0.5
     name: str = "rrt"
+    kernels: ClassVar[str] = "rrt"
 
     def __post_init__(self) -> None:
         bias = finite_float(self.goal_bias, "goal bias")
@@ -85,47 +88,12 @@ class MotionPrimitiveRRT:
             name="rrt-faithful",
         )
 
-    def solve(
-        self,
-        problem: Problem,
-        *,
-        max_iterations: int,
-        time_limit: float | None = None,
-        seed: int | None = 0,
-        keep_going: bool = False,
-    ) -> PlanResult:
-        """Grow the tree until a node reaches the goal or the budget runs out.
+    def _search(self, problem: Problem, run: Run) -> PlanResult:
+        from .._core import kernels
 
-        Parameters
-        ----------
-        problem : Problem
-        max_iterations : int
-            Iteration budget (samples drawn), >= 1.
-        time_limit : float, optional
-            Wall-clock budget in seconds.
-        seed : int, optional
-            Seed of the random stream; the same seed gives the same tree.
-        keep_going : bool
-            Use the whole budget and return the cheapest path into the goal region.
-
-        Returns
-        -------
-        PlanResult
-        """
-        seed = check_run(time_limit, seed)
-        from .._core import kernels, warmup
-
-        warmup("rrt")  # compile before the clock starts: planning time never includes it
-        t0 = time.perf_counter()
-        stats = PlanStats(planner=self.name, seed=seed)
+        max_iterations, keep_going = run.max_iterations, run.keep_going
         pset, goal = problem.primitives, problem.goal
         state = _TreeState(problem.start, len(pset), max_iterations)
-        status, message = problem.check()
-        if status is not None:
-            stats.nodes = 1
-            stats.time_s = time.perf_counter() - t0
-            return PlanResult(Status(status), None, state.freeze(), stats, goal, pset, message)
-
         index = problem.world.collision_index(problem.margin)
         arrays = PsetArrays.of(pset)
         state.place(index.bounds)
@@ -133,8 +101,8 @@ class MotionPrimitiveRRT:
         counters = np.zeros(kernels.N_COUNTERS, dtype=np.int64)
         counters[kernels.C_NODES] = 1
         counters[kernels.C_BEST] = 0 if goal.contains(problem.start[None])[0] else -1
-        rng = rng_state(seed)
-        deadline = None if time_limit is None else t0 + float(time_limit)
+        rng = rng_state(run.seed)
+        deadline = run.deadline
         chunk = 1024
         while counters[kernels.C_ITER] < max_iterations:
             target = min(max_iterations, int(counters[kernels.C_ITER]) + chunk)
@@ -153,21 +121,8 @@ class MotionPrimitiveRRT:
                 break
             chunk = min(2 * chunk, 65536)  # Python sees the clock between chunks, not per iteration
 
-        n = int(counters[kernels.C_NODES])
-        frozen = state.freeze(n)
-        best = int(counters[kernels.C_BEST])
-        stats.iterations = int(counters[kernels.C_ITER])
-        stats.nodes = n
-        stats.collision_checks = int(counters[kernels.C_CHECKS])
-        stats.time_s = time.perf_counter() - t0
-        if best < 0:
-            why = "no node reached the goal region within the budget"
-            if counters[kernels.C_EXHAUSTED]:
-                why = "every chain of primitives from the start is blocked before the goal (tree exhausted)"
-            return PlanResult(Status.NOT_FOUND, None, frozen, stats, goal, pset, why)
-        chain = frozen.branch(best)
-        path = Path(problem.start.copy(), pset, frozen.primitives[chain[1:]], frozen.poses[chain])
-        return PlanResult(Status.FOUND, path, frozen, stats, goal, pset)
+        frozen = state.freeze(int(counters[kernels.C_NODES]))
+        return run.finish(problem, frozen, int(counters[kernels.C_BEST]), counters, exhausted_what="tree")
 
 
 class _TreeState:

@@ -15,23 +15,24 @@ The loop runs compiled (:func:`mprrt._core.kernels.sst_iterate`).
 from __future__ import annotations
 
 import math
-import time
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
 from .._checks import finite_float
 from ..errors import InvalidInputError
-from ._common import QUADTREE_NODE_SPEC, NodeArrays, Quadtree, check_run, goal_array, rng_state
-from .anytime import invalid, run_anytime, setup_search, wrap_up
+from ._common import QUADTREE_NODE_SPEC, NodeArrays, Quadtree, goal_array, rng_state
+from .anytime import run_anytime, setup_search
+from .base import Planner, Run
 from .problem import Problem
-from .result import PlanResult, PlanStats, Tree
+from .result import PlanResult, Tree
 
 __all__ = ["StableSparseRRT"]
 
 
 @dataclass(frozen=True)
-class StableSparseRRT:
+class StableSparseRRT(Planner):
     """SST with the primitive set as its controls: asymptotically near-optimal and anytime.
 
     Parameters
@@ -80,6 +81,7 @@ class StableSparseRRT:
     shrink: float = 0.5
     min_delta_s: float = 0.01
     name: str = "sst"
+    kernels: ClassVar[str] = "sst"
 
     def __post_init__(self) -> None:
         for field, what in (("delta_bn", "best-near radius"), ("delta_s", "witness radius"),
@@ -98,48 +100,14 @@ class StableSparseRRT:
         if not 0.0 <= bias < 1.0:
             raise InvalidInputError(f"goal bias must be in [0, 1), got {self.goal_bias!r}")
 
-    def solve(
-        self,
-        problem: Problem,
-        *,
-        max_iterations: int,
-        time_limit: float | None = None,
-        seed: int | None = 0,
-        keep_going: bool = True,
-    ) -> PlanResult:
-        """Grow and refine the tree until the budget is spent; return the cheapest path found.
+    def _search(self, problem: Problem, run: Run) -> PlanResult:
+        from .._core import kernels
 
-        Parameters
-        ----------
-        problem : Problem
-        max_iterations : int
-            Iteration budget (samples drawn), >= 1.
-        time_limit : float, optional
-            Wall-clock budget in seconds.
-        seed : int, optional
-            The same seed gives the same tree, given the same budget in iterations.
-        keep_going : bool
-            Ignored: an anytime planner always uses its whole budget.
-
-        Returns
-        -------
-        PlanResult
-            With ``trace``, the best cost at every improvement.
-        """
-        seed = check_run(time_limit, seed)
-        from .._core import kernels, warmup
-
-        warmup("sst")  # compile before the clock starts: planning time never includes it
-        t0 = time.perf_counter()
-        stats = PlanStats(planner=self.name, seed=seed)
-        status, message = problem.check()
-        if status is not None:
-            return invalid(problem, status, message, stats, t0)
-
+        stats = run.stats
         pset = problem.primitives
         s = setup_search(problem, self.heuristic_cell, stats)
         bounds = s.bounds
-        cap = min(max_iterations + 1, 4096)
+        cap = min(run.max_iterations + 1, 4096)
         nodes = NodeArrays(
             {
                 "poses": ((3,), np.float64, 0.0),
@@ -181,7 +149,7 @@ class StableSparseRRT:
         counters[kernels.C_WITNESSES] = 1
         counters[kernels.C_BEST] = 0 if problem.goal.contains(start[None])[0] else -1
         goal = goal_array(problem.goal)
-        rng = rng_state(seed)
+        rng = rng_state(run.seed)
 
         def step(target: int) -> None:
             room = target - int(counters[kernels.C_ITER])
@@ -215,14 +183,9 @@ class StableSparseRRT:
             stats.details["epochs"] += 1
             return True
 
-        trace = run_anytime(step, counters, lambda: nodes.costs, max_iterations=max_iterations,
-                            time_limit=time_limit, t0=t0, on_exhausted=refine)  # fmt: skip
+        trace = run_anytime(step, counters, lambda: nodes.costs, run, on_exhausted=refine)
         tree, best = _alive_tree(nodes, int(counters[kernels.C_NODES]), int(counters[kernels.C_BEST]))
-        stats.iterations = int(counters[kernels.C_ITER])
-        stats.nodes = len(tree)
-        stats.collision_checks = int(counters[kernels.C_CHECKS])
-        stats.time_s = time.perf_counter() - t0
-        return wrap_up(problem, tree, best, stats, trace, bool(counters[kernels.C_EXHAUSTED]))
+        return run.finish(problem, tree, best, counters, trace=trace)
 
 
 def _alive_tree(nodes: NodeArrays, n_rows: int, best: int) -> tuple[Tree, int]:
