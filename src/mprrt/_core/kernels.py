@@ -297,6 +297,22 @@ def _scan_leaf(node, qx, qy, poses, nxt, best, best_i):
 
 
 @njit(cache=True, inline="always")
+def _sort_far_first(order, dists, n):
+    """Sort the first ``n`` children (``order``, with distances ``dists``) farthest first."""
+    for a in range(n):
+        far = a
+        for b in range(a + 1, n):
+            if dists[b] > dists[far]:
+                far = b
+        tmp_d = dists[a]
+        dists[a] = dists[far]
+        dists[far] = tmp_d
+        tmp_o = order[a]
+        order[a] = order[far]
+        order[far] = tmp_o
+
+
+@njit(cache=True, inline="always")
 def qt_nearest(qx, qy, poses, qt, counts, head, nxt, stack, stack_d, order, dists):
     """Index of the active node nearest to (qx, qy), lowest index on ties; -1 if none.
 
@@ -369,22 +385,13 @@ def qt_nearest(qx, qy, poses, qt, counts, head, nxt, stack, stack_d, order, dist
                     dists[n] = d
                     n += 1
         # Push the farthest first so that the nearest child is searched first.
+        _sort_far_first(order, dists, n)
         for a in range(n):
-            far = a
-            for b in range(a + 1, n):
-                if dists[b] > dists[far]:
-                    far = b
-            tmp_d = dists[a]
-            dists[a] = dists[far]
-            dists[far] = tmp_d
-            tmp_o = order[a]
-            order[a] = order[far]
-            order[far] = tmp_o
             k = order[a]
             stack[top, 0] = child
             stack[top, 1] = 2 * ix + (k & 1)
             stack[top, 2] = 2 * iy + (k >> 1)
-            stack_d[top] = tmp_d
+            stack_d[top] = dists[a]
             top += 1
     return best_i
 
@@ -699,22 +706,13 @@ def qt_nearest_metric(qx, qy, qth, qc, heading_weight, cost_weight, poses, node_
                     order[n] = k
                     dists[n] = d
                     n += 1
-        for a in range(n):  # farthest pushed first: the nearest child is searched first
-            far = a
-            for b in range(a + 1, n):
-                if dists[b] > dists[far]:
-                    far = b
-            tmp_d = dists[a]
-            dists[a] = dists[far]
-            dists[far] = tmp_d
-            tmp_o = order[a]
-            order[a] = order[far]
-            order[far] = tmp_o
+        _sort_far_first(order, dists, n)  # farthest pushed first: the nearest child is searched first
+        for a in range(n):
             k = order[a]
             stack[top, 0] = child
             stack[top, 1] = 2 * ix + (k & 1)
             stack[top, 2] = 2 * iy + (k >> 1)
-            stack_d[top] = tmp_d
+            stack_d[top] = dists[a]
             top += 1
     return best_i
 
@@ -1032,23 +1030,14 @@ def ot_nearest(qx, qy, qth, qc, heading_weight, cost_weight, poses, node_costs, 
                     order[n] = k
                     dists[n] = d
                     n += 1
-        for a in range(n):  # farthest pushed first: the nearest child is searched first
-            far = a
-            for b in range(a + 1, n):
-                if dists[b] > dists[far]:
-                    far = b
-            tmp_d = dists[a]
-            dists[a] = dists[far]
-            dists[far] = tmp_d
-            tmp_o = order[a]
-            order[a] = order[far]
-            order[far] = tmp_o
+        _sort_far_first(order, dists, n)  # farthest pushed first: the nearest child is searched first
+        for a in range(n):
             k = order[a]
             stack[top, 0] = child
             stack[top, 1] = 2 * ix + (k & 1)
             stack[top, 2] = 2 * iy + ((k >> 1) & 1)
             stack[top, 3] = 2 * ic + (k >> 2)
-            stack_d[top] = tmp_d
+            stack_d[top] = dists[a]
             top += 1
     return best_i
 
