@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 OUT ?= results/demo
 
-.PHONY: demo test lint success bench clean
+.PHONY: demo test lint success optimality bench clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -32,6 +32,10 @@ lint: $(VENV)/.stamp-dev
 # The success-rate table of the README: every paper maze and built-in set over 10 seeds.
 success: $(VENV)/.stamp-run
 	$(BIN)/python benchmarks/success.py --seeds 10
+
+# The path-quality table of the README: lattice, rrt, sst and ao-rrt over 10 seeds (about 30 min).
+optimality: $(VENV)/.stamp-run
+	$(BIN)/python benchmarks/optimality.py --seeds 10 --out results/optimality
 
 # The speed table of the README, OMPL included (its PyPI package comes with the [ompl] extra).
 $(VENV)/.stamp-bench: pyproject.toml | $(BIN)/python

@@ -159,6 +159,9 @@ def plot(rows: list[dict], raw: dict, out: Path) -> Path:
             traces = [CostTrace(**_trace_arrays(r["trace"])) for r in conf[planner]]
             med = np.array([statistics.median([t.cost_at(x) for t in traces]) for x in grid])
             ax.step(grid, np.where(np.isfinite(med), med, np.nan), where="post", color=color, label=planner)
+        if row["lattice"]["cost"] is None and not math.isfinite(row["rrt_first"]):
+            ax.text(0.5, 0.5, "no planner finds a path", ha="center", va="center", transform=ax.transAxes)
+            ax.set_yticks([])
         if row["lattice"]["cost"] is not None:
             ax.axhline(row["lattice"]["cost"], color="0.2", ls="--", lw=1, label="lattice")
         if math.isfinite(row["rrt_first"]):

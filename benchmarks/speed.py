@@ -73,8 +73,10 @@ def compile_and_cli() -> list[str]:
     lines = ["## Compile time and the command line", ""]
     with tempfile.TemporaryDirectory() as cache, tempfile.TemporaryDirectory() as out:
         env = {**os.environ, "NUMBA_CACHE_DIR": cache}
+        code = "import mprrt; print(mprrt.warmup('rrt'))"
+        _, cold_rrt = run_python(code, env)
         code = "import mprrt; print(mprrt.warmup())"
-        _, cold = run_python(code, env)
+        _, cold = run_python(code, env)  # rrt's kernels are cached by now: this adds the others
         _, warm = run_python(code, env)
         with tempfile.TemporaryDirectory() as cache2:
             env2 = {**os.environ, "NUMBA_CACHE_DIR": cache2}
@@ -92,7 +94,8 @@ def compile_and_cli() -> list[str]:
     lines += [
         "| what | seconds |",
         "|---|---|",
-        f"| `mprrt.warmup()`, empty cache (compiles every kernel) | {float(cold):.2f} |",
+        f"| `mprrt.warmup('rrt')`, empty cache (the default planner's kernels) | {float(cold_rrt):.2f} |",
+        f"| `mprrt.warmup()` after that (the four other planners' kernels) | {float(cold):.2f} |",
         f"| `mprrt.warmup()`, warm cache (loads them) | {float(warm):.2f} |",
         f"| `mprrt plan --map maze_large --primitives CAR1 --no-figure`, cold cache, wall | {cli_cold:.2f} |",
         f"| the same, warm cache, wall, median of 5 (Python start-up included) | {statistics.median(warm_runs):.2f} |",

@@ -81,8 +81,9 @@ def run_anytime(
     deadline, t0 = run.deadline, run.t0
     chunk = 1024
     while counters[kernels.C_ITER] < run.max_iterations:
-        target = min(run.max_iterations, int(counters[kernels.C_ITER]) + chunk)
-        step(target)
+        done = int(counters[kernels.C_ITER])
+        before = time.perf_counter()
+        step(min(run.max_iterations, done + chunk))
         now = time.perf_counter()
         if counters[kernels.C_IMPROVED]:
             times.append(now - t0)
@@ -94,6 +95,9 @@ def run_anytime(
             counters[kernels.C_EXHAUSTED] = 0
         if deadline is not None and now > deadline:
             break
-        if not counters[kernels.C_IMPROVED]:
-            chunk = min(2 * chunk, 16384)  # a chunk stays short: the time limit is kept closely
+        ran = int(counters[kernels.C_ITER]) - done
+        if ran > 0 and now > before:
+            # About 10 ms a chunk: Python reads the clock often enough to keep the time limit
+            # closely, and seldom enough to cost nothing.
+            chunk = int(min(65536, max(256, 0.01 * ran / (now - before))))
     return CostTrace(np.array(times), np.array(iterations, dtype=np.int64), np.array(costs))
