@@ -178,11 +178,11 @@ def test_every_returned_path_validates_in_random_worlds(set_name):
     assert found >= 6  # the assertions above ran on real paths
 
 
-@settings(max_examples=30, deadline=None, derandomize=True)
+@settings(max_examples=60, deadline=None, derandomize=True)
 @given(
     world_seed=st.integers(0, 2**32 - 1),
     set_name=st.sampled_from(["FIG1", "CAR1", "CAR2", "CAR3", "CAR4", "TURTLE1", "TURTLE2", "TURTLE3"]),
-    planner=st.sampled_from(["rrt", "rrt-faithful"]),
+    planner=st.sampled_from(["rrt", "rrt-faithful", "sst", "ao-rrt", "lattice"]),
     keep_going=st.booleans(),
 )
 def test_property_every_returned_path_validates(world_seed, set_name, planner, keep_going):
