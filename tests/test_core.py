@@ -189,3 +189,10 @@ def test_damaged_cache_is_rebuilt(tmp_path):
     )
     assert proc.returncode == 0 and "compiling afresh" in proc.stderr
     assert json.loads(proc.stdout) == first  # and the answer is the same
+
+
+def test_warmup_by_planner():
+    warmup("lattice", "sst")
+    assert warmup("sst") == 0.0 and warmup("lattice") == 0.0  # compiled once, then ready
+    with pytest.raises(mprrt.InvalidInputError, match="no kernels for planner"):
+        warmup("astar")

@@ -108,7 +108,9 @@ def warmup(*planners: str) -> float:
     """
     unknown = set(planners) - set(GROUPS) - {"rrt-faithful"}
     if unknown:
-        raise ValueError(f"no kernels for planner {sorted(unknown)}; planners are {', '.join(GROUPS)}")
+        from ..errors import InvalidInputError
+
+        raise InvalidInputError(f"no kernels for planner {sorted(unknown)}; planners are {', '.join(GROUPS)}")
     wanted = {"rrt" if p == "rrt-faithful" else p for p in (planners or GROUPS)} - _ready
     if not wanted:
         return 0.0
