@@ -177,7 +177,7 @@ def plot(rows: list[dict], raw: dict, out: Path) -> Path:
         if k >= n - cols:
             ax.set_xlabel("time (s)", fontsize=8)
     fig.tight_layout()
-    return _save_png(fig, out, 100)
+    return _save_png(fig, out, 80)
 
 
 def main() -> None:

@@ -157,8 +157,9 @@ class StableSparseRRT(Planner):
             witnesses.reserve(int(counters[kernels.C_WITNESSES]) + room)
             kernels.sst_iterate(
                 target, goal, float(self.goal_bias), float(self.heading_weight), radii[0], radii[1],
-                *s.kernel_args(), rng, counters, nodes.poses, nodes.parents, nodes.prims, nodes.costs, nodes.children, nodes.alive,
-                nodes.pinned, nodes.tried, nodes.free_node, nodes.free_rows,
+                *s.kernel_args(), rng, counters,
+                nodes.poses, nodes.parents, nodes.prims, nodes.costs, nodes.children, nodes.alive, nodes.pinned,
+                nodes.tried, nodes.free_node, nodes.free_rows,
                 *quad.arrays(nodes),
                 wmeta, grid[0], witnesses.wnext, witnesses.wpos, witnesses.wrep,
             )  # fmt: skip
