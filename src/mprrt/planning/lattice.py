@@ -59,9 +59,10 @@ class HybridAStar(Planner):
       conservatively inflated grid, stretched out and shrunk by a cell, times the least cost per
       unit length), and a cheaper arrival at an expanded cell is expanded again, so the path is
       the cheapest over the cell-pruned graph.
-    - On lattice-aligned sets (every primitive ends on a cell centre and a heading bin centre,
-      from a cell centre; TURTLE3 is one at the default cell size) a cell holds exactly one
-      state, nothing is pruned, and the path is the cheapest chain of primitives there is.
+    - Whenever no two reachable states share a cell, nothing is pruned and the path is the
+      cheapest chain of primitives there is. Lattice-aligned sets are the common case: every
+      primitive ends on a cell centre and a heading bin centre, from a cell centre (TURTLE3 at
+      the default cell size). Tests check this against an exhaustive search.
 
     What it does not guarantee: on other sets the continuous states reaching one cell differ,
     and only the first cheapest is kept, so a cheaper chain through a discarded state can be
