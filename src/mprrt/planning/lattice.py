@@ -11,6 +11,7 @@ The loop runs compiled (:func:`mprrt._core.kernels.lattice_expand`).
 from __future__ import annotations
 
 import math
+import numbers
 import time
 from dataclasses import dataclass
 from typing import ClassVar
@@ -83,7 +84,7 @@ class HybridAStar(Planner):
         if finite_float(self.heuristic_cell, "heuristic cell") <= 0:
             raise InvalidInputError(f"heuristic cell must be greater than 0, got {self.heuristic_cell!r}")
         if (
-            not isinstance(self.heading_bins, int)
+            not isinstance(self.heading_bins, numbers.Integral)
             or isinstance(self.heading_bins, bool)
             or self.heading_bins < 1
         ):
@@ -101,14 +102,15 @@ class HybridAStar(Planner):
         iy0 = math.floor((ymin - start[1]) / cell + 0.5)
         nx = math.floor((xmax - start[0]) / cell + 0.5) - ix0 + 1
         ny = math.floor((ymax - start[1]) / cell + 0.5) - iy0 + 1
-        n_cells = nx * ny * self.heading_bins
+        n_bins = int(self.heading_bins)
+        n_cells = nx * ny * n_bins
         if n_cells > _MAX_CELLS:
             raise InvalidInputError(
-                f"lattice grid of {nx} x {ny} x {self.heading_bins} cells is too fine (at most "
+                f"lattice grid of {nx} x {ny} x {n_bins} cells is too fine (at most "
                 f"{_MAX_CELLS:,}): raise cell_size or lower heading_bins"
             )
         lmeta = np.array(
-            [start[0] + ix0 * cell, start[1] + iy0 * cell, cell, nx, ny, self.heading_bins, start[2]]
+            [start[0] + ix0 * cell, start[1] + iy0 * cell, cell, nx, ny, n_bins, start[2]]
         )
         cells = np.full(n_cells, -1, dtype=np.int32)
         n_prims = len(pset)
