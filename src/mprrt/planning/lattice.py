@@ -109,9 +109,7 @@ class HybridAStar(Planner):
                 f"lattice grid of {nx} x {ny} x {n_bins} cells is too fine (at most "
                 f"{_MAX_CELLS:,}): raise cell_size or lower heading_bins"
             )
-        lmeta = np.array(
-            [start[0] + ix0 * cell, start[1] + iy0 * cell, cell, nx, ny, n_bins, start[2]]
-        )
+        lmeta = np.array([start[0] + ix0 * cell, start[1] + iy0 * cell, cell, nx, ny, n_bins, start[2]])
         cells = np.full(n_cells, -1, dtype=np.int32)
         n_prims = len(pset)
         cap = 4096

@@ -126,11 +126,8 @@ class StableSparseRRT(Planner):
         )
         witnesses = NodeArrays({"wpos": ((3,), np.float64, 0.0), "wrep": ((), np.int64, -1),
                                 "wnext": ((), np.int64, -1)}, cap)  # fmt: skip
-        cell = float(self.delta_s)
-        wnx = max(1, math.ceil((bounds[1] - bounds[0]) / cell))
-        wny = max(1, math.ceil((bounds[3] - bounds[2]) / cell))
-        wmeta = np.array([bounds[0], bounds[2], cell, float(wnx), float(wny)])
-        grid = [np.full(wnx * wny, -1, dtype=np.int64)]  # the witness grid's list heads, remade per epoch
+        wmeta, head = _witness_grid(bounds, float(self.delta_s))
+        grid = [head]  # the witness grid's list heads, remade per epoch
         quad = Quadtree(bounds, Quadtree.depth_for(bounds, self.delta_bn))
 
         # The root: the only node, active, the representative of the first witness.
@@ -141,8 +138,9 @@ class StableSparseRRT(Planner):
         quad.insert(0, start[0], start[1], nodes)
         witnesses.wpos[0] = start
         witnesses.wrep[0] = 0
-        wx = min(max(int((start[0] - wmeta[0]) / cell), 0), wnx - 1)
-        wy = min(max(int((start[1] - wmeta[1]) / cell), 0), wny - 1)
+        wnx, wny = int(wmeta[3]), int(wmeta[4])
+        wx = min(max(int((start[0] - wmeta[0]) / wmeta[2]), 0), wnx - 1)
+        wy = min(max(int((start[1] - wmeta[1]) / wmeta[2]), 0), wny - 1)
         grid[0][wy * wnx + wx] = 0
         counters = np.zeros(kernels.N_COUNTERS, dtype=np.int64)
         counters[kernels.C_NODES] = 1
@@ -165,7 +163,7 @@ class StableSparseRRT(Planner):
             )  # fmt: skip
 
         stats.details["epochs"] = 1
-        radii = [float(self.delta_bn), cell]  # the current epoch's delta_BN and delta_s
+        radii = [float(self.delta_bn), float(self.delta_s)]  # the current epoch's delta_BN and delta_s
 
         def refine() -> bool:
             # SST*'s schedule, driven by convergence: the search at these radii has nothing left
@@ -174,10 +172,7 @@ class StableSparseRRT(Planner):
                 return False
             radii[0] *= self.shrink
             radii[1] *= self.shrink
-            wmeta[2] = radii[1]
-            wmeta[3] = max(1, math.ceil((bounds[1] - bounds[0]) / radii[1]))
-            wmeta[4] = max(1, math.ceil((bounds[3] - bounds[2]) / radii[1]))
-            grid[0] = np.full(int(wmeta[3]) * int(wmeta[4]), -1, dtype=np.int64)
+            wmeta[:], grid[0] = _witness_grid(bounds, radii[1])
             kernels.sst_refine(int(counters[kernels.C_NODES]), int(counters[kernels.C_WITNESSES]), wmeta, grid[0],
                                witnesses.wnext, witnesses.wpos, nodes.alive, nodes.tried, nodes.poses,
                                *quad.arrays(nodes)[:6])  # fmt: skip
@@ -187,6 +182,21 @@ class StableSparseRRT(Planner):
         trace = run_anytime(step, counters, lambda: nodes.costs, run, on_exhausted=refine)
         tree, best = _alive_tree(nodes, int(counters[kernels.C_NODES]), int(counters[kernels.C_BEST]))
         return run.finish(problem, tree, best, counters, trace=trace)
+
+
+# The witness grid's cells are at least the witness radius across (so that every witness within
+# the radius of a state is in the 3 x 3 cells around it), and at most this many.
+_MAX_WITNESS_CELLS = 1 << 22
+
+
+def _witness_grid(bounds: np.ndarray, delta_s: float) -> tuple[np.ndarray, np.ndarray]:
+    """The witness grid's ``[x0, y0, cell, nx, ny]`` for radius ``delta_s``, and empty list heads."""
+    width, height = bounds[1] - bounds[0], bounds[3] - bounds[2]
+    cell = max(delta_s, math.sqrt(width * height / _MAX_WITNESS_CELLS))
+    nx, ny = max(1, math.ceil(width / cell)), max(1, math.ceil(height / cell))
+    return np.array([bounds[0], bounds[2], cell, nx, ny], dtype=np.float64), np.full(
+        nx * ny, -1, dtype=np.int64
+    )
 
 
 def _alive_tree(nodes: NodeArrays, n_rows: int, best: int) -> tuple[Tree, int]:
