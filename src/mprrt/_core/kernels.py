@@ -1201,13 +1201,26 @@ def heap_pop(hk, ht, hv, size):
 
 
 @njit(cache=True)
+def _grown(hk, ht, hv):
+    """The heap's arrays at twice the size, contents kept."""
+    n = hk.shape[0]
+    k = np.empty(2 * n)
+    t = np.empty(2 * n)
+    v = np.empty(2 * n, dtype=np.int64)
+    k[:n] = hk
+    t[:n] = ht
+    v[:n] = hv
+    return k, t, v
+
+
+@njit(cache=True)
 def grid_dijkstra(free, sources, cell):
     """Shortest 8-connected distances (centre to centre) from the ``sources`` cells through ``free``
     cells; inf where unreachable. ``free`` and ``sources`` are (ny, nx) bool."""
     ny, nx = free.shape
     dist = np.full((ny, nx), np.inf)
     done = np.zeros((ny, nx), dtype=np.bool_)
-    cap = 8 * ny * nx + 1
+    cap = 4 * (ny + nx) + 64  # the open list is a front, far smaller than the grid; it grows
     hk = np.empty(cap)
     ht = np.zeros(cap)
     hv = np.empty(cap, dtype=np.int64)
@@ -1216,6 +1229,8 @@ def grid_dijkstra(free, sources, cell):
         for ix in range(nx):
             if sources[iy, ix] and free[iy, ix]:
                 dist[iy, ix] = 0.0
+                if size == hk.shape[0]:
+                    hk, ht, hv = _grown(hk, ht, hv)
                 size = heap_push(hk, ht, hv, size, 0.0, 0.0, iy * nx + ix)
     diag = cell * math.sqrt(2.0)
     while size > 0:
@@ -1236,6 +1251,8 @@ def grid_dijkstra(free, sources, cell):
                 step = cell if dx == 0 or dy == 0 else diag
                 if d + step < dist[jy, jx]:
                     dist[jy, jx] = d + step
+                    if size == hk.shape[0]:
+                        hk, ht, hv = _grown(hk, ht, hv)
                     size = heap_push(hk, ht, hv, size, d + step, 0.0, jy * nx + jx)
     return dist
 

@@ -20,6 +20,9 @@ __all__ = ["OCTILE_STRETCH", "DistanceHeuristic"]
 #: it joins: ``1 / cos(22.5 deg)``.
 OCTILE_STRETCH = 1.0 / math.cos(math.pi / 8.0)
 
+# The most cells the grid may have (a coarser cell is used past it).
+_MAX_CELLS = 4_000_000
+
 
 @dataclass(frozen=True, eq=False)
 class DistanceHeuristic:
@@ -50,7 +53,10 @@ class DistanceHeuristic:
 
     @classmethod
     def of(cls, problem: Problem, cell: float = 0.1) -> DistanceHeuristic:
-        """The heuristic for ``problem`` on a grid of ``cell`` (cached on the problem's world)."""
+        """The heuristic for ``problem`` on a grid of ``cell`` (cached on the problem's world).
+
+        On a map so large that the grid would pass 4 million cells, the cells are made larger.
+        """
         from .._core import kernels
 
         world, goal, pset = problem.world, problem.goal, problem.primitives
@@ -60,6 +66,8 @@ class DistanceHeuristic:
         if key in cache:
             return cache[key]
         xmin, xmax, ymin, ymax = (float(b) for b in world.bounds)
+        # Any cell size gives a valid bound; a huge map gets coarser cells, not a huge grid.
+        cell = max(float(cell), math.sqrt((xmax - xmin) * (ymax - ymin) / _MAX_CELLS))
         nx = max(1, math.ceil((xmax - xmin) / cell))
         ny = max(1, math.ceil((ymax - ymin) / cell))
         cx = xmin + (np.arange(nx) + 0.5) * cell
