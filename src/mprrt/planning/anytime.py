@@ -1,5 +1,6 @@
-"""The run loop the anytime planners share: call a kernel in chunks, read the clock between
-chunks and at every improvement, keep the cost trace, and wrap up the result."""
+"""What the optimising planners share: the search set-up (checker, primitive arrays, cost-to-go
+bound) and the anytime run loop, which calls a kernel in chunks, reads the clock between chunks
+and at every improvement, and keeps the cost trace."""
 
 from __future__ import annotations
 
