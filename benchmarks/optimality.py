@@ -144,40 +144,46 @@ def tables(rows: list[dict], budgets: list[float], check_at: float) -> str:
     return "\n".join(out)
 
 
+def _median_trace(traces: list[CostTrace], grid: np.ndarray) -> CostTrace:
+    """The median over seeds of the best cost at each time of ``grid``, as a trace of its drops."""
+    med = np.array([statistics.median([t.cost_at(x) for t in traces]) for x in grid])
+    keep = [k for k in range(len(grid)) if math.isfinite(med[k]) and (k == 0 or med[k] < med[k - 1])]
+    return CostTrace(grid[keep], np.zeros(len(keep), dtype=np.int64), med[keep])
+
+
 def plot(rows: list[dict], raw: dict, out: Path) -> Path:
-    from mprrt.viz.figures import _new_figure, _save_png
+    from matplotlib.figure import Figure
+
+    from mprrt.viz import render_cost_traces
 
     n = len(rows)
     cols = min(4, n)
     nrows = math.ceil(n / cols)
-    fig = _new_figure((4.0 * cols, 3.0 * nrows), 100)
-    grid = np.geomspace(1e-3, max(float(b) for b in rows[0]["sst"]) * 1.0, 200)
+    fig = Figure(figsize=(4.0 * cols, 3.0 * nrows))
+    end = max(float(b) for b in rows[0]["sst"])
+    grid = np.geomspace(1e-3, end, 200)
     for k, row in enumerate(rows):
         ax = fig.add_subplot(nrows, cols, k + 1)
         conf = raw[(row["map"], row["set"])]
-        for planner, color in zip(ANYTIME, ("tab:blue", "tab:orange"), strict=True):
-            traces = [CostTrace(**_trace_arrays(r["trace"])) for r in conf[planner]]
-            med = np.array([statistics.median([t.cost_at(x) for t in traces]) for x in grid])
-            ax.step(grid, np.where(np.isfinite(med), med, np.nan), where="post", color=color, label=planner)
+        title = f"{row['map']} / {row['set']}"
         if row["lattice"]["cost"] is None and not math.isfinite(row["rrt_first"]):
             ax.text(0.5, 0.5, "no planner finds a path", ha="center", va="center", transform=ax.transAxes)
-            ax.set_yticks([])
+            ax.set(xticks=[], yticks=[], title=title)
+            continue
+        medians = {
+            p: _median_trace([CostTrace(**_trace_arrays(r["trace"])) for r in conf[p]], grid) for p in ANYTIME
+        }
+        references = {}
         if row["lattice"]["cost"] is not None:
-            ax.axhline(row["lattice"]["cost"], color="0.2", ls="--", lw=1, label="lattice")
+            references["lattice"] = row["lattice"]["cost"]
         if math.isfinite(row["rrt_first"]):
-            ax.axhline(row["rrt_first"], color="tab:red", ls=":", lw=1, label="rrt first (median)")
-        ax.set_xscale("log")
-        ax.set_title(f"{row['map']} / {row['set']}", fontsize=9)
+            references["rrt first"] = row["rrt_first"]
+        render_cost_traces(medians, references=references, end_time=end, title=title, ax=ax)
         ax.tick_params(labelsize=7)
-        ax.grid(True, which="both", alpha=0.3)
-        if k == 0:
-            ax.legend(fontsize=7)
-        if k % cols == 0:
-            ax.set_ylabel("median best cost", fontsize=8)
-        if k >= n - cols:
-            ax.set_xlabel("time (s)", fontsize=8)
+        ax.set_ylabel("median best cost" if k % cols == 0 else "")
     fig.tight_layout()
-    return _save_png(fig, out, 80)
+    fig.savefig(out, dpi=80, facecolor="white")
+    return out
 
 
 def main() -> None:

@@ -134,15 +134,15 @@ def test_lattice_is_exact_on_a_lattice_aligned_set(seed):
 
 def test_lattice_is_deterministic_and_ignores_the_seed(maze_small):
     problem = problem_for(maze_small, "CAR3")
-    a, b = mprrt.plan(problem, "lattice", seed=1), mprrt.plan(problem, "lattice", seed=99)
+    a, b = plan_and_validate(problem, "lattice", seed=1), plan_and_validate(problem, "lattice", seed=99)
     assert np.array_equal(a.tree.poses, b.tree.poses) and np.array_equal(a.path.indices, b.path.indices)
 
 
 @pytest.mark.parametrize("planner", ANYTIME)
 def test_same_seed_same_result_in_iterations(planner, maze_small):
     problem = problem_for(maze_small, "CAR2")
-    a, b = (mprrt.plan(problem, planner, seed=7, max_iterations=20_000) for _ in range(2))
-    c = mprrt.plan(problem, planner, seed=8, max_iterations=20_000)
+    a, b = (plan_and_validate(problem, planner, seed=7, max_iterations=20_000) for _ in range(2))
+    c = plan_and_validate(problem, planner, seed=8, max_iterations=20_000)
     assert np.array_equal(a.tree.poses, b.tree.poses) and np.array_equal(a.trace.costs, b.trace.costs)
     assert not np.array_equal(a.tree.poses[: len(c.tree)], c.tree.poses[: len(a.tree)])
 
@@ -159,7 +159,7 @@ def test_lattice_heading_goal_is_met_exactly(maze_small):
 
 def test_sst_prunes_its_tree_and_refines_its_radii(maze_small):
     problem = problem_for(maze_small, "CAR1")
-    result = mprrt.plan(problem, "sst", seed=0, max_iterations=200_000)
+    result = plan_and_validate(problem, "sst", seed=0, max_iterations=200_000)
     # Pruning keeps far fewer nodes than an RRT adds (about one per iteration).
     assert len(result.tree) < result.stats.iterations / 4
     assert result.stats.details["epochs"] >= 2  # converged at least once and shrank its radii

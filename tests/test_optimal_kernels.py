@@ -54,8 +54,8 @@ def test_best_within_and_metric_nearest_match_a_linear_scan(seed):
         )
         assert got == want
         want_near = int(np.argmin(d))  # argmin: lowest index on ties
-        got_near = kernels.qt_nearest_metric(q[0], q[1], q[2], 0.0, w, 0.0, poses, costs, quad.qt, quad.counts,
-                                             quad.head, links.qt_next, quad.stack, quad.stack_d, order, dists)  # fmt: skip
+        got_near = kernels.qt_nearest_se2(q[0], q[1], q[2], w, poses, quad.qt, quad.counts, quad.head,
+                                          links.qt_next, quad.stack, quad.stack_d, order, dists)  # fmt: skip
         assert got_near == want_near
 
 

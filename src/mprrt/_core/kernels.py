@@ -437,6 +437,16 @@ def hash_rebuild(table, poses, n):
         hash_find_or_add(poses[node, 0], poses[node, 1], poses[node, 2], node, table, poses)
 
 
+@njit(cache=True, inline="always")
+def in_goal(x, y, th, goal):
+    """Is (x, y, th) in the goal region ``[x, y, tolerance, has_yaw, yaw, yaw_tolerance]``?"""
+    dx = x - goal[0]
+    dy = y - goal[1]
+    if dx * dx + dy * dy > goal[2] * goal[2]:
+        return False
+    return goal[3] <= 0.0 or abs(wrap(th - goal[4])) <= goal[5]
+
+
 # --- the RRT loop ----------------------------------------------------------------------------------
 
 
@@ -463,7 +473,6 @@ def rrt_iterate(
     dists = np.empty(4)
     gx = goal[0]
     gy = goal[1]
-    tol2 = goal[2] * goal[2]
     has_yaw = goal[3] > 0.0
     use_heading = has_yaw and heading_weight > 0.0
     while counters[C_ITER] < max_iteration:
@@ -556,16 +565,10 @@ def rrt_iterate(
                     break
             if spent:
                 qt_remove(near, qt, qt_counts, qt_head, qt_next, qt_prev, qt_leaf)
-        if new >= 0:
-            dx = poses[new, 0] - gx
-            dy = poses[new, 1] - gy
-            inside = dx * dx + dy * dy <= tol2
-            if inside and has_yaw:
-                inside = abs(wrap(poses[new, 2] - goal[4])) <= goal[5]
-            if inside:
-                best = counters[C_BEST]
-                if best < 0 or node_costs[new] < node_costs[best]:
-                    counters[C_BEST] = new
+        if new >= 0 and in_goal(poses[new, 0], poses[new, 1], poses[new, 2], goal):
+            best = counters[C_BEST]
+            if best < 0 or node_costs[new] < node_costs[best]:
+                counters[C_BEST] = new
 
 
 # --- shared by the optimising planners -------------------------------------------------------------
@@ -585,15 +588,6 @@ def heuristic_at(x, y, hg, hm):
     ix = min(max(int((x - hm[0]) / hm[2]), 0), int(hm[3]) - 1)
     iy = min(max(int((y - hm[1]) / hm[2]), 0), int(hm[4]) - 1)
     return hg[iy, ix]
-
-
-@njit(cache=True, inline="always")
-def in_goal(x, y, th, goal):
-    dx = x - goal[0]
-    dy = y - goal[1]
-    if dx * dx + dy * dy > goal[2] * goal[2]:
-        return False
-    return goal[3] <= 0.0 or abs(wrap(th - goal[4])) <= goal[5]
 
 
 @njit(cache=True, inline="always")
@@ -657,10 +651,9 @@ def qt_best_within(qx, qy, qth, radius, heading_weight, poses, node_costs, qt, h
 
 
 @njit(cache=True)
-def qt_nearest_metric(qx, qy, qth, qc, heading_weight, cost_weight, poses, node_costs,
-                      qt, counts, head, nxt, stack, stack_d, order, dists):  # fmt: skip
-    """The searchable node nearest to the query in the metric
-    ``|dxy| + heading_weight |dθ| + cost_weight |cost - qc|``; -1 if none; lowest index on ties.
+def qt_nearest_se2(qx, qy, qth, heading_weight, poses, qt, counts, head, nxt, stack, stack_d, order, dists):
+    """The searchable node nearest to the query in the metric ``|dxy| + heading_weight |dθ|``;
+    -1 if none; lowest index on ties.
 
     A depth-first search, nearest cell first, pruning cells whose planar distance (a lower
     bound of the metric) exceeds the best so far.
@@ -687,8 +680,6 @@ def qt_nearest_metric(qx, qy, qth, qc, heading_weight, cost_weight, poses, node_
             node = head[iy * side + ix]
             while node >= 0:
                 d = se2_distance(poses[node, 0], poses[node, 1], poses[node, 2], qx, qy, qth, heading_weight)
-                if cost_weight > 0.0:
-                    d += cost_weight * abs(node_costs[node] - qc)
                 if d < best or (d == best and node < best_i):
                     best = d
                     best_i = node
@@ -787,8 +778,8 @@ def sst_iterate(
         qx, qy, qth = sample_state(goal, goal_bias, cf, rng)
         sel = qt_best_within(qx, qy, qth, delta_bn, heading_weight, poses, node_costs, qt, qt_head, qt_next)
         if sel < 0:
-            sel = qt_nearest_metric(qx, qy, qth, 0.0, heading_weight, 0.0, poses, node_costs,
-                                    qt, qt_counts, qt_head, qt_next, qt_stack, qt_stack_d, order, dists)  # fmt: skip
+            sel = qt_nearest_se2(qx, qy, qth, heading_weight, poses, qt, qt_counts, qt_head, qt_next,
+                                 qt_stack, qt_stack_d, order, dists)  # fmt: skip
         if sel < 0:
             counters[C_EXHAUSTED] = 1
             break
@@ -1082,8 +1073,8 @@ def aorrt_iterate(
             near = ot_nearest(qx, qy, qth, qc, heading_weight, cost_weight, poses, node_costs,
                               ot, ot_counts, ot_head, qt_next, ot_stack, ot_stack_d, order, dists)  # fmt: skip
         else:
-            near = qt_nearest_metric(qx, qy, qth, 0.0, heading_weight, 0.0, poses, node_costs,
-                                     qt, qt_counts, qt_head, qt_next, qt_stack, qt_stack_d, order, dists)  # fmt: skip
+            near = qt_nearest_se2(qx, qy, qth, heading_weight, poses, qt, qt_counts, qt_head, qt_next,
+                                  qt_stack, qt_stack_d, order, dists)  # fmt: skip
         if near < 0:
             counters[C_EXHAUSTED] = 1
             break

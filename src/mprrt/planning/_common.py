@@ -136,6 +136,14 @@ class Quadtree:
         extent = max(bounds[1] - bounds[0], bounds[3] - bounds[2])
         return int(min(10, max(2, math.floor(math.log2(max(extent / leaf_size, 1.0))))))
 
+    @staticmethod
+    def depth_for_budget(max_nodes: int) -> int:
+        """The depth that leaves about 4 nodes a leaf when ``max_nodes`` are in (2 to 10 levels).
+
+        The depth changes speed only, never an answer: the searches are exact.
+        """
+        return int(min(10, max(2, math.ceil(math.log(max(max_nodes, 16) / 4.0, 4)))))
+
     def insert(self, node: int, x: float, y: float, links: NodeArrays) -> None:
         from .._core import kernels
 

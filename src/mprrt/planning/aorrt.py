@@ -98,9 +98,7 @@ class AORRT(Planner):
             },
             min(max_iterations + 1, 4096),
         )
-        # About four nodes a leaf when the budget is spent: the depth changes speed, not answers.
-        area = (s.bounds[1] - s.bounds[0]) * (s.bounds[3] - s.bounds[2])
-        quad = Quadtree(s.bounds, Quadtree.depth_for(s.bounds, (4.0 * area / max(max_iterations, 16)) ** 0.5))
+        quad = Quadtree(s.bounds, Quadtree.depth_for_budget(max_iterations))
         start = problem.start
         nodes.poses[0] = start
         nodes.free_node[0] = kernels.surely_clear_within(start[0], start[1], pset.reach, s.margin, s.cf, s.ci)

@@ -13,7 +13,6 @@ the result.
 
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import dataclass
 from typing import ClassVar
@@ -22,7 +21,7 @@ import numpy as np
 
 from .._checks import finite_float
 from ..errors import InvalidInputError
-from ._common import PsetArrays, goal_array, rng_state
+from ._common import QUADTREE_NODE_SPEC, NodeArrays, PsetArrays, Quadtree, goal_array, rng_state
 from .base import Planner, Run
 from .problem import Problem
 from .result import PlanResult, Tree
@@ -93,10 +92,9 @@ class MotionPrimitiveRRT(Planner):
 
         max_iterations, keep_going = run.max_iterations, run.keep_going
         pset, goal = problem.primitives, problem.goal
-        state = _TreeState(problem.start, len(pset), max_iterations)
         index = problem.world.collision_index(problem.margin)
+        state = _TreeState(problem.start, len(pset), max_iterations, index.bounds)
         arrays = PsetArrays.of(pset)
-        state.place(index.bounds)
         goal_arr = goal_array(goal)
         counters = np.zeros(kernels.N_COUNTERS, dtype=np.int64)
         counters[kernels.C_NODES] = 1
@@ -126,77 +124,57 @@ class MotionPrimitiveRRT(Planner):
 
 
 class _TreeState:
-    """The tree, the nearest-node quadtree and the duplicate table, as growable flat arrays."""
+    """The tree (growable per-node arrays), the nearest-node quadtree and the duplicate table."""
 
-    def __init__(self, root: np.ndarray, n_primitives: int, max_iterations: int) -> None:
+    def __init__(self, root: np.ndarray, n_primitives: int, max_iterations: int, bounds: np.ndarray) -> None:
         from .._core import kernels
 
-        cap = min(max_iterations + 1, 4096)
-        self.poses = np.zeros((cap, 3))
-        self.parents = np.full(cap, -1, dtype=np.int64)
-        self.prims = np.full(cap, -1, dtype=np.int64)
-        self.costs = np.zeros(cap)
-        self.used = np.zeros((cap, n_primitives), dtype=np.bool_)
-        self.free = np.zeros((cap, n_primitives), dtype=np.bool_)
-        self.checked = np.zeros(cap, dtype=np.bool_)
-        # int32 halves the memory the nearest-node search walks through at a million nodes.
-        self.qt_next = np.full(cap, -1, dtype=np.int32)
-        self.qt_prev = np.full(cap, -1, dtype=np.int32)
-        self.qt_leaf = np.full(cap, -1, dtype=np.int32)
-        self.table = np.full(_table_size(cap), -1, dtype=np.int64)
-        # Quadtree depth from the budget: about 4 nodes a leaf when the budget is spent. The
-        # depth changes speed only, never the answer (the search is exact).
-        depth = int(min(10, max(2, math.ceil(math.log(max(max_iterations, 16) / 4.0, 4)))))
-        self.qt = np.zeros(kernels.QT_SIZE)
-        self.qt_counts = np.zeros(((1 << (2 * (depth + 1))) - 1) // 3, dtype=np.int32)
-        self.qt_head = np.full(1 << (2 * depth), -1, dtype=np.int32)
-        self.qt_stack = np.zeros((4 * depth + 8, 3), dtype=np.int64)
-        self.qt_stack_d = np.zeros(4 * depth + 8)
-        self._depth = depth
-        self.poses[0] = root
-
-    def place(self, bounds: np.ndarray) -> None:
-        """Set the quadtree over ``bounds`` and insert the root."""
-        from .._core import kernels
-
-        width, height = bounds[1] - bounds[0], bounds[3] - bounds[2]
-        levels = 2.0 ** -np.arange(kernels.QT_LEVELS)
-        self.qt[:] = [bounds[0], bounds[2], width, height, self._depth, *(width * levels), *(height * levels)]
-        kernels.qt_insert(0, self.poses[0, 0], self.poses[0, 1], self.qt, self.qt_counts, self.qt_head,
-                          self.qt_next, self.qt_prev, self.qt_leaf)  # fmt: skip
-        kernels.hash_find_or_add(
-            self.poses[0, 0], self.poses[0, 1], self.poses[0, 2], 0, self.table, self.poses
+        self.nodes = NodeArrays(
+            {
+                "poses": ((3,), np.float64, 0.0),
+                "parents": ((), np.int64, -1),
+                "prims": ((), np.int64, -1),
+                "costs": ((), np.float64, 0.0),
+                "used": ((n_primitives,), np.bool_, False),
+                "free": ((n_primitives,), np.bool_, False),
+                "checked": ((), np.bool_, False),
+                **QUADTREE_NODE_SPEC,
+            },
+            min(max_iterations + 1, 4096),
         )
+        self.quad = Quadtree(bounds, Quadtree.depth_for_budget(max_iterations))
+        self.table = np.full(_table_size(self.nodes.capacity), -1, dtype=np.int64)
+        nodes = self.nodes
+        nodes.poses[0] = root
+        self.quad.insert(0, root[0], root[1], nodes)
+        kernels.hash_find_or_add(root[0], root[1], root[2], 0, self.table, nodes.poses)
 
     def reserve(self, n: int, n_nodes: int) -> None:
         """Make room for ``n`` nodes in every per-node array; ``n_nodes`` are in use."""
         from .._core import kernels
 
-        cap = len(self.poses)
-        if n <= cap:
-            return
-        new_cap = max(n, 2 * cap)
-        for name, fill in (("poses", 0.0), ("parents", -1), ("prims", -1), ("costs", 0.0), ("used", False),
-                           ("free", False), ("checked", False), ("qt_next", -1), ("qt_prev", -1),
-                           ("qt_leaf", -1)):  # fmt: skip
-            old = getattr(self, name)
-            grown = np.full((new_cap, *old.shape[1:]), fill, dtype=old.dtype)
-            grown[:cap] = old
-            setattr(self, name, grown)
-        if len(self.table) < _table_size(new_cap):
-            self.table = np.full(_table_size(new_cap), -1, dtype=np.int64)
-            kernels.hash_rebuild(self.table, self.poses, n_nodes)
+        if self.nodes.reserve(n) and len(self.table) < _table_size(self.nodes.capacity):
+            self.table = np.full(_table_size(self.nodes.capacity), -1, dtype=np.int64)
+            kernels.hash_rebuild(self.table, self.nodes.poses, n_nodes)
 
     def arrays(self) -> tuple:
+        n = self.nodes
         return (
-            self.poses, self.parents, self.prims, self.costs, self.used, self.free, self.checked,
-            self.qt, self.qt_counts, self.qt_head, self.qt_next, self.qt_prev, self.qt_leaf, self.qt_stack,
-            self.qt_stack_d, self.table,
-        )  # fmt: skip
+            n.poses,
+            n.parents,
+            n.prims,
+            n.costs,
+            n.used,
+            n.free,
+            n.checked,
+            *self.quad.arrays(n),
+            self.table,
+        )
 
-    def freeze(self, n: int = 1) -> Tree:
+    def freeze(self, n: int) -> Tree:
+        nodes = self.nodes
         return Tree(
-            self.poses[:n].copy(), self.parents[:n].copy(), self.prims[:n].copy(), self.costs[:n].copy()
+            nodes.poses[:n].copy(), nodes.parents[:n].copy(), nodes.prims[:n].copy(), nodes.costs[:n].copy()
         )
 
 

@@ -65,8 +65,9 @@ def render_cost_traces(
         y = np.append(trace.costs, trace.costs[-1])
         ax.step(x, y, where="post", color=color, lw=1.8, label=f"{label}: {trace.costs[-1]:.2f}")
         ax.plot(trace.times[:1], trace.costs[:1], "o", color=color, ms=4)
-    for label, cost in (references or {}).items():
-        ax.axhline(cost, color="0.3", ls="--", lw=1.2, label=f"{label}: {cost:.2f}")
+    for k, (label, cost) in enumerate((references or {}).items()):
+        ls = ("--", ":", "-.")[k % 3]  # told apart by their dashes
+        ax.axhline(cost, color="0.3", ls=ls, lw=1.2, label=f"{label}: {cost:.2f}")
     ax.set_xscale("log")
     ax.set_xlim(max(first * 0.8, 1e-5), end)
     ax.set_xlabel("time (s)")
