@@ -14,7 +14,7 @@ def finite_float(value: object, what: str, *, error: type[Exception] = InvalidIn
     """Return ``value`` as a finite float, or raise naming ``what``."""
     try:
         number = float(value)  # type: ignore[arg-type]
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):  # OverflowError: an int beyond the float range
         raise error(f"{what} must be a number, got {value!r}") from None
     if not math.isfinite(number):
         raise error(f"{what} must be finite, got {value!r}")
@@ -42,7 +42,7 @@ def finite_array(
     """
     try:
         arr = np.array(value, dtype=np.float64)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise error(f"{what} must be numbers, got {value!r}") from None
     expected = "(" + ", ".join("N" if n is None else str(n) for n in shape) + ")"
     if arr.ndim != len(shape) or any(

@@ -1,5 +1,8 @@
 """Motion primitives, primitive sets, their generators, the built-in library and file I/O."""
 
+import os
+
+from ..errors import PrimitiveError
 from .files import load_primitive_set, save_primitive_set
 from .generators import car_set, turtle_set
 from .library import BUILTIN_SETS, builtin_set
@@ -20,12 +23,22 @@ __all__ = [
 ]
 
 
-def resolve_primitive_set(spec: "str | PrimitiveSet") -> PrimitiveSet:
-    """A built-in name or a file path (``.yaml``/``.yml``), or a set passed through."""
-    import os
+def resolve_primitive_set(spec: "str | os.PathLike[str] | PrimitiveSet") -> PrimitiveSet:
+    """A built-in name or a file path (``.yaml``/``.yml``), or a set passed through.
 
+    Raises
+    ------
+    mprrt.errors.PrimitiveError
+        If ``spec`` is none of these (the message lists the built-in names), or the file is
+        missing or malformed.
+    """
     if isinstance(spec, PrimitiveSet):
         return spec
+    if not isinstance(spec, (str, os.PathLike)) or not isinstance(os.fspath(spec), str):
+        raise PrimitiveError(
+            "primitives must be a built-in set name, a .yaml file path (str or os.PathLike) or a "
+            f"PrimitiveSet, got {type(spec).__name__}"
+        )
     text = os.fspath(spec)
     if text.upper() in BUILTIN_SETS:
         return builtin_set(text)

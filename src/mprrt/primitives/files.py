@@ -12,20 +12,22 @@ The format (see the README)::
       - {name: wiggle, kind: sampled, samples: [[0.5, 0.1, 0.2], [1.0, 0.0, 0.0]]}
 
 ``cost`` is optional everywhere (defaults: the length for arcs and sampled motions,
-``length + |turn| / pi`` for turn-then-straight).
+``length + |turn| / pi`` for turn-then-straight). Numbers must be numbers: ``true`` is not 1,
+and ``direction`` is the integer 1 or -1. The limits of :mod:`mprrt.primitives.primitive`
+apply (samples per primitive, curvature, turn), checked before anything is allocated.
 """
 
 from __future__ import annotations
 
 import math
+import numbers
 import os
-from pathlib import Path
 
 import yaml
 
 from .._atomic import atomic_write_text
 from .._checks import finite_float
-from .._yamlfile import read_yaml
+from .._yamlfile import input_path, read_yaml, short_repr
 from ..errors import PrimitiveError
 from .primitive import DEFAULT_SPACING, MotionPrimitive
 from .primitive_set import PrimitiveSet
@@ -75,14 +77,39 @@ _KNOWN = {
 }
 
 
+def _number(value: object, what: str) -> float:
+    """A finite number from a file; ``true`` is refused, though Python would take it for 1."""
+    if not isinstance(value, numbers.Real) or isinstance(value, bool):
+        hint = ""
+        if isinstance(value, str) and "e" in value.lower():
+            try:
+                float(value)
+                hint = " (YAML reads an exponent without a sign as text: write 1.0e+5, not 1.0e5)"
+            except ValueError:
+                pass
+        raise PrimitiveError(f"{what} must be a number, got {short_repr(value)}{hint}")
+    return finite_float(value, what, error=PrimitiveError)
+
+
+def _no_bools(value: object, what: str) -> None:
+    """Refuse ``true``/``false`` among numbers (samples): numpy would read them as 1.0 and 0.0."""
+    stack = [value]
+    while stack:
+        v = stack.pop()
+        if isinstance(v, bool):
+            raise PrimitiveError(f"{what} must be numbers, got the boolean {v!r}")
+        if isinstance(v, (list, tuple)):
+            stack.extend(v)
+
+
 def primitive_from_dict(entry: object, where: str, *, spacing: float = DEFAULT_SPACING) -> MotionPrimitive:
     """Build one primitive from its file description; ``where`` prefixes every error message."""
     if not isinstance(entry, dict):
-        raise PrimitiveError(f"{where}: expected a mapping with name and kind, got {entry!r}")
+        raise PrimitiveError(f"{where}: expected a mapping with name and kind, got {short_repr(entry)}")
     kind = entry.get("kind")
-    if kind not in _KNOWN:
-        raise PrimitiveError(f"{where}: field 'kind' must be one of {sorted(_KNOWN)}, got {kind!r}")
-    unknown = sorted(set(entry) - _KNOWN[kind])
+    if not isinstance(kind, str) or kind not in _KNOWN:
+        raise PrimitiveError(f"{where}: field 'kind' must be one of {sorted(_KNOWN)}, got {short_repr(kind)}")
+    unknown = sorted(k if isinstance(k, str) else repr(k) for k in set(entry) - _KNOWN[kind])
     if unknown:
         raise PrimitiveError(f"{where}: unknown field(s) {unknown} for kind {kind!r}")
     name = str(entry.get("name", where))
@@ -90,11 +117,13 @@ def primitive_from_dict(entry: object, where: str, *, spacing: float = DEFAULT_S
     def number(field: str) -> float:
         if field not in entry:
             raise PrimitiveError(f"{where}: missing field {field!r}")
-        return finite_float(entry[field], f"{where}: field {field!r}", error=PrimitiveError)
+        return _number(entry[field], f"{where}: field {field!r}")
 
     direction = entry.get("direction", 1)
-    if direction not in (1, -1):
-        raise PrimitiveError(f"{where}: field 'direction' must be 1 or -1, got {direction!r}")
+    if isinstance(direction, bool) or direction not in (1, -1) or not isinstance(direction, int):
+        raise PrimitiveError(
+            f"{where}: field 'direction' must be the integer 1 or -1, got {short_repr(direction)}"
+        )
     cost = number("cost") if "cost" in entry else None
     try:
         if kind == "arc":
@@ -116,6 +145,7 @@ def primitive_from_dict(entry: object, where: str, *, spacing: float = DEFAULT_S
             )
         if "samples" not in entry:
             raise PrimitiveError(f"{where}: missing field 'samples'")
+        _no_bools(entry["samples"], f"{where}: field 'samples'")
         return MotionPrimitive.sampled(
             name, entry["samples"], cost=cost, direction=int(direction), spacing=spacing
         )
@@ -133,8 +163,7 @@ def primitive_set_from_dict(doc: object, source: str, default_name: str = "custo
         raise PrimitiveError(f"{source}: field 'primitives' must be a list of primitives")
     if not entries:
         raise PrimitiveError(f"{source}: field 'primitives' is empty: give at least one primitive")
-    spacing = doc.get("spacing", DEFAULT_SPACING)
-    spacing = finite_float(spacing, f"{source}: field 'spacing'", error=PrimitiveError)
+    spacing = _number(doc.get("spacing", DEFAULT_SPACING), f"{source}: field 'spacing'")
     if spacing <= 0:
         raise PrimitiveError(f"{source}: field 'spacing' must be greater than 0, got {spacing}")
     prims = [
@@ -152,9 +181,11 @@ def load_primitive_set(path: str | os.PathLike) -> PrimitiveSet:
     Raises
     ------
     PrimitiveError
-        If the file is missing or malformed; the message names the file and the field.
+        If ``path`` is not a path, or the file is missing or malformed (not UTF-8, not YAML, a
+        limit of :mod:`mprrt._yamlfile` or :mod:`mprrt.primitives.primitive` exceeded, a
+        field wrong); the message names the file and the field.
     """
-    p = Path(path)
+    p = input_path(path, "primitive file", PrimitiveError)
     doc = read_yaml(p, "primitive file", PrimitiveError)
     return primitive_set_from_dict(doc, str(p), default_name=p.stem)
 

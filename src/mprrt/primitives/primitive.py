@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import itertools
 import math
 from dataclasses import dataclass, field
 
@@ -12,12 +11,36 @@ from .._checks import finite_array, finite_float
 from ..errors import PrimitiveError
 from ..se2 import wrap_angle
 
-__all__ = ["DEFAULT_SPACING", "MotionPrimitive"]
+__all__ = [
+    "DEFAULT_SPACING",
+    "MAX_COST",
+    "MAX_CURVATURE",
+    "MAX_LENGTH",
+    "MAX_SAMPLES_PER_PRIMITIVE",
+    "MAX_TURN",
+    "MotionPrimitive",
+]
 
 #: Largest distance between consecutive samples' positions, in map units.
 DEFAULT_SPACING = 0.05
 #: Largest heading change between consecutive samples of an in-place turn, in radians.
 DEFAULT_TURN_SPACING = math.radians(5.0)
+
+# Limits, checked before any sample array is allocated, so that a hostile file fails at once with
+# a message instead of asking for terabytes (length 1e12, spacing 1e-12) or hanging.
+#: Most samples one primitive may have (its length over the spacing, plus its turn over 5 deg).
+MAX_SAMPLES_PER_PRIMITIVE = 100_000
+#: Largest |curvature| of an arc: a radius under 1e-6 map units is below the path file's
+#: tolerance (1e-6), so such an arc cannot be told from a turn in place (use turn_then_straight).
+MAX_CURVATURE = 1e6
+#: Largest heading change of one primitive, radians (|curvature| * length, or |turn|): beyond it
+#: the heading k s loses digits (an ulp of 1e11 is 1.5e-5 rad), and samples computed by the
+#: planner and by the validator disagree. At 1e6 rad it is 1e-10 rad, far below the 1e-6 tolerance.
+MAX_TURN = 1e6
+#: Longest primitive, and largest cost, accepted: sums over millions of them, and the margin of
+#: half a step, stay far inside the float range (costs of 1e308 overflowed to inf).
+MAX_LENGTH = 1e9
+MAX_COST = 1e12
 
 KINDS = ("arc", "turn_then_straight", "sampled")
 
@@ -91,11 +114,14 @@ class MotionPrimitive:
         cost = finite_float(self.cost, f"primitive {self.name!r} cost", error=PrimitiveError)
         if cost <= 0.0:
             raise PrimitiveError(f"primitive {self.name!r} cost must be greater than 0, got {self.cost!r}")
+        if cost > MAX_COST:
+            raise PrimitiveError(
+                f"primitive {self.name!r} cost {cost:g} is more than the limit of {MAX_COST:g}"
+            )
         object.__setattr__(self, "cost", cost)
         if not (0.0 <= self.step < np.inf):
             raise PrimitiveError(f"primitive {self.name!r} step must be a finite length >= 0")
-        if self.direction not in (1, -1):
-            raise PrimitiveError(f"primitive {self.name!r} direction must be 1 or -1, got {self.direction!r}")
+        object.__setattr__(self, "direction", _direction(self.direction, self.name))
 
     # --- constructors -------------------------------------------------------------------------
 
@@ -116,9 +142,10 @@ class MotionPrimitive:
         ----------
         name : str
         curvature : float
-            Signed curvature 1/radius; positive turns left when driving forward.
+            Signed curvature 1/radius; positive turns left when driving forward. At most
+            :data:`MAX_CURVATURE` in size, and ``|curvature| * length`` at most :data:`MAX_TURN`.
         length : float
-            Arc length driven, > 0.
+            Arc length driven, > 0; at most :data:`MAX_SAMPLES_PER_PRIMITIVE` ``* spacing``.
         direction : {1, -1}
             Forward or reverse.
         cost : float, optional
@@ -133,9 +160,20 @@ class MotionPrimitive:
         [1.0, 1.0, 1.570796]
         """
         k = finite_float(curvature, f"primitive {name!r} curvature", error=PrimitiveError)
-        length = _positive(length, f"primitive {name!r} length")
+        length = _length(_positive(length, f"primitive {name!r} length"), name)
         spacing = _positive(spacing, "sample spacing")
-        n = max(1, math.ceil(length / spacing - 1e-9))
+        direction = _direction(direction, name)
+        if abs(k) > MAX_CURVATURE:
+            raise PrimitiveError(
+                f"primitive {name!r}: curvature {k:g} is beyond +-{MAX_CURVATURE:g} (a radius under "
+                f"{1 / MAX_CURVATURE:g} map units): turn in place with kind turn_then_straight instead"
+            )
+        if abs(k) * length > MAX_TURN:
+            raise PrimitiveError(
+                f"primitive {name!r}: turns by {abs(k) * length:g} rad (|curvature| * length), more "
+                f"than the limit of {MAX_TURN:g} rad"
+            )
+        n = _sample_count(length / spacing, name, f"length {length:g} at spacing {spacing:g}")
         s = direction * length * np.arange(1, n + 1) / n
         return cls(
             name=name,
@@ -166,9 +204,11 @@ class MotionPrimitive:
         ----------
         name : str
         turn : float
-            Signed in-place rotation, radians; positive is counter-clockwise.
+            Signed in-place rotation, radians; positive is counter-clockwise; at most
+            :data:`MAX_TURN` in size.
         length : float
-            Straight distance after the turn, >= 0 (0 gives a pure in-place turn).
+            Straight distance after the turn, >= 0 (0 gives a pure in-place turn). The turn's
+            and the straight's samples together are at most :data:`MAX_SAMPLES_PER_PRIMITIVE`.
         direction : {1, -1}
             Drive the straight forward or in reverse.
         cost : float, optional
@@ -186,8 +226,18 @@ class MotionPrimitive:
         length = finite_float(length, f"primitive {name!r} length", error=PrimitiveError)
         if length < 0:
             raise PrimitiveError(f"primitive {name!r} length must be >= 0, got {length!r}")
+        _length(length, name)
         spacing = _positive(spacing, "sample spacing")
         turn_spacing = _positive(turn_spacing, "turn sample spacing")
+        direction = _direction(direction, name)
+        if abs(turn) > MAX_TURN:
+            raise PrimitiveError(f"primitive {name!r}: turn {turn:g} rad is beyond +-{MAX_TURN:g} rad")
+        _sample_count(
+            abs(turn) / turn_spacing + length / spacing,
+            name,
+            f"turn {turn:g} rad at {math.degrees(turn_spacing):g} deg a sample and length {length:g} "
+            f"at spacing {spacing:g}",
+        )
         parts = []
         step = 0.0  # turning in place moves the centre nowhere
         if turn != 0.0:
@@ -227,7 +277,8 @@ class MotionPrimitive:
         ----------
         name : str
         samples : array_like, shape (S, 3)
-            Local poses after the origin (the origin itself must not be included).
+            Local poses after the origin (the origin itself must not be included); with the
+            gaps filled in, at most :data:`MAX_SAMPLES_PER_PRIMITIVE`.
         cost : float, optional
             Defaults to the translation length.
         direction : {1, -1}
@@ -237,10 +288,14 @@ class MotionPrimitive:
         pts = finite_array(samples, f"primitive {name!r} samples", (None, 3), error=PrimitiveError)
         if len(pts) == 0:
             raise PrimitiveError(f"primitive {name!r} has no samples")
-        pts = _densify(pts, _positive(spacing, "sample spacing"))
+        direction = _direction(direction, name)
+        if np.abs(pts[:, 2]).max() > MAX_TURN:
+            raise PrimitiveError(f"primitive {name!r}: sample headings must be within +-{MAX_TURN:g} rad")
+        pts = _densify(pts, _positive(spacing, "sample spacing"), name)
         steps = np.diff(np.vstack([np.zeros((1, 3)), pts])[:, :2], axis=0)
         gaps = np.hypot(steps[:, 0], steps[:, 1])  # straight between samples: chord = motion
-        length = float(gaps.sum())
+        with np.errstate(over="ignore"):  # gaps of 1e308 at a spacing as wide: inf, refused
+            length = _length(float(gaps.sum()), name)
         return cls(
             name=name,
             kind="sampled",
@@ -279,15 +334,48 @@ def _positive(value: object, what: str) -> float:
     return number
 
 
-def _densify(samples: np.ndarray, spacing: float) -> np.ndarray:
+def _direction(direction: object, name: str) -> int:
+    # A bool is an int in Python (True == 1): refuse it, as a file's "direction: true" is a mistake.
+    if isinstance(direction, (bool, np.bool_)) or not isinstance(direction, (int, np.integer)):
+        raise PrimitiveError(f"primitive {name!r} direction must be the integer 1 or -1, got {direction!r}")
+    if direction not in (1, -1):
+        raise PrimitiveError(f"primitive {name!r} direction must be 1 or -1, got {direction!r}")
+    return int(direction)
+
+
+def _length(length: float, name: str) -> float:
+    if length > MAX_LENGTH:
+        raise PrimitiveError(f"primitive {name!r} length {length:g} is more than the limit of {MAX_LENGTH:g}")
+    return length
+
+
+def _sample_count(count: float, name: str, what: str) -> int:
+    """``ceil(count)`` samples (at least 1), refused beyond :data:`MAX_SAMPLES_PER_PRIMITIVE`."""
+    if not count <= MAX_SAMPLES_PER_PRIMITIVE:  # also catches an overflow to inf
+        raise PrimitiveError(
+            f"primitive {name!r}: {what} needs {count:.3g} samples, more than the limit of "
+            f"{MAX_SAMPLES_PER_PRIMITIVE} (MAX_SAMPLES_PER_PRIMITIVE): shorten it or raise the spacing"
+        )
+    return max(1, math.ceil(count - 1e-9))
+
+
+def _densify(samples: np.ndarray, spacing: float, name: str) -> np.ndarray:
     """Insert linearly interpolated poses wherever consecutive positions are too far apart."""
     full = np.vstack([np.zeros((1, 3)), samples])
-    out = []
-    for a, b in itertools.pairwise(full):
-        gap = math.hypot(b[0] - a[0], b[1] - a[1])
-        n = max(1, math.ceil(gap / spacing - 1e-9))
-        dyaw = float(wrap_angle(b[2] - a[2]))
-        for i in range(1, n + 1):
-            t = i / n
-            out.append([a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]), a[2] + t * dyaw])
-    return np.array(out)
+    a, b = full[:-1], full[1:]
+    with np.errstate(over="ignore"):  # positions 1e308 apart: an infinite gap, refused below
+        gaps = np.hypot(b[:, 0] - a[:, 0], b[:, 1] - a[:, 1])
+        per_gap = gaps / spacing
+        per_gap = np.where(per_gap <= MAX_SAMPLES_PER_PRIMITIVE, per_gap, np.inf)  # no ceil of 1e300
+        n = np.maximum(1.0, np.ceil(per_gap - 1e-9))
+        count = float(n.sum()) if np.isfinite(n.sum()) else float(gaps.sum() / spacing)
+        _sample_count(count, name, f"samples {gaps.sum():.3g} apart in all at spacing {spacing:g}")
+    n = n.astype(np.int64)
+    seg = np.repeat(np.arange(len(a)), n)  # the gap each output pose fills
+    t = (np.arange(len(seg)) - np.repeat(np.cumsum(n) - n, n) + 1) / n[seg]
+    dyaw = wrap_angle(b[:, 2] - a[:, 2])
+    a, b = a[seg], b[seg]
+    return np.stack(
+        [a[:, 0] + t * (b[:, 0] - a[:, 0]), a[:, 1] + t * (b[:, 1] - a[:, 1]), a[:, 2] + t * dyaw[seg]],
+        axis=-1,
+    )

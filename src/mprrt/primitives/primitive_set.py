@@ -10,7 +10,11 @@ from ..errors import PrimitiveError
 from ..se2 import compose
 from .primitive import MotionPrimitive
 
-__all__ = ["PrimitiveSet"]
+__all__ = ["MAX_SET_SAMPLES", "PrimitiveSet"]
+
+#: Most rows of the padded sample array (primitives x the longest one's samples), 24 MB: the
+#: planners apply every row at each node, and one long primitive pads all the others to its length.
+MAX_SET_SAMPLES = 1_000_000
 
 
 class PrimitiveSet(Sequence[MotionPrimitive]):
@@ -19,7 +23,8 @@ class PrimitiveSet(Sequence[MotionPrimitive]):
     Parameters
     ----------
     primitives : iterable of MotionPrimitive
-        At least one; names must be unique.
+        At least one; names must be unique; the number of primitives times the longest one's
+        sample count at most :data:`MAX_SET_SAMPLES`.
     name : str
         Label shown in figures and path files.
 
@@ -68,6 +73,12 @@ class PrimitiveSet(Sequence[MotionPrimitive]):
         self.name = str(name)
         self._primitives = prims
         n_max = max(len(p.samples) for p in prims)
+        if len(prims) * n_max > MAX_SET_SAMPLES:
+            longest = max(prims, key=lambda p: len(p.samples))
+            raise PrimitiveError(
+                f"primitive set {name!r}: {len(prims)} primitives padded to {n_max} samples (those of "
+                f"{longest.name!r}) is more than the limit of {MAX_SET_SAMPLES} (MAX_SET_SAMPLES)"
+            )
         samples = np.empty((len(prims), n_max, 3))
         for i, p in enumerate(prims):
             samples[i, : len(p.samples)] = p.samples
