@@ -76,6 +76,7 @@ class DistanceHeuristic:
         centres = np.column_stack([gx.ravel(), gy.ravel()])
         half_diag = 0.5 * math.sqrt(2.0) * cell
         need = problem.robot_radius - half_diag
+        # Both fail closed: a clearance that cannot be computed makes a cell blocked, never free.
         if need > 0:  # the compiled edge grid answers exactly what numpy would, much faster
             free = world.collision_index(need).is_clear(centres)
         else:

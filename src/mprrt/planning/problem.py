@@ -12,6 +12,7 @@ from ..errors import InvalidInputError
 from ..primitives import PrimitiveSet
 from ..se2 import wrap_angle
 from ..world import World
+from ..world.world import COORDINATE_LIMIT, REACH_FACTOR
 
 __all__ = ["DEFAULT_HEADING_TOLERANCE", "Goal", "Problem"]
 
@@ -27,7 +28,7 @@ class Goal:
     ----------
     position : array_like, shape (2,)
     tolerance : float
-        Radius of the goal disc, > 0.
+        Radius of the goal disc, > 0 and at most 1e16 (so that its square is finite).
     yaw : float, optional
         Goal heading in radians.
     yaw_tolerance : float, optional
@@ -47,7 +48,10 @@ class Goal:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "position", finite_array(self.position, "goal position", (2,)))
-        object.__setattr__(self, "tolerance", positive_float(self.tolerance, "goal tolerance"))
+        tolerance = positive_float(self.tolerance, "goal tolerance")
+        if tolerance > COORDINATE_LIMIT:
+            raise InvalidInputError(f"goal tolerance must be at most {COORDINATE_LIMIT:g}, got {tolerance:g}")
+        object.__setattr__(self, "tolerance", tolerance)
         if self.yaw is None:
             if self.yaw_tolerance is not None:
                 raise InvalidInputError("a heading tolerance needs a goal heading (give the goal as x,y,yaw)")
@@ -109,13 +113,15 @@ class Problem:
         Start pose ``[x, y, yaw]``.
     goal : Goal or array_like, shape (2,) or (3,)
     robot_radius : float
-        Radius of the robot's disc, > 0.
+        Radius of the robot's disc, > 0 and at most 1e3 times the map's extent (its larger
+        side), as for a wall's half-width; the goal's tolerance too.
 
     Raises
     ------
     InvalidInputError
-        For a NaN or infinite number, or a radius or tolerance that is not positive. A start or
-        goal in collision is not an error: planners report it as a status.
+        For a NaN or infinite number, a radius or tolerance that is not positive, or one too
+        large (see above). A start or goal in collision or outside the bounds is not an error:
+        planners report it as a status.
 
     Examples
     --------
@@ -145,6 +151,14 @@ class Problem:
         self.start = start_arr
         self.goal = goal if isinstance(goal, Goal) else Goal.from_array(goal)
         self.robot_radius = positive_float(robot_radius, "robot radius")
+        # Larger sizes mean nothing on the map, and a figure would try to draw them.
+        extent = max(world.extent)
+        for what, size in (("robot radius", self.robot_radius), ("goal tolerance", self.goal.tolerance)):
+            if size > REACH_FACTOR * extent:
+                raise InvalidInputError(
+                    f"{what} {size:g} is more than {REACH_FACTOR:g} times the map's extent "
+                    f"({extent:g}): at most {REACH_FACTOR * extent:g}"
+                )
 
     @property
     def margin(self) -> float:
@@ -174,7 +188,7 @@ class Problem:
                     f"{what} ({x:g}, {y:g}) is outside the map bounds {self.world.bounds.tolist()}",
                 )
             c = float(self.world.clearance(np.array([[x, y]]))[0])
-            if c < r:
+            if not c >= r:  # fails closed: a clearance that is NaN is a collision
                 return status, (
                     f"{what} ({x:g}, {y:g}) is in collision: clearance {c:.3f} is less than the "
                     f"robot radius {r:g}"

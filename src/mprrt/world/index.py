@@ -14,6 +14,8 @@ from dataclasses import dataclass
 import numpy as np
 import shapely
 
+from ..errors import InvalidInputError
+
 __all__ = ["CollisionIndex", "build_index"]
 
 # Keep the grid below this many cells; finer cells list fewer edges each.
@@ -135,7 +137,15 @@ def build_index(world, margin: float) -> CollisionIndex:
     Returns
     -------
     CollisionIndex
+
+    Raises
+    ------
+    mprrt.errors.InvalidInputError
+        If ``margin`` is NaN or infinite.
     """
+    margin = float(margin)
+    if not math.isfinite(margin):
+        raise InvalidInputError(f"collision index margin must be finite, got {margin!r}")
     x0, x1, y0, y1 = (float(v) for v in world.bounds)
     width, height = x1 - x0, y1 - y0
     # Cells as wide as the margin: a thin band of them near walls needs exact tests, and the
@@ -166,8 +176,11 @@ def build_index(world, margin: float) -> CollisionIndex:
         look = margin + _LOOKAHEAD + float(offsets.max()) + _SLACK
         rows, cols = tree.query(boxes, predicate="dwithin", distance=look)
         exact = shapely.distance(boxes[rows], geoms[cols]) - offsets[cols]
+        # Fail closed: a distance that is NaN or inf (an overflow; World's limits rule it out)
+        # lists the edge and drops the cell's bound, rather than passing the cell as clear.
+        exact = np.where(np.isfinite(exact), exact, -np.inf)
         np.minimum.at(edge_bound, rows, exact)
-        keep = exact < margin + _SLACK
+        keep = ~(exact >= margin + _SLACK)
         rows, cols = rows[keep], cols[keep]
     cell_start, cell_edges = _csr(rows, cols, n_cells)
 
@@ -200,7 +213,7 @@ def build_index(world, margin: float) -> CollisionIndex:
     # Clearance lower bound per cell: the nearer of the bounds and the edges found above.
     hi_x, hi_y = lo_x + cell, lo_y + cell
     clearance = np.minimum.reduce([lo_x - x0, x1 - hi_x, lo_y - y0, y1 - hi_y, edge_bound])
-    clearance[blocked] = -np.inf
+    clearance[blocked | np.isnan(clearance)] = -np.inf
 
     return CollisionIndex(
         margin=float(margin),

@@ -12,7 +12,26 @@ from .._checks import finite_array, positive_float
 from ..errors import MapFormatError
 from .geometry import point_segment_distance, points_in_polygons
 
-__all__ = ["Wall", "World"]
+__all__ = ["BOUNDS_LIMIT", "COORDINATE_LIMIT", "REACH_FACTOR", "Wall", "World"]
+
+#: Largest absolute value of a bound, map units.
+BOUNDS_LIMIT = 1e9
+#: Wall and polygon vertices, wall half-widths and the default start and goal must lie within
+#: this many times the map's extent (its larger side) of the bounds.
+REACH_FACTOR = 1e3
+#: Largest absolute value of any wall coordinate or half-width, whatever the map.
+COORDINATE_LIMIT = 1e16
+
+# Why these limits make every distance finite: |bounds| <= 1e9 gives an extent E <= 2e9, so
+# every coordinate is within 1e9 + 1e3 E <= 2.001e12 of 0 (and under 1e16 in any case) and
+# every half-width is under 1e16. Differences of coordinates are then under 2e16, their
+# squares (the squared lengths of the distance formulas) under 4e32 and the quartic terms of
+# the validator's arc-crossing test under 1e66: all far below float64's largest, 1.8e308, so
+# nothing overflows to inf, and no inf - inf or inf / inf can make a NaN that every comparison
+# would fail. (The checks count a NaN as a collision anyway.) Rounding grows with the
+# coordinates: a distance measured to an edge whose ends are 1e3 E away is off by a few
+# 1e-13 E at most, far below the 1e-9 slack of the checks for any map up to kilometres across
+# (at 1e6 E it would be a few 1e-10 E, as much as that slack on a small map).
 
 
 @dataclass(frozen=True, eq=False)
@@ -33,18 +52,28 @@ class Wall:
         pts = finite_array(self.points, "wall points", (None, 2), error=MapFormatError)
         if len(pts) < 2:
             raise MapFormatError(f"a wall needs at least 2 points, got {len(pts)}")
+        big = np.abs(pts) > COORDINATE_LIMIT
+        if big.any():
+            i = int(np.argwhere(big)[0, 0])
+            raise MapFormatError(
+                f"wall point {_xy(pts[i])} is too far out: coordinates must be at most "
+                f"{COORDINATE_LIMIT:g} in absolute value"
+            )
         pts.setflags(write=False)
         object.__setattr__(self, "points", pts)
-        object.__setattr__(
-            self,
-            "half_width",
-            positive_float(self.half_width, "wall half_width", error=MapFormatError),
-        )
+        hw = positive_float(self.half_width, "wall half_width", error=MapFormatError)
+        if hw > COORDINATE_LIMIT:
+            raise MapFormatError(f"wall half_width must be at most {COORDINATE_LIMIT:g}, got {hw:g}")
+        object.__setattr__(self, "half_width", hw)
 
     @property
     def segments(self) -> np.ndarray:
         """Rows ``[ax, ay, bx, by]``, shape (N - 1, 4)."""
         return np.hstack([self.points[:-1], self.points[1:]])
+
+
+def _xy(point: np.ndarray) -> str:
+    return "[" + ", ".join(f"{float(v):g}" for v in point) + "]"
 
 
 class World:
@@ -62,6 +91,16 @@ class World:
         Default start pose.
     goal : array_like, shape (2,) or (3,), optional
         Default goal position, optionally with a heading.
+
+    Raises
+    ------
+    MapFormatError
+        Naming the field and value at fault, for a malformed or out-of-range value. Numbers
+        have limits, so that no distance overflows (which would make the checks meaningless):
+        bounds at most ``BOUNDS_LIMIT`` (1e9) map units in absolute value; wall and polygon
+        vertices, wall half-widths, the start and the goal no more than ``REACH_FACTOR`` (1e3)
+        times the map's extent (its larger side) outside the bounds; wall coordinates and
+        half-widths at most ``COORDINATE_LIMIT`` (1e16) in absolute value.
 
     Examples
     --------
@@ -81,17 +120,30 @@ class World:
         goal: Sequence[float] | None = None,
     ) -> None:
         b = finite_array(bounds, "bounds", (4,), error=MapFormatError)
+        big = np.abs(b) > BOUNDS_LIMIT
+        if big.any():
+            raise MapFormatError(
+                f"bounds value {b[big][0]:g} is out of range: bounds must be at most {BOUNDS_LIMIT:g} "
+                f"map units in absolute value, got {_xy(b)}"
+            )
         if not (b[0] < b[1] and b[2] < b[3]):
             raise MapFormatError(f"bounds must be [xmin, xmax, ymin, ymax] with min < max, got {b.tolist()}")
         self.bounds = b
         self.name = str(name)
         self.walls = tuple(walls)
-        for w in self.walls:
+        for i, w in enumerate(self.walls):
             if not isinstance(w, Wall):
                 raise MapFormatError(f"walls must be Wall objects, got {w!r}")
+            self._check_reach(w.points, f"walls[{i}] point")
+            if w.half_width > self._reach:
+                raise MapFormatError(
+                    f"walls[{i}] half_width {w.half_width:g} is more than {REACH_FACTOR:g} times "
+                    f"the map's extent ({self._reach / REACH_FACTOR:g})"
+                )
         polys = []
         for i, poly in enumerate(polygons):
             pts = finite_array(poly, f"polygons[{i}]", (None, 2), error=MapFormatError)
+            self._check_reach(pts, f"polygons[{i}] vertex")
             if len(pts) > 1 and np.all(pts[0] == pts[-1]):
                 pts = pts[:-1]  # an explicitly closed ring
             if len(pts) < 3:
@@ -104,13 +156,36 @@ class World:
             polys.append(pts)
         self.polygons = tuple(polys)
         self.start = None if start is None else finite_array(start, "start", (3,), error=MapFormatError)
+        if self.start is not None:
+            self._check_reach(self.start[None, :2], "start position")
         self.goal = None
         if goal is not None:
             g = finite_array(goal, "goal", (None,), error=MapFormatError)
             if len(g) not in (2, 3):
                 raise MapFormatError(f"goal must be [x, y] or [x, y, heading], got {goal!r}")
+            self._check_reach(g[None, :2], "goal position")
             self.goal = g
         self._build_arrays()
+
+    @property
+    def _reach(self) -> float:
+        """How far outside the bounds coordinates may lie: ``REACH_FACTOR`` times the extent."""
+        b = self.bounds
+        return REACH_FACTOR * float(max(b[1] - b[0], b[3] - b[2]))
+
+    def _check_reach(self, pts: np.ndarray, what: str) -> None:
+        """Raise naming ``what`` if a point of ``pts`` (N, 2) lies too far outside the bounds."""
+        b, reach = self.bounds, self._reach
+        lo_x, hi_x, lo_y, hi_y = b[0] - reach, b[1] + reach, b[2] - reach, b[3] + reach
+        # Written so that a NaN would fail too (finite_array has already refused it).
+        ok = (pts[:, 0] >= lo_x) & (pts[:, 0] <= hi_x) & (pts[:, 1] >= lo_y) & (pts[:, 1] <= hi_y)
+        if not ok.all():
+            i = int(np.argmin(ok))
+            raise MapFormatError(
+                f"{what} {_xy(pts[i])} is more than {REACH_FACTOR:g} times the map's extent "
+                f"({reach / REACH_FACTOR:g}) outside the bounds: coordinates must lie within "
+                f"x [{lo_x:g}, {hi_x:g}], y [{lo_y:g}, {hi_y:g}]"
+            )
 
     def _build_arrays(self) -> None:
         segs = [w.segments for w in self.walls]
@@ -156,6 +231,7 @@ class World:
         Returns
         -------
         numpy.ndarray, shape (M,)
+            ``-inf`` where the distance cannot be computed (a NaN point): a collision.
         """
         pts = np.asarray(points, dtype=np.float64).reshape(-1, 2)
         return self._clearance(pts, self._edges, self._offsets)
@@ -175,19 +251,23 @@ class World:
         -------
         numpy.ndarray of bool, shape (M,)
         """
+        # Fails closed: a NaN margin is never met (and clearance() gives no NaN).
         return self.clearance(points) >= margin
 
     def _clearance(self, pts: np.ndarray, edges: np.ndarray, offsets: np.ndarray) -> np.ndarray:
         b = self.bounds
         clear = np.minimum.reduce([pts[:, 0] - b[0], b[1] - pts[:, 0], pts[:, 1] - b[2], b[3] - pts[:, 1]])
         if len(edges):
+            # NaN where a distance overflows; np.minimum and min keep a NaN, so it reaches the end.
             d = point_segment_distance(pts, edges) - offsets[None, :]
             clear = np.minimum(clear, d.min(axis=1))
         if len(self.polygon_starts):
-            # The inside test needs every edge of a polygon, culled or not.
+            # The inside test needs every edge of a polygon, culled or not; it says inside when
+            # it cannot tell.
             inside = points_in_polygons(pts, self.polygon_edges, self.polygon_starts)
             clear = np.where(inside, -np.abs(clear), clear)
-        return clear
+        # A clearance that could not be computed (a NaN point, an overflow) is a collision.
+        return np.where(np.isnan(clear), -np.inf, clear)
 
     def collision_index(self, margin: float):
         """The planner's edge grid for clearance queries at ``margin`` (built once, then cached).
