@@ -8,7 +8,7 @@ import pytest
 import mprrt
 from helpers import PAPER_SETS, plan_and_validate, problem_for, random_world
 from mprrt.errors import InvalidInputError
-from mprrt.planning import DistanceHeuristic, HybridAStar, Status
+from mprrt.planning import DistanceHeuristic, HybridAStar, Status, Termination
 from mprrt.primitives import MotionPrimitive, PrimitiveSet
 from mprrt.se2 import compose
 from mprrt.world import World
@@ -35,7 +35,7 @@ def test_lattice_solves_every_paper_configuration(map_name, set_name, request):
     problem = problem_for(request.getfixturevalue(map_name), set_name)
     result = plan_and_validate(problem, "lattice")
     if (map_name, set_name) == ("maze_large", "FIG1"):  # geometrically impossible (see test_planner)
-        assert result.status is Status.NOT_FOUND and "exhausted" in result.message
+        assert result.status is Status.NOT_FOUND and result.termination is Termination.EXHAUSTED
         return
     assert result.found
     _check_tree(result)
@@ -173,7 +173,7 @@ def test_unreachable_goal_exhausts_every_optimising_planner():
     )
     for planner in OPTIMISING:
         result = plan_and_validate(problem, planner, max_iterations=10**6)
-        assert result.status is Status.NOT_FOUND and "exhausted" in result.message
+        assert result.status is Status.NOT_FOUND and result.termination is Termination.EXHAUSTED
 
 
 @pytest.mark.parametrize("planner", OPTIMISING)

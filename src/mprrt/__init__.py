@@ -13,7 +13,18 @@ True
 """
 
 from .errors import InvalidInputError, MapFormatError, MprrtError, PrimitiveError
-from .planning import CostTrace, Goal, Path, PlanResult, PlanStats, Problem, Status, Tree, plan
+from .planning import (
+    CostTrace,
+    Goal,
+    Path,
+    PlanResult,
+    PlanStats,
+    Problem,
+    Status,
+    Termination,
+    Tree,
+    plan,
+)
 from .primitives import (
     BUILTIN_SETS,
     MotionPrimitive,
@@ -60,6 +71,7 @@ __all__ = [
     "PrimitiveSet",
     "Problem",
     "Status",
+    "Termination",
     "Tree",
     "ValidationReport",
     "Wall",

@@ -4,8 +4,9 @@ Layout (see the README for every field)::
 
     {"format": "mprrt-path/1", "map": ..., "robot_radius": 0.5, "start": [x, y, yaw],
      "goal": {"position": [x, y], "tolerance": 0.5, "yaw": null, "yaw_tolerance": null},
-     "status": "found", "reached_goal": true, "cost": c, "length": l,
-     "primitive_set": {"name": ..., "primitives": [{"name", "kind", ..., "end", "cost", "samples"}]},
+     "status": "found", "termination": "goal", "reached_goal": true, "cost": c, "length": l,
+     "primitive_set": {"name": ..., "spacing": 0.05,
+                       "primitives": [{"name", "kind", ..., "end", "cost", "samples"}]},
      "segments": [{"primitive": i, "start": [...], "end": [...]}], "poses": [[x, y, yaw], ...],
      "stats": {"planner": "rrt", "seed": 0, "iterations": n, "nodes": n, "time_s": t, ...}}
 """
@@ -13,16 +14,19 @@ Layout (see the README for every field)::
 from __future__ import annotations
 
 import json
+import math
 import os
 from pathlib import Path as FilePath
 
 import numpy as np
 
 from ._atomic import atomic_write_text
+from ._yamlfile import MAX_DEPTH, check_depth, input_path, read_text, short_repr
 from .errors import InvalidInputError
 from .planning import Path, PlanResult
 from .primitives import PrimitiveSet
 from .primitives.files import primitive_set_from_dict
+from .primitives.primitive import DEFAULT_SPACING
 
 __all__ = ["FORMAT", "path_document", "path_from_document", "read_path_file", "write_path_file"]
 
@@ -30,14 +34,21 @@ FORMAT = "mprrt-path/1"
 
 
 def primitive_set_document(pset: PrimitiveSet) -> dict:
-    """The ``primitive_set`` entry: every primitive's description, end pose and samples."""
+    """The ``primitive_set`` entry: the sample spacing, and every primitive's description, end
+    pose and samples.
+
+    ``spacing`` bounds the distance between consecutive samples (and so between the path's
+    poses): the default 0.05, or the set's longest step when it is sampled more coarsely. A
+    validator checks the samples against it, and rebuilding the set from its descriptions with
+    it gives the same samples.
+    """
     entries = []
     for p in pset:
         d = p.describe()
         d["end"] = p.end.tolist()
         d["samples"] = p.samples.tolist()
         entries.append(d)
-    return {"name": pset.name, "primitives": entries}
+    return {"name": pset.name, "spacing": max(DEFAULT_SPACING, float(pset.max_step)), "primitives": entries}
 
 
 def path_document(result: PlanResult, *, map_label: str, robot_radius: float, start: np.ndarray) -> dict:
@@ -54,9 +65,10 @@ def path_document(result: PlanResult, *, map_label: str, robot_radius: float, st
     Returns
     -------
     dict
-        JSON-ready; a result without a path has no segments and ``reached_goal`` false. An
-        anytime planner's result also has ``cost_trace``: lists ``time_s``, ``iteration`` and
-        ``cost``, one entry per improvement of the best path.
+        JSON-ready; a result without a path has no segments and ``reached_goal`` false.
+        ``termination`` says why the run ended (``goal``, ``time``, ``iterations``,
+        ``exhausted`` or ``converged``). An anytime planner's result also has ``cost_trace``:
+        lists ``time_s``, ``iteration`` and ``cost``, one entry per improvement of the best path.
     """
     path = result.path
     pset = path.primitive_set if path is not None else None
@@ -67,6 +79,7 @@ def path_document(result: PlanResult, *, map_label: str, robot_radius: float, st
         "start": np.asarray(start, dtype=float).tolist(),
         "goal": result.goal.to_dict(),
         "status": result.status.value,
+        "termination": None if result.termination is None else result.termination.value,
         "reached_goal": path is not None,
         "cost": path.cost if path is not None else None,
         "length": path.length if path is not None else None,
@@ -88,36 +101,88 @@ def write_path_file(doc: dict, out: str | os.PathLike) -> FilePath:
 def read_path_file(path: str | os.PathLike) -> dict:
     """Read a path file and check its format tag.
 
+    The file must be UTF-8 JSON in the strict sense: no ``NaN`` or ``Infinity``, every number
+    representable as a float, no key twice in an object, lists and objects nested at most
+    :data:`mprrt._yamlfile.MAX_DEPTH` deep (a valid file nests 6).
+
     Raises
     ------
     InvalidInputError
-        If the file is missing, not JSON, or not ``mprrt-path/1``.
+        If ``path`` is not a path, or the file is missing, not UTF-8, not such JSON, or not
+        ``mprrt-path/1``; the message names the file.
     """
-    p = FilePath(path)
+    p = input_path(path, "path file", InvalidInputError)
+    text = read_text(p, "path file", InvalidInputError)
     try:
-        doc = json.loads(p.read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise InvalidInputError(f"{p}: cannot read path file ({exc.strerror})") from None
+        doc = json.loads(
+            text,
+            parse_constant=_refuse_constant,
+            parse_float=_finite_float,
+            parse_int=_int,
+            object_pairs_hook=_unique_keys,
+        )
     except json.JSONDecodeError as exc:
         raise InvalidInputError(f"{p}: not valid JSON ({exc.msg} at line {exc.lineno})") from None
+    except ValueError as exc:  # from the number hooks, or an integer of over 4300 digits
+        raise InvalidInputError(f"{p}: not valid JSON ({exc})") from None
+    except RecursionError:
+        raise InvalidInputError(f"{p}: nested deeper than {MAX_DEPTH} levels") from None
+    check_depth(doc, str(p), InvalidInputError)
     if not isinstance(doc, dict) or doc.get("format") != FORMAT:
         got = doc.get("format") if isinstance(doc, dict) else type(doc).__name__
         raise InvalidInputError(f"{p}: field 'format' must be {FORMAT!r}, got {got!r}")
     return doc
 
 
+def _unique_keys(pairs: list[tuple[str, object]]) -> dict:
+    doc = dict(pairs)
+    if len(doc) < len(pairs):  # json.loads would keep the last of two equal keys without a word
+        seen: set[str] = set()
+        for key, _ in pairs:
+            if key in seen:
+                raise ValueError(f"duplicate key {short_repr(key)}")
+            seen.add(key)
+    return doc
+
+
+def _refuse_constant(name: str) -> float:
+    raise ValueError(f"{name} is not a JSON number")
+
+
+def _finite_float(text: str) -> float:
+    value = float(text)
+    if not math.isfinite(value):
+        raise ValueError(f"number {text[:40]} is out of the float range")
+    return value
+
+
+def _int(text: str) -> int:
+    value = int(text)
+    if abs(value) >= 2**1024:  # every number in the format is read as a float
+        raise ValueError(f"integer {text[:40]}... is out of the float range")
+    return value
+
+
 def path_from_document(doc: dict, source: str = "path file") -> Path | None:
     """Rebuild a :class:`Path` from a path document (``None`` if it holds no path).
 
     Analytic primitives are rebuilt from their descriptions; sampled ones from their samples.
+    A document that reached the goal with no segments (the start was in the goal) gives a
+    path of no primitives.
     """
     if not doc.get("segments"):
-        return None
+        if doc.get("reached_goal") is not True or not isinstance(doc.get("primitive_set"), dict):
+            return None
     pset = primitive_set_from_dict(doc.get("primitive_set"), f"{source}: primitive_set")
     try:
-        indices = [int(s["primitive"]) for s in doc["segments"]]
+        indices = [int(s["primitive"]) for s in doc.get("segments") or []]
         start = np.array(doc["start"], dtype=float)
-    except (KeyError, TypeError, ValueError) as exc:
+    except (
+        KeyError,
+        TypeError,
+        ValueError,
+        OverflowError,
+    ) as exc:  # int(inf), or an int past the float range
         raise InvalidInputError(f"{source}: malformed field 'segments' or 'start' ({exc})") from None
     if start.shape != (3,) or not np.all(np.isfinite(start)):
         raise InvalidInputError(f"{source}: field 'start' must be [x, y, yaw]")

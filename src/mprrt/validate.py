@@ -52,8 +52,11 @@ __all__ = ["FORMAT", "ValidationReport", "validate", "validate_document"]
 
 #: The path-file format tag :func:`validate_document` accepts.
 FORMAT = "mprrt-path/1"
-#: Largest allowed gap between consecutive positions of samples and poses in a path file.
+#: Largest allowed gap between consecutive positions of samples and poses in a path file that
+#: does not give its own ``primitive_set.spacing``.
 SPACING = 0.05
+#: Allowed values of a path file's ``termination``: why the planning run ended.
+TERMINATIONS = ("goal", "time", "iterations", "exhausted", "converged")
 #: Tolerance of the path-file consistency checks (poses, samples, ends), map units and radians.
 DOC_TOL = 1e-6
 #: Slack on the clearance, goal and spacing comparisons, for rounding.
@@ -105,6 +108,44 @@ class ValidationReport:
         """
         if not self.ok:
             raise InvalidInputError("invalid path: " + "; ".join(self.problems))
+
+    def summary(self, limit: int = 5) -> str:
+        """The first few problems on one line, and how many more there are.
+
+        A path that misses everywhere can hold a problem per sample (100,000 and more), too many
+        to print; the first ones name where it goes wrong, the count says how badly.
+
+        Parameters
+        ----------
+        limit : int, default 5
+            How many problems to spell out, at least 0.
+
+        Returns
+        -------
+        str
+            The first ``limit`` problems joined by ``"; "``, then ``"... and N more problems"``
+            if there are more; ``"no problems"`` for a valid path.
+
+        Raises
+        ------
+        mprrt.errors.InvalidInputError
+            If ``limit`` is not an integer >= 0.
+
+        Examples
+        --------
+        >>> report = ValidationReport(False, ("a", "b", "c"), 0.0, None)
+        >>> report.summary(limit=2)
+        'a; b; ... and 1 more problem'
+        """
+        if isinstance(limit, bool) or not isinstance(limit, int) or limit < 0:
+            raise InvalidInputError(f"summary limit must be an integer >= 0, got {limit!r}")
+        if not self.problems:
+            return "no problems"
+        shown = list(self.problems[:limit])
+        rest = len(self.problems) - len(shown)
+        if rest:
+            shown.append(f"... and {rest} more problem{'s' if rest > 1 else ''}")
+        return "; ".join(shown)
 
 
 # --------------------------------------------------------------------------------------------
@@ -264,18 +305,27 @@ def _check_prim(prim: _Prim, where: str) -> tuple[_Prim | None, str | None]:
 
 
 def _in_span(beta: np.ndarray, a0: np.ndarray, da: np.ndarray) -> np.ndarray:
-    """True where the polar angle ``beta`` lies on the arc swept from ``a0`` by ``da``."""
+    """True where the polar angle ``beta`` lies on the arc swept from ``a0`` by ``da``.
+
+    Also True where that cannot be told (a NaN): every caller then considers one more
+    candidate for the closest point, which can only lower the clearance (fails closed).
+    """
     sign = np.where(da < 0.0, -1.0, 1.0)
     t = np.mod((beta - a0) * sign, _TWO_PI)
-    return (t <= np.abs(da)) | (np.abs(da) >= _TWO_PI)
+    return ~(t > np.abs(da)) | (np.abs(da) >= _TWO_PI)
 
 
 def _point_segment(px, py, ax, ay, bx, by) -> np.ndarray:
-    """Distance from points to segments (zero-length segments are points)."""
+    """Distance from points to segments (zero-length segments are points).
+
+    NaN where it overflows: an infinite squared length would make ``t`` 0 (the distance to one
+    end, too large) or NaN, and the caller counts a NaN as a collision.
+    """
     dx, dy = bx - ax, by - ay
     ll = dx * dx + dy * dy
     t = np.clip(((px - ax) * dx + (py - ay) * dy) / np.where(ll > 0.0, ll, 1.0), 0.0, 1.0)
-    return np.hypot(px - (ax + t * dx), py - (ay + t * dy))
+    d = np.hypot(px - (ax + t * dx), py - (ay + t * dy))
+    return np.where(np.isfinite(ll) & np.isfinite(d), d, np.nan)
 
 
 def _arc_ends(cx, cy, r, a0, da) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -328,10 +378,13 @@ def _arc_segment(arcs: np.ndarray, edges: np.ndarray) -> np.ndarray:
     root = np.sqrt(np.maximum(disc, 0.0))
     for sign in (1.0, -1.0):
         t = (-qb + sign * root) / (2.0 * qa)
-        hit = proper & (disc >= 0.0) & (t >= 0.0) & (t <= 1.0)
+        # Written so that a NaN (an overflow) counts as a crossing: fails closed.
+        hit = proper & ~(disc < 0.0) & ~(t < 0.0) & ~(t > 1.0)
         hit &= _in_span(np.arctan2(ay + t * dy - cy, ax + t * dx - cx), a0, da)
         best = np.where(hit, 0.0, best)
-    return best
+    # An overflow anywhere above leaves the answer unknown: NaN, which the caller counts as a
+    # collision (World's coordinate limits keep every term here below 1e66).
+    return np.where(np.isfinite(best) & np.isfinite(qa) & np.isfinite(disc), best, np.nan)
 
 
 def _arc_extent(arc: np.ndarray) -> tuple[float, float, float, float]:
@@ -353,6 +406,13 @@ def _arc_extent(arc: np.ndarray) -> tuple[float, float, float, float]:
 
 # --------------------------------------------------------------------------------------------
 # The obstacles, as shapely geometries and as edge arrays
+
+
+def _closed(value: float, label: str) -> tuple[float, str]:
+    """A clearance that is not a number (an overflow) is a collision, ``-inf``, and says so."""
+    if math.isnan(value):
+        return -math.inf, f"{label} (distance not computable: overflow or NaN, counted as a collision)"
+    return float(value), label
 
 
 class _Obstacles:
@@ -391,15 +451,23 @@ class _Obstacles:
     def _bounds_term(self, xmin: float, xmax: float, ymin: float, ymax: float) -> tuple[float, str]:
         b = self.bounds
         terms = [
-            (xmin - b[0], "the bounds (x min)"),
-            (b[1] - xmax, "the bounds (x max)"),
-            (ymin - b[2], "the bounds (y min)"),
-            (b[3] - ymax, "the bounds (y max)"),
+            _closed(xmin - b[0], "the bounds (x min)"),
+            _closed(b[1] - xmax, "the bounds (x max)"),
+            _closed(ymin - b[2], "the bounds (y min)"),
+            _closed(b[3] - ymax, "the bounds (y max)"),
         ]
         return min(terms, key=lambda t: t[0])
 
     def clearance(self, motions: Sequence[_Motion]) -> list[tuple[float, str]]:
-        """Certified clearance of each motion and the name of what is nearest."""
+        """Certified clearance of each motion and the name of what is nearest.
+
+        Fails closed: a distance that is NaN or infinite (an overflow) is ``-inf``, a collision,
+        and its label says so.
+        """
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+            return self._clearance(motions)
+
+    def _clearance(self, motions: Sequence[_Motion]) -> list[tuple[float, str]]:
         out: list[tuple[float, str]] = []
         n_obs = len(self.geoms)
         lines = [(m, ln) for m, mo in enumerate(motions) for ln in mo.lines]
@@ -428,9 +496,13 @@ class _Obstacles:
                     arr[:, 1] + arr[:, 2] * np.sin(arr[:, 3]),
                 )
                 arc_d[inside, j] = 0.0
+        # No true distance is infinite: make overflows NaN, which argmin below picks first.
+        line_d = np.where(np.isfinite(line_d), line_d, np.nan)
+        arc_d = np.where(np.isfinite(arc_d), arc_d, np.nan)
         best: list[tuple[float, str]] = [(math.inf, "nothing")] * len(motions)
 
         def consider(m: int, value: float, label: str) -> None:
+            value, label = _closed(value, label)
             if value < best[m][0]:
                 best[m] = (value, label)
 
@@ -460,11 +532,11 @@ def _clearance_problems(
         return math.inf
     results = _Obstacles(world).clearance(motions)
     for motion, (value, label) in zip(motions, results, strict=True):
-        if not value >= radius - SLACK:
+        if not value >= radius - SLACK:  # a NaN fails too
             problems.append(
                 f"{motion.label}: clearance {value:.6g} to {label} is less than the robot radius {radius:g}"
             )
-    return float(min(v for v, _ in results))
+    return float(min(-math.inf if math.isnan(v) else v for v, _ in results))
 
 
 # --------------------------------------------------------------------------------------------
@@ -707,6 +779,8 @@ class _Fields:
 
 
 def _is_number(value: Any) -> bool:
+    if isinstance(value, numbers.Integral) and not isinstance(value, (bool, np.bool_)):
+        return abs(int(value)) < 2**1024  # a larger int has no float: isfinite() would raise
     return isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
 
 
@@ -715,7 +789,7 @@ def _short(value: Any) -> str:
     return text if len(text) <= 80 else text[:77] + "..."
 
 
-def _prim_from_entry(entry: Any, i: int, fields: _Fields) -> _Prim | None:
+def _prim_from_entry(entry: Any, i: int, fields: _Fields, spacing: float = SPACING) -> _Prim | None:
     """Parse and check one path-file primitive against its own ``end`` and ``samples``."""
     problems = fields.problems
     if not isinstance(entry, Mapping):
@@ -758,7 +832,7 @@ def _prim_from_entry(entry: Any, i: int, fields: _Fields) -> _Prim | None:
         return None
     assert curvature is not None and turn is not None and length is not None
     prim = _Prim(name, kind, length, int(direction), curvature, turn, samples, cost)
-    _sample_problems(prim, samples, end, where, problems)
+    _sample_problems(prim, samples, end, where, problems, spacing)
     return prim
 
 
@@ -809,7 +883,7 @@ def _locate(prim: _Prim, samples: np.ndarray) -> tuple[np.ndarray, np.ndarray, n
 
 
 def _sample_problems(
-    prim: _Prim, samples: np.ndarray, end: np.ndarray, where: str, problems: list[str]
+    prim: _Prim, samples: np.ndarray, end: np.ndarray, where: str, problems: list[str], spacing: float
 ) -> None:
     """Check a path-file primitive's ``end`` and ``samples`` against its description."""
     analytic = prim.local_end()
@@ -822,29 +896,32 @@ def _sample_problems(
     if dpos > DOC_TOL or dyaw > DOC_TOL:
         problems.append(f"{where}: last sample {_fmt(samples[-1])} is not its end {_fmt(end)}")
     first = math.hypot(samples[0, 0], samples[0, 1])
-    if first > SPACING + SLACK:
-        problems.append(f"{where}: first sample is {first:.6g} from the origin (more than {SPACING})")
+    if not first <= spacing + SLACK:
+        problems.append(f"{where}: first sample is {first:.6g} from the origin (more than {spacing:g})")
     gaps = np.hypot(*np.diff(samples[:, :2], axis=0).T)
-    if len(gaps) and gaps.max() > SPACING + SLACK:
+    if len(gaps) and not gaps.max() <= spacing + SLACK:
         j = int(np.argmax(gaps))
-        problems.append(f"{where}: samples {j} and {j + 1} are {gaps[j]:.6g} apart (more than {SPACING})")
-    pos, err, progress = _locate(prim, samples)
-    if pos.max() > DOC_TOL:
-        j = int(np.argmax(pos))
+        problems.append(f"{where}: samples {j} and {j + 1} are {gaps[j]:.6g} apart (more than {spacing:g})")
+    # A sample far out (1e307) overflows here; the NaN or inf that results must fail the checks
+    # below, never pass them, so each is written as "not (within tolerance)".
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        pos, err, progress = _locate(prim, samples)
+    if not pos.max() <= DOC_TOL:
+        j = int(np.argmax(np.where(np.isnan(pos), np.inf, pos)))
         problems.append(f"{where}: sample {j} {_fmt(samples[j])} is {pos[j]:.3g} off its {prim.kind} motion")
-    if err.max() > DOC_TOL:
-        j = int(np.argmax(err))
+    if not err.max() <= DOC_TOL:
+        j = int(np.argmax(np.where(np.isnan(err), np.inf, err)))
         problems.append(f"{where}: sample {j} heading is {err[j]:.3g} rad off its {prim.kind} motion")
-    if progress is not None and len(progress) > 1 and np.diff(progress).min() < -DOC_TOL:
+    if progress is not None and len(progress) > 1 and not np.diff(progress).min() >= -DOC_TOL:
         j = int(np.argmin(np.diff(progress)))
         problems.append(f"{where}: sample {j + 1} goes backwards along the motion")
 
 
-def _check_gaps(poses: np.ndarray, what: str, problems: list[str]) -> None:
+def _check_gaps(poses: np.ndarray, what: str, problems: list[str], spacing: float) -> None:
     gaps = np.hypot(*np.diff(poses[:, :2], axis=0).T)
-    if len(gaps) and gaps.max() > SPACING + SLACK:
+    if len(gaps) and not gaps.max() <= spacing + SLACK:
         j = int(np.argmax(gaps))
-        problems.append(f"{what}: poses {j} and {j + 1} are {gaps[j]:.6g} apart (more than {SPACING})")
+        problems.append(f"{what}: poses {j} and {j + 1} are {gaps[j]:.6g} apart (more than {spacing:g})")
 
 
 def _close(a: float, b: float) -> bool:
@@ -857,9 +934,11 @@ def validate_document(doc: dict, world: World, *, check_goal: bool = True) -> Va
     Besides what :func:`validate` checks (chain, continuous clearance with the document's
     ``robot_radius``, goal), the document must be self-consistent: the format tag; every
     primitive's ``end`` and ``samples`` on its analytic motion (within 1e-6, last sample equal to
-    the end, samples at most 0.05 apart starting within 0.05 of the origin); segments chained
-    from ``start``; ``cost`` and ``length`` equal to the sums over the segments (relative
-    tolerance 1e-6); ``poses`` from the start to the last segment's end, at most 0.05 apart.
+    the end, samples at most ``primitive_set.spacing`` apart, 0.05 when the document gives
+    none, starting within that of the origin); segments chained from ``start``; ``cost`` and
+    ``length`` equal to the sums over the segments (relative tolerance 1e-6); ``poses`` from
+    the start to the last segment's end, at most the spacing apart; ``termination``, when
+    present, one of ``goal``, ``time``, ``iterations``, ``exhausted`` and ``converged``.
 
     Parameters
     ----------
@@ -899,7 +978,14 @@ def validate_document(doc: dict, world: World, *, check_goal: bool = True) -> Va
         entries = pset["primitives"]
     elif pset is not None or segments:
         problems.append("field 'primitive_set' must be a mapping with a list 'primitives'")
-    prims = [_prim_from_entry(e, i, fields) for i, e in enumerate(entries)]
+    spacing = SPACING
+    if isinstance(pset, Mapping) and "spacing" in pset:
+        declared = fields.number(pset.get("spacing"), "field 'primitive_set.spacing'")
+        if declared is not None and declared > 0:
+            spacing = declared
+        elif declared is not None:
+            problems.append(f"field 'primitive_set.spacing' must be > 0, got {declared}")
+    prims = [_prim_from_entry(e, i, fields, spacing) for i, e in enumerate(entries)]
 
     motions: list[_Motion] = []
     unbuilt = radius is None
@@ -971,7 +1057,13 @@ def validate_document(doc: dict, world: World, *, check_goal: bool = True) -> Va
                 problems.append(
                     f"field 'poses' ends at {_fmt(poses[-1])}, not at the path's end {_fmt(final)}"
                 )
-        _check_gaps(poses, "field 'poses'", problems)
+        _check_gaps(poses, "field 'poses'", problems, spacing)
+
+    termination = doc.get("termination")
+    if "termination" in doc and termination not in TERMINATIONS:
+        problems.append(
+            f"field 'termination' must be one of {', '.join(TERMINATIONS)}, got {_short(termination)}"
+        )
 
     min_clear = _clearance_problems(motions, world, 0.0 if radius is None else radius, problems)
     if unbuilt:

@@ -83,6 +83,11 @@ def _run_kernels(groups: set[str]) -> None:
             planner.solve(problem, max_iterations=3000, seed=0, keep_going=True)
         problem.world.collision_index(problem.margin).is_clear([[1.0, 1.0]])
         kernels.hash_rebuild(np.full(8, -1, dtype=np.int64), np.zeros((2, 3)), 2)
+    if groups & {"rrt", "ao-rrt"}:  # a run without an iteration cap deepens its quadtree
+        from ..planning._common import QUADTREE_NODE_SPEC, NodeArrays, Quadtree
+
+        links = NodeArrays({"poses": ((3,), np.float64, 0.0), **QUADTREE_NODE_SPEC}, 1 << 7)
+        Quadtree(world.bounds, 2).deepened(links, len(links.poses), world.bounds)
     others = {"sst": StableSparseRRT(), "ao-rrt": AORRT(), "lattice": HybridAStar()}
     for name in sorted(groups & set(others)):
         others[name].solve(problem, max_iterations=3000, seed=0)

@@ -37,9 +37,10 @@ QT_SIZE = 5 + 2 * QT_LEVELS
 # Indices into the int64 ``counters`` array shared between Python and the kernels. C_NODES is
 # the number of node rows in use; C_IMPROVED is set when the best path improved (the anytime
 # planners return then, so that Python can read the clock); C_WITNESSES, C_FREE_TOP and
-# C_HEAP size SST's witness set, its list of free node rows and the lattice search's heap.
-C_NODES, C_ITER, C_BEST, C_EXHAUSTED, C_CHECKS, C_IMPROVED, C_WITNESSES, C_FREE_TOP, C_HEAP = range(9)
-N_COUNTERS = 9
+# C_HEAP size SST's witness set, its list of free node rows and the lattice search's heap;
+# C_PRUNED counts the lattice arrivals dropped for a different state already in their cell.
+C_NODES, C_ITER, C_BEST, C_EXHAUSTED, C_CHECKS, C_IMPROVED, C_WITNESSES, C_FREE_TOP, C_HEAP, C_PRUNED = range(10)
+N_COUNTERS = 10
 
 
 # --- random numbers: xoshiro128** (Blackman and Vigna), 32-bit words ---------------------------
@@ -88,11 +89,15 @@ def wrap(a):
 
 @njit(cache=True, inline="always")
 def point_segment_distance(px, py, ax, ay, bx, by):
+    """NaN when the squared length overflows (x / inf = 0 would give a wrong, larger distance)
+    or the result does: callers count NaN as blocked. World's coordinate limits rule both out."""
     dx = bx - ax
     dy = by - ay
     qx = px - ax
     qy = py - ay
     dd = dx * dx + dy * dy
+    if not dd < math.inf:
+        return math.nan
     t = 0.0
     if dd > 0.0:
         t = (qx * dx + qy * dy) / dd
@@ -102,7 +107,10 @@ def point_segment_distance(px, py, ax, ay, bx, by):
             t = 1.0
     rx = qx - t * dx
     ry = qy - t * dy
-    return math.sqrt(rx * rx + ry * ry)
+    rr = rx * rx + ry * ry
+    if not rr < math.inf:
+        return math.nan
+    return math.sqrt(rr)
 
 
 # The collision index travels as two flat arrays (see mprrt.world.index.CollisionIndex.packed):
@@ -119,7 +127,9 @@ I_HEADER = 8
 
 @njit(cache=True)
 def point_in_polygon(px, py, cf, base, first, last):
-    """Even-odd test of (px, py) against the closed boundary edges ``first:last`` at ``cf[base:]``."""
+    """Even-odd test of (px, py) against the closed boundary edges ``first:last`` at ``cf[base:]``.
+
+    True (blocked) as well when a crossing cannot be computed (an overflow)."""
     inside = False
     for e in range(first, last):
         j = base + 4 * e
@@ -128,7 +138,10 @@ def point_in_polygon(px, py, cf, base, first, last):
         if (ay > py) != (by > py):
             ax = cf[j]
             bx = cf[j + 2]
-            if px < ax + (py - ay) * (bx - ax) / (by - ay):
+            x_cross = ax + (py - ay) * (bx - ax) / (by - ay)
+            if not abs(x_cross) < math.inf:
+                return True
+            if px < x_cross:
                 inside = not inside
     return inside
 
@@ -139,7 +152,14 @@ def point_clear(px, py, margin, cf, ci):
 
     A cell's state is 0 when it is clear everywhere (most of a map: one lookup), 1 when it is
     blocked everywhere, 2 when points in it need the exact test below.
+
+    Fails closed: every test is written so that a NaN fails it. The bounds come first, so that a
+    NaN or infinite point (or margin) is blocked before ``int()`` would make a cell of it.
     """
+    # Bitwise, not short-circuit: one branch instead of four hard-to-predict ones.
+    if not ((px - cf[0] >= margin) & (cf[1] - px >= margin)
+            & (py - cf[2] >= margin) & (cf[3] - py >= margin)):
+        return False
     nx = int(cf[7])
     ix = min(max(int((px - cf[4]) / cf[6]), 0), nx - 1)
     iy = min(max(int((py - cf[5]) / cf[6]), 0), int(cf[8]) - 1)
@@ -149,9 +169,6 @@ def point_clear(px, py, margin, cf, ci):
         return True
     if state == 1:
         return False
-    # Bitwise, not short-circuit: one branch instead of four hard-to-predict ones.
-    if (px - cf[0] < margin) | (cf[1] - px < margin) | (py - cf[2] < margin) | (cf[3] - py < margin):
-        return False
     n_edges = ci[I_NEDGES]
     offsets = F_EDGES + 4 * n_edges
     starts = ci[I_CELL_START]
@@ -160,7 +177,7 @@ def point_clear(px, py, margin, cf, ci):
         e = ci[listed + k]
         j = F_EDGES + 4 * e
         d = point_segment_distance(px, py, cf[j], cf[j + 1], cf[j + 2], cf[j + 3]) - cf[offsets + e]
-        if d < margin:
+        if not d >= margin:  # a NaN distance is a collision
             return False
     starts = ci[I_CELL_POLY_START]
     listed = ci[I_CELL_POLYS]
@@ -177,8 +194,11 @@ def surely_clear_within(x, y, reach, margin, cf, ci):
     """True when every point within ``reach`` of (x, y) is clear by ``margin``, from the cell bound.
 
     Clearance is 1-Lipschitz: a point within ``reach`` of the node has at least the node's
-    clearance minus ``reach``, and the node has at least its cell's lower bound.
+    clearance minus ``reach``, and the node has at least its cell's lower bound. False for a
+    point outside the bounds (or NaN) and for a NaN bound: then every sample gets checked.
     """
+    if not ((x >= cf[0]) & (x <= cf[1]) & (y >= cf[2]) & (y <= cf[3])):
+        return False
     nx = int(cf[7])
     ix = min(max(int((x - cf[4]) / cf[6]), 0), nx - 1)
     iy = min(max(int((y - cf[5]) / cf[6]), 0), int(cf[8]) - 1)
@@ -268,6 +288,16 @@ def qt_remove(node, qt, counts, head, nxt, prv, leaf_of):
     if nxt[node] >= 0:
         prv[nxt[node]] = prv[node]
     leaf_of[node] = -1
+
+
+@njit(cache=True)
+def qt_rebuild(n_nodes, poses, qt, counts, head, nxt, prv, leaf_of):
+    """Insert every node that is in a quadtree (``leaf_of >= 0``) into the empty one ``qt``,
+    ``counts`` and ``head`` describe: a tree grown deeper for more nodes. The nearest-node
+    searches are exact whatever the depth, so this changes speed only, never an answer."""
+    for n in range(n_nodes):
+        if leaf_of[n] >= 0:
+            qt_insert(n, poses[n, 0], poses[n, 1], qt, counts, head, nxt, prv, leaf_of)
 
 
 @njit(cache=True, inline="always")
@@ -1268,6 +1298,13 @@ def lattice_cell(x, y, th, lmeta):
     return (iy * nx + ix) * nth + k
 
 
+@njit(cache=True, inline="always")
+def _same_pose(x, y, th, poses, m):
+    """True when node ``m`` holds the state (x, y, th), to within rounding (1e-9)."""
+    return (abs(x - poses[m, 0]) <= 1e-9 and abs(y - poses[m, 1]) <= 1e-9
+            and abs(wrap(th - poses[m, 2])) <= 1e-9)
+
+
 @njit(cache=True)
 def lattice_expand(
     max_iteration, goal, ends, samples, counts, costs, reach, margin, cf, ci, hg, hm, lmeta, cells,
@@ -1312,6 +1349,8 @@ def lattice_expand(
             gn = g[node] + costs[p]
             m = cells[key]
             if m >= 0 and gn >= g[m] - 1e-9:
+                if not _same_pose(ex, ey, et, poses, m):
+                    counters[C_PRUNED] += 1  # a different state: a chain through it may be lost
                 continue
             h = heuristic_at(ex, ey, hg, hm)
             if h == np.inf:
@@ -1319,6 +1358,8 @@ def lattice_expand(
             counters[C_CHECKS] += 1
             if not clear and not primitive_free(x, y, th, p, samples, counts, margin, cf, ci):
                 continue
+            if m >= 0 and not closed[m] and not _same_pose(ex, ey, et, poses, m):
+                counters[C_PRUNED] += 1  # the open state it replaces is dropped
             if m < 0 or closed[m]:
                 m = counters[C_NODES]
                 counters[C_NODES] = m + 1

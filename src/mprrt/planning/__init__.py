@@ -1,18 +1,27 @@
 """Problems, planners and their results."""
 
 from .aorrt import AORRT
-from .api import ANYTIME_PLANNERS, DEFAULT_ITERATIONS, PLANNERS, make_planner, plan
+from .api import (
+    ANYTIME_PLANNERS,
+    DEFAULT_BUDGETS,
+    DEFAULT_TIME_LIMIT,
+    PLANNERS,
+    default_budget,
+    make_planner,
+    plan,
+)
 from .heuristic import DistanceHeuristic
 from .lattice import HybridAStar
 from .problem import Goal, Problem
-from .result import CostTrace, Path, PlanResult, PlanStats, Status, Tree
+from .result import CostTrace, Path, PlanResult, PlanStats, Status, Termination, Tree
 from .rrt import MotionPrimitiveRRT
 from .sst import StableSparseRRT
 
 __all__ = [
     "ANYTIME_PLANNERS",
     "AORRT",
-    "DEFAULT_ITERATIONS",
+    "DEFAULT_BUDGETS",
+    "DEFAULT_TIME_LIMIT",
     "PLANNERS",
     "CostTrace",
     "DistanceHeuristic",
@@ -25,7 +34,9 @@ __all__ = [
     "Problem",
     "StableSparseRRT",
     "Status",
+    "Termination",
     "Tree",
+    "default_budget",
     "make_planner",
     "plan",
 ]

@@ -15,15 +15,32 @@ from .problem import Goal
 __all__ = ["NodeArrays", "PsetArrays", "Quadtree", "check_run", "goal_array", "rng_state"]
 
 
-def check_run(time_limit: float | None, seed: int | None) -> int:
-    """Check a run's time limit and seed; return the seed to use (fresh entropy for ``None``)."""
-    if time_limit is not None and finite_float(time_limit, "time limit") <= 0:
-        raise InvalidInputError(f"time limit must be greater than 0, got {time_limit!r}")
-    if seed is not None and (not isinstance(seed, numbers.Integral) or seed < 0):
+def check_run(
+    max_iterations: int | None, time_limit: float | None, seed: int | None
+) -> tuple[int | None, float | None, int]:
+    """Check a run's budget and seed; return them as ``(int or None, float or None, int)``.
+
+    Booleans and strings are refused although Python would turn them into numbers: ``True``
+    iterations or a ``"2"`` second limit is a mistake, not a budget. A ``None`` seed draws
+    fresh entropy, recorded so that the run can be repeated.
+    """
+    if max_iterations is not None:
+        if isinstance(max_iterations, bool) or not isinstance(max_iterations, numbers.Integral):
+            raise InvalidInputError(f"max iterations must be an integer, got {max_iterations!r}")
+        if max_iterations < 1:
+            raise InvalidInputError(f"max iterations must be at least 1, got {max_iterations!r}")
+        max_iterations = int(max_iterations)
+    if time_limit is not None:
+        if isinstance(time_limit, bool) or not isinstance(time_limit, numbers.Real):
+            raise InvalidInputError(f"time limit must be a number of seconds, got {time_limit!r}")
+        if finite_float(time_limit, "time limit") <= 0:
+            raise InvalidInputError(f"time limit must be greater than 0, got {time_limit!r}")
+        time_limit = float(time_limit)
+    if seed is not None and (isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or seed < 0):
         raise InvalidInputError(f"seed must be a non-negative integer, got {seed!r}")
     if seed is None:
         seed = int(np.random.SeedSequence().entropy)  # recorded, so the run can be repeated
-    return int(seed)
+    return max_iterations, time_limit, int(seed)
 
 
 def goal_array(goal: Goal) -> np.ndarray:
@@ -143,6 +160,22 @@ class Quadtree:
         The depth changes speed only, never an answer: the searches are exact.
         """
         return int(min(10, max(2, math.ceil(math.log(max(max_nodes, 16) / 4.0, 4)))))
+
+    def deepened(self, links: NodeArrays, n_nodes: int, bounds: np.ndarray) -> Quadtree:
+        """This tree, or a deeper copy when its leaves hold more than 4 of ``n_nodes`` each.
+
+        A run without an iteration cap cannot size its tree up front; growing it by a level
+        each time the nodes quadruple keeps the nearest-node search fast, at an amortised cost
+        of one re-insertion per node. The searches are exact at any depth.
+        """
+        from .._core import kernels
+
+        if self.depth >= 10 or n_nodes <= 4 * (1 << (2 * self.depth)):
+            return self
+        grown = Quadtree(bounds, self.depth + 1)
+        kernels.qt_rebuild(n_nodes, links.poses, grown.qt, grown.counts, grown.head, links.qt_next,
+                           links.qt_prev, links.qt_leaf)  # fmt: skip
+        return grown
 
     def insert(self, node: int, x: float, y: float, links: NodeArrays) -> None:
         from .._core import kernels

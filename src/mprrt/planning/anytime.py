@@ -1,6 +1,6 @@
 """What the optimising planners share: the search set-up (checker, primitive arrays, cost-to-go
-bound) and the anytime run loop, which calls a kernel in chunks, reads the clock between chunks
-and at every improvement, and keeps the cost trace."""
+bound) and the anytime run, which goes through the one run loop (:meth:`Run.loop`) and keeps
+the cost trace."""
 
 from __future__ import annotations
 
@@ -13,9 +13,16 @@ import numpy as np
 from ._common import PsetArrays
 from .base import Run
 from .heuristic import DistanceHeuristic
-from .result import CostTrace, PlanStats
+from .result import CostTrace, PlanStats, Termination
 
-__all__ = ["SearchSetup", "run_anytime", "setup_search"]
+__all__ = ["UNREACHABLE", "SearchSetup", "run_anytime", "setup_search"]
+
+#: Why a search whose cost-to-go bound is infinite at the start ran out: proven, since the bound
+#: is infinite only where no free motion of the robot's disc joins the goal at all.
+UNREACHABLE = (
+    "every chain of primitives from the start is blocked before the goal: not even the robot's "
+    "disc moving freely can reach the goal region from the start"
+)
 
 
 @dataclass(frozen=True, eq=False)
@@ -29,6 +36,7 @@ class SearchSetup:
     arrays: PsetArrays
     reach: float
     heuristic: DistanceHeuristic
+    start_unreachable: bool
 
     def kernel_args(self) -> tuple:
         """``ends, samples, counts, costs, reach, margin, cf, ci, hg, hm``, in the kernels' order."""
@@ -55,8 +63,9 @@ def setup_search(problem, heuristic_cell: float, stats: PlanStats) -> SearchSetu
     t0 = time.perf_counter()
     heuristic = DistanceHeuristic.of(problem, heuristic_cell)
     stats.details["heuristic_s"] = time.perf_counter() - t0
+    unreachable = not np.isfinite(heuristic.at(problem.start[None, :2])[0])
     return SearchSetup(index.bounds, index.margin, cf, ci, PsetArrays.of(problem.primitives),
-                       problem.primitives.reach, heuristic)  # fmt: skip
+                       problem.primitives.reach, heuristic, bool(unreachable))  # fmt: skip
 
 
 def run_anytime(
@@ -66,39 +75,32 @@ def run_anytime(
     run: Run,
     *,
     on_exhausted: Callable[[], bool] | None = None,
-) -> CostTrace:
-    """Call ``step(target_iteration)`` until the budget is spent or the search is exhausted.
+) -> tuple[CostTrace, Termination]:
+    """Run an anytime search through :meth:`Run.loop`, recording the cost trace.
 
     ``step`` runs the kernel up to the target iteration; the kernel returns early, with
     ``C_IMPROVED`` set, whenever the best path improves, so that the trace's times are exact.
     When the kernel reports exhaustion, ``on_exhausted()`` may refine the search and return True
     to go on.
+
+    Returns
+    -------
+    (CostTrace, Termination)
+        The best cost at every improvement, and why the run ended.
     """
     from .._core import kernels
 
     times: list[float] = []
     iterations: list[int] = []
     costs: list[float] = []
-    deadline, t0 = run.deadline, run.t0
-    chunk = 1024
-    while counters[kernels.C_ITER] < run.max_iterations:
-        done = int(counters[kernels.C_ITER])
-        before = time.perf_counter()
-        step(min(run.max_iterations, done + chunk))
-        now = time.perf_counter()
-        if counters[kernels.C_IMPROVED]:
-            times.append(now - t0)
-            iterations.append(int(counters[kernels.C_ITER]))
-            costs.append(float(node_costs()[counters[kernels.C_BEST]]))
-        if counters[kernels.C_EXHAUSTED]:
-            if on_exhausted is None or not on_exhausted():
-                break
-            counters[kernels.C_EXHAUSTED] = 0
-        if deadline is not None and now > deadline:
-            break
-        ran = int(counters[kernels.C_ITER]) - done
-        if ran > 0 and now > before:
-            # About 10 ms a chunk: Python reads the clock often enough to keep the time limit
-            # closely, and seldom enough to cost nothing.
-            chunk = int(min(65536, max(256, 0.01 * ran / (now - before))))
-    return CostTrace(np.array(times), np.array(iterations, dtype=np.int64), np.array(costs))
+
+    def improved(now: float) -> None:
+        times.append(now - run.t0)
+        iterations.append(int(counters[kernels.C_ITER]))
+        costs.append(float(node_costs()[counters[kernels.C_BEST]]))
+
+    termination = run.loop(
+        step, counters, stop_at_goal=False, on_improved=improved, on_exhausted=on_exhausted
+    )
+    trace = CostTrace(np.array(times), np.array(iterations, dtype=np.int64), np.array(costs))
+    return trace, termination

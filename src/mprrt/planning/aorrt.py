@@ -19,7 +19,7 @@ import numpy as np
 from .._checks import finite_float
 from ..errors import InvalidInputError
 from ._common import QUADTREE_NODE_SPEC, NodeArrays, Quadtree, goal_array, rng_state
-from .anytime import run_anytime, setup_search
+from .anytime import UNREACHABLE, run_anytime, setup_search
 from .base import Planner, Run
 from .problem import Problem
 from .result import PlanResult, Tree
@@ -83,7 +83,6 @@ class AORRT(Planner):
     def _search(self, problem: Problem, run: Run) -> PlanResult:
         from .._core import kernels
 
-        max_iterations = run.max_iterations
         s = setup_search(problem, self.heuristic_cell, run.stats)
         pset = problem.primitives
         nodes = NodeArrays(
@@ -96,9 +95,10 @@ class AORRT(Planner):
                 "free_node": ((), np.bool_, False),
                 **QUADTREE_NODE_SPEC,
             },
-            min(max_iterations + 1, 4096),
+            run.capacity(),
         )
-        quad = Quadtree(s.bounds, Quadtree.depth_for_budget(max_iterations))
+        quad = Quadtree(s.bounds, Quadtree.depth_for_budget(run.max_iterations or 65536))
+        trees = [quad]  # the (x, y) quadtree, deepened as an uncapped run grows
         start = problem.start
         nodes.poses[0] = start
         nodes.free_node[0] = kernels.surely_clear_within(start[0], start[1], pset.reach, s.margin, s.cf, s.ci)
@@ -111,7 +111,11 @@ class AORRT(Planner):
         octree = _Octree(s.bounds, quad.depth)
 
         def step(target: int) -> None:
-            nodes.reserve(int(counters[kernels.C_NODES]) + target - int(counters[kernels.C_ITER]))
+            n_nodes = int(counters[kernels.C_NODES])
+            nodes.reserve(n_nodes + target - int(counters[kernels.C_ITER]))
+            if counters[kernels.C_BEST] < 0:  # after a solution the links serve the octree
+                trees[0] = trees[0].deepened(nodes, n_nodes, s.bounds)
+            quad = trees[0]
             kernels.aorrt_iterate(
                 target, goal, float(self.goal_bias), float(self.heading_weight), float(self.cost_weight),
                 *s.kernel_args(), rng, counters,
@@ -124,12 +128,21 @@ class AORRT(Planner):
                     nodes, int(counters[kernels.C_NODES]), float(nodes.costs[counters[kernels.C_BEST]]), s
                 )
 
-        trace = run_anytime(step, counters, lambda: nodes.costs, run)
+        trace, termination = run_anytime(step, counters, lambda: nodes.costs, run)
         n = int(counters[kernels.C_NODES])
         tree = Tree(
             nodes.poses[:n].copy(), nodes.parents[:n].copy(), nodes.prims[:n].copy(), nodes.costs[:n].copy()
         )
-        return run.finish(problem, tree, int(counters[kernels.C_BEST]), counters, trace=trace)
+        # Without a path nothing is pruned by cost and no state is merged with another, so
+        # running out of nodes proves that every chain is blocked; with one, it proves that no
+        # chain can be cheaper (the cost-to-go bound is a lower bound): the search converged.
+        why = (
+            UNREACHABLE
+            if s.start_unreachable
+            else ("every chain of primitives from the start is blocked before the goal (search exhausted)")
+        )
+        return run.finish(problem, tree, int(counters[kernels.C_BEST]), counters, termination, trace=trace,
+                          exhausted_why=why, converges=True)  # fmt: skip
 
 
 class _Octree:

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import math
 import numbers
-import time
 from dataclasses import dataclass
 from typing import ClassVar
 
@@ -21,7 +20,7 @@ import numpy as np
 from .._checks import finite_float
 from ..errors import InvalidInputError
 from ._common import NodeArrays, goal_array
-from .anytime import setup_search
+from .anytime import UNREACHABLE, setup_search
 from .base import Planner, Run
 from .problem import Problem
 from .result import PlanResult, Tree
@@ -55,7 +54,10 @@ class HybridAStar(Planner):
       collision-free along its continuous motion, ending inside the goal region.
     - It is deterministic, and complete over the cell-pruned graph: if any chain of primitives
       in which no two states share a cell reaches the goal, it finds one (resolution
-      completeness), and reports exhaustion otherwise.
+      completeness), and reports exhaustion otherwise. Exhaustion proves that no chain of
+      primitives reaches the goal only when no arrival was dropped for another state in its
+      cell; the result's ``stats.details["pruned"]`` counts those, and its message says which
+      case it is.
     - The heuristic is a lower bound of the cost to go (the obstacle-aware 2-D distance on a
       conservatively inflated grid, stretched out and shrunk by a cell, times the least cost per
       unit length), and a cheaper arrival at an expanded cell is expanded again, so the path is
@@ -129,10 +131,8 @@ class HybridAStar(Planner):
         )
         counters[kernels.C_HEAP] = size
         goal = goal_array(problem.goal)
-        deadline = run.deadline
-        chunk = 2048
-        while counters[kernels.C_ITER] < run.max_iterations:
-            target = min(run.max_iterations, int(counters[kernels.C_ITER]) + chunk)
+
+        def step(target: int) -> None:
             room = (target - int(counters[kernels.C_ITER])) * n_prims
             nodes.reserve(int(counters[kernels.C_NODES]) + room)
             heap.reserve(int(counters[kernels.C_HEAP]) + room)
@@ -140,14 +140,27 @@ class HybridAStar(Planner):
                 target, goal, *s.kernel_args(), lmeta, cells,
                 counters, nodes.poses, nodes.parents, nodes.prims, nodes.g, nodes.closed, heap.hk, heap.ht, heap.hv,
             )  # fmt: skip
-            if counters[kernels.C_BEST] >= 0 or counters[kernels.C_EXHAUSTED]:
-                break
-            if deadline is not None and time.perf_counter() > deadline:
-                break
-            chunk = min(2 * chunk, 65536)
 
+        termination = run.loop(step, counters, stop_at_goal=True)
         n = int(counters[kernels.C_NODES])
         tree = Tree(
             nodes.poses[:n].copy(), nodes.parents[:n].copy(), nodes.prims[:n].copy(), nodes.g[:n].copy()
         )
-        return run.finish(problem, tree, int(counters[kernels.C_BEST]), counters)
+        pruned = int(counters[kernels.C_PRUNED])
+        run.stats.details["pruned"] = pruned
+        if s.start_unreachable:
+            why = UNREACHABLE
+        elif pruned == 0:
+            # No arrival was dropped for another state in its cell, so the search covered every
+            # chain of primitives: running out of states proves that none reaches the goal.
+            why = "every chain of primitives from the start is blocked before the goal (search exhausted)"
+        else:
+            why = (
+                f"the lattice search expanded every open cell without reaching the goal, but it "
+                f"dropped {pruned:,} arrivals at cells already holding another state, so a path "
+                f"may still exist: try a smaller cell size (now {cell:g}) or more heading bins "
+                f"(now {n_bins}), or --planner rrt"
+            )
+        return run.finish(
+            problem, tree, int(counters[kernels.C_BEST]), counters, termination, exhausted_why=why
+        )

@@ -11,7 +11,7 @@ from ..primitives import PrimitiveSet
 from ..se2 import compose
 from .problem import Goal
 
-__all__ = ["CostTrace", "Path", "PlanResult", "PlanStats", "Status", "Tree"]
+__all__ = ["CostTrace", "Path", "PlanResult", "PlanStats", "Status", "Termination", "Tree"]
 
 
 class Status(str, enum.Enum):
@@ -21,6 +21,30 @@ class Status(str, enum.Enum):
     NOT_FOUND = "not_found"
     INVALID_START = "invalid_start"
     INVALID_GOAL = "invalid_goal"
+
+    def __str__(self) -> str:
+        return self.value
+
+
+class Termination(str, enum.Enum):
+    """Why a planning run ended.
+
+    - ``GOAL``: a planner that stops at its first path (``rrt``, ``rrt-faithful``, ``lattice``)
+      reached the goal region.
+    - ``TIME``: the time limit ran out.
+    - ``ITERATIONS``: the iteration budget ran out.
+    - ``EXHAUSTED``: the search had nothing left to try. What that proves depends on the planner;
+      the result's ``message`` says.
+    - ``CONVERGED``: an anytime planner holds a path and has nothing left to try that could
+      improve it (``sst`` at its smallest radii, ``ao-rrt`` when its cost bound prunes every
+      node).
+    """
+
+    GOAL = "goal"
+    TIME = "time"
+    ITERATIONS = "iterations"
+    EXHAUSTED = "exhausted"
+    CONVERGED = "converged"
 
     def __str__(self) -> str:
         return self.value
@@ -136,7 +160,12 @@ class Path:
 
 @dataclass
 class PlanStats:
-    """Counters of a planning run; ``details`` holds a planner's own (e.g. SST's epochs)."""
+    """Counters of a planning run; ``details`` holds a planner's own (e.g. SST's epochs).
+
+    ``termination`` says why the run ended (see :class:`Termination`); it is ``None`` only
+    when the run never started because the start or goal is invalid. ``max_iterations`` and
+    ``time_limit`` are the budget the run had (``None``: unbounded).
+    """
 
     planner: str
     seed: int | None
@@ -144,6 +173,9 @@ class PlanStats:
     nodes: int = 0
     collision_checks: int = 0
     time_s: float = 0.0
+    termination: Termination | None = None
+    max_iterations: int | None = None
+    time_limit: float | None = None
     details: dict = field(default_factory=dict)
 
     def to_dict(self) -> dict:
@@ -154,6 +186,9 @@ class PlanStats:
             "nodes": self.nodes,
             "collision_checks": self.collision_checks,
             "time_s": self.time_s,
+            "termination": None if self.termination is None else self.termination.value,
+            "max_iterations": self.max_iterations,
+            "time_limit": self.time_limit,
             **self.details,
         }
 
@@ -232,12 +267,18 @@ class PlanResult:
         """True when a path reaching the goal was found."""
         return self.status is Status.FOUND
 
+    @property
+    def termination(self) -> Termination | None:
+        """Why the run ended (``None`` when the start or goal is invalid)."""
+        return self.stats.termination
+
     def summary(self) -> str:
-        """One line: status, cost, segments, iterations, nodes and time."""
+        """One line: status, cost, segments, iterations, nodes, time and why the run ended."""
         s = self.stats
         head = f"{self.status.value}"
         if self.path is not None:
             head += f": cost {self.path.cost:.3f}, length {self.path.length:.3f}, {len(self.path)} primitives"
         elif self.message:
             head += f": {self.message}"
-        return f"{head}; {s.planner}, {s.iterations} iterations, {s.nodes} nodes, {s.time_s:.3f} s"
+        ended = "" if s.termination is None else f"; ended: {s.termination.value}"
+        return f"{head}; {s.planner}, {s.iterations} iterations, {s.nodes} nodes, {s.time_s:.3f} s{ended}"

@@ -13,7 +13,6 @@ the result.
 
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass
 from typing import ClassVar
 
@@ -90,20 +89,18 @@ class MotionPrimitiveRRT(Planner):
     def _search(self, problem: Problem, run: Run) -> PlanResult:
         from .._core import kernels
 
-        max_iterations, keep_going = run.max_iterations, run.keep_going
+        keep_going = run.keep_going
         pset, goal = problem.primitives, problem.goal
         index = problem.world.collision_index(problem.margin)
-        state = _TreeState(problem.start, len(pset), max_iterations, index.bounds)
+        state = _TreeState(problem.start, len(pset), run, index.bounds)
         arrays = PsetArrays.of(pset)
         goal_arr = goal_array(goal)
         counters = np.zeros(kernels.N_COUNTERS, dtype=np.int64)
         counters[kernels.C_NODES] = 1
         counters[kernels.C_BEST] = 0 if goal.contains(problem.start[None])[0] else -1
         rng = rng_state(run.seed)
-        deadline = run.deadline
-        chunk = 1024
-        while counters[kernels.C_ITER] < max_iterations:
-            target = min(max_iterations, int(counters[kernels.C_ITER]) + chunk)
+
+        def step(target: int) -> None:
             n_nodes = int(counters[kernels.C_NODES])
             state.reserve(n_nodes + target - int(counters[kernels.C_ITER]), n_nodes)
             kernels.rrt_iterate(
@@ -114,21 +111,25 @@ class MotionPrimitiveRRT(Planner):
                 *index.packed(),
                 rng, counters, *state.arrays(),
             )  # fmt: skip
-            stopped = counters[kernels.C_EXHAUSTED] or (counters[kernels.C_BEST] >= 0 and not keep_going)
-            if stopped or (deadline is not None and time.perf_counter() > deadline):
-                break
-            chunk = min(2 * chunk, 65536)  # Python sees the clock between chunks, not per iteration
 
+        termination = run.loop(step, counters, stop_at_goal=not keep_going)
         frozen = state.freeze(int(counters[kernels.C_NODES]))
-        return run.finish(problem, frozen, int(counters[kernels.C_BEST]), counters, exhausted_what="tree")
+        why = (
+            "every chain of primitives from the start is blocked before the goal (tree exhausted; "
+            "poses within 1e-4 of one already in the tree count as the same)"
+        )
+        return run.finish(
+            problem, frozen, int(counters[kernels.C_BEST]), counters, termination, exhausted_why=why
+        )
 
 
 class _TreeState:
     """The tree (growable per-node arrays), the nearest-node quadtree and the duplicate table."""
 
-    def __init__(self, root: np.ndarray, n_primitives: int, max_iterations: int, bounds: np.ndarray) -> None:
+    def __init__(self, root: np.ndarray, n_primitives: int, run: Run, bounds: np.ndarray) -> None:
         from .._core import kernels
 
+        self.bounds = bounds
         self.nodes = NodeArrays(
             {
                 "poses": ((3,), np.float64, 0.0),
@@ -140,9 +141,10 @@ class _TreeState:
                 "checked": ((), np.bool_, False),
                 **QUADTREE_NODE_SPEC,
             },
-            min(max_iterations + 1, 4096),
+            run.capacity(),
         )
-        self.quad = Quadtree(bounds, Quadtree.depth_for_budget(max_iterations))
+        # Without an iteration cap the tree starts sized for 65,536 nodes and deepens as it grows.
+        self.quad = Quadtree(bounds, Quadtree.depth_for_budget(run.max_iterations or 65536))
         self.table = np.full(_table_size(self.nodes.capacity), -1, dtype=np.int64)
         nodes = self.nodes
         nodes.poses[0] = root
@@ -156,6 +158,7 @@ class _TreeState:
         if self.nodes.reserve(n) and len(self.table) < _table_size(self.nodes.capacity):
             self.table = np.full(_table_size(self.nodes.capacity), -1, dtype=np.int64)
             kernels.hash_rebuild(self.table, self.nodes.poses, n_nodes)
+        self.quad = self.quad.deepened(self.nodes, n_nodes, self.bounds)
 
     def arrays(self) -> tuple:
         n = self.nodes

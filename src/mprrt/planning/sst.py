@@ -23,7 +23,7 @@ import numpy as np
 from .._checks import finite_float
 from ..errors import InvalidInputError
 from ._common import QUADTREE_NODE_SPEC, NodeArrays, Quadtree, goal_array, rng_state
-from .anytime import run_anytime, setup_search
+from .anytime import UNREACHABLE, run_anytime, setup_search
 from .base import Planner, Run
 from .problem import Problem
 from .result import PlanResult, Tree
@@ -59,7 +59,8 @@ class StableSparseRRT(Planner):
         tried every primitive), both radii are multiplied by this, in (0, 1), and the search
         goes on: SST*'s shrinking schedule, run as each epoch converges.
     min_delta_s : float
-        Radii stop shrinking below this witness radius; the run then ends early, exhausted.
+        Radii stop shrinking below this witness radius; the run then ends early: ``converged``
+        with a path, ``exhausted`` without one.
 
     Notes
     -----
@@ -107,7 +108,7 @@ class StableSparseRRT(Planner):
         pset = problem.primitives
         s = setup_search(problem, self.heuristic_cell, stats)
         bounds = s.bounds
-        cap = min(run.max_iterations + 1, 4096)
+        cap = run.capacity()
         nodes = NodeArrays(
             {
                 "poses": ((3,), np.float64, 0.0),
@@ -179,9 +180,18 @@ class StableSparseRRT(Planner):
             stats.details["epochs"] += 1
             return True
 
-        trace = run_anytime(step, counters, lambda: nodes.costs, run, on_exhausted=refine)
+        trace, termination = run_anytime(step, counters, lambda: nodes.costs, run, on_exhausted=refine)
         tree, best = _alive_tree(nodes, int(counters[kernels.C_NODES]), int(counters[kernels.C_BEST]))
-        return run.finish(problem, tree, best, counters, trace=trace)
+        why = (
+            UNREACHABLE
+            if s.start_unreachable
+            else (
+                f"sst has nothing left to try at its smallest witness radius ({self.min_delta_s:g}); it "
+                "discards dominated states, so this does not prove that no path exists"
+            )
+        )
+        return run.finish(problem, tree, best, counters, termination, trace=trace, exhausted_why=why,
+                          converges=True)  # fmt: skip
 
 
 # The witness grid's cells are at least the witness radius across (so that every witness within
