@@ -14,17 +14,21 @@ from __future__ import annotations
 import functools
 import json
 import math
+import multiprocessing
+import multiprocessing.connection
 import os
 import platform
+import signal
 import statistics
 import sys
+import threading
 import time
 from collections.abc import Callable, Iterable, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass
 from pathlib import Path as FilePath
 
-from .._atomic import atomic_write_text
+from .._atomic import atomic_write_text, remove_temporaries
 from ..errors import InvalidInputError
 from .paper import PAPER_ITERATIONS, PAPER_MAPS, PAPER_SEED, PAPER_SETS, paper_figure_number
 
@@ -134,8 +138,80 @@ def _progress(total: int, enabled: bool, what: str):
     return tqdm(total=total, desc=what, unit="run", file=sys.stderr, leave=True)
 
 
+# --- worker processes ---------------------------------------------------------------------------
+#
+# Ctrl-C reaches the whole process group, workers included; only the parent acts on it. It stops
+# the pool and then each worker with SIGTERM, on which a worker removes the temporary files of the
+# writes under way and exits at once.
+
+_STOP_GRACE_S = 2.0  # how long a worker may take to see its SIGTERM before it is killed
+
+
+def _on_sigterm(signum: int, frame) -> None:
+    # Exit here and now: an exception raised from a signal handler can land anywhere, in a
+    # weakref callback that swallows it, say, or in the pool's worker loop, which reports it and
+    # takes the next run.
+    remove_temporaries()
+    os._exit(128 + signum)
+
+
+def _worker_init() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, _on_sigterm)
+
+
+class _TrackingContext:
+    """A multiprocessing context that keeps the processes it starts: the pool's workers.
+
+    ProcessPoolExecutor starts its workers through ``mp_context.Process`` and has no public way
+    to stop them (before Python 3.14); this records them so that :func:`_stop_workers` can.
+    """
+
+    def __init__(self) -> None:
+        self._base = multiprocessing.get_context()
+        self.processes: list = []
+
+    def __getattr__(self, name: str):
+        return getattr(self._base, name)
+
+    def Process(self, *args, **kwargs):  # multiprocessing's name
+        process = self._base.Process(*args, **kwargs)
+        self.processes.append(process)
+        return process
+
+
+def _stop_workers(pool: ProcessPoolExecutor, processes: list) -> None:
+    """Cancel what has not started, stop the workers (SIGTERM, then SIGKILL), wait until gone."""
+    # A second Ctrl-C must not cut this short and leave workers behind.
+    in_main = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN) if in_main else None
+    try:
+        pool.shutdown(wait=False, cancel_futures=True)
+        alive = [p for p in processes if p.pid is not None]  # those started
+        for process in alive:
+            process.terminate()
+        deadline = time.monotonic() + _STOP_GRACE_S
+        while alive and time.monotonic() < deadline:
+            ended = multiprocessing.connection.wait(
+                [p.sentinel for p in alive], timeout=deadline - time.monotonic()
+            )
+            alive = [p for p in alive if p.sentinel not in ended]
+        for process in alive:
+            process.kill()
+        if alive:  # (waiting on no sentinels would wait for ever)
+            multiprocessing.connection.wait([p.sentinel for p in alive])
+        pool.shutdown(wait=True)  # the pool's own thread sees its workers gone and ends
+    finally:
+        if in_main:
+            signal.signal(signal.SIGINT, previous)
+
+
 def _map_jobs(fn: Callable, items: Sequence, jobs: int, progress, *args) -> list:
-    """``[fn(item, *args) for item in items]``, in order, on ``jobs`` processes."""
+    """``[fn(item, *args) for item in items]``, in order, on ``jobs`` processes.
+
+    If anything goes wrong here, Ctrl-C included, the workers are stopped before it propagates:
+    none is left running, and none leaves a temporary file behind.
+    """
     results: list = [None] * len(items)
     if jobs <= 1:
         for i, item in enumerate(items):
@@ -143,12 +219,18 @@ def _map_jobs(fn: Callable, items: Sequence, jobs: int, progress, *args) -> list
             if progress is not None:
                 progress.update()
         return results
-    with ProcessPoolExecutor(max_workers=jobs) as pool:
+    context = _TrackingContext()
+    pool = ProcessPoolExecutor(max_workers=jobs, mp_context=context, initializer=_worker_init)
+    try:
         futures = {pool.submit(fn, item, *args): i for i, item in enumerate(items)}
         for future in as_completed(futures):
             results[futures[future]] = future.result()
             if progress is not None:
                 progress.update()
+        pool.shutdown()
+    except BaseException:
+        _stop_workers(pool, context.processes)
+        raise
     return results
 
 
@@ -267,12 +349,19 @@ def reproduce(
     dict
         The report (also written to ``out/report.json``; ``out/REPORT.md`` has the tables).
     """
-    if not isinstance(seeds, int) or seeds < 1:
+    if isinstance(seeds, bool) or not isinstance(seeds, int) or seeds < 1:
         raise InvalidInputError(f"seeds must be a positive integer, got {seeds!r}")
     if jobs is None:
         jobs = os.cpu_count() or 1
-    if not isinstance(jobs, int) or jobs < 1:
+    if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
         raise InvalidInputError(f"jobs must be a positive integer, got {jobs!r}")
+    if isinstance(maps, str) or isinstance(sets, str):
+        raise InvalidInputError("maps and sets must be sequences of names, not one string")
+    if not maps or not sets:
+        raise InvalidInputError(
+            f"nothing to reproduce: {'maps' if not maps else 'sets'} is empty; name at least one "
+            f"(maps: {', '.join(PAPER_MAPS)}; sets: {', '.join(PAPER_SETS)})"
+        )
     from ..primitives import BUILTIN_SETS, builtin_set
     from ..world import BUILTIN_MAPS
 
@@ -286,7 +375,9 @@ def reproduce(
             )
     from .. import __version__, warmup
 
-    warmup()  # once here, not in every worker: forked workers inherit the compiled core
+    # Once here, not in every worker: forked workers inherit the compiled core. Only the kernels of
+    # the two planners the grid runs (rrt-faithful shares rrt's).
+    warmup("rrt-faithful", "rrt")
     for m in maps:  # and the maps' collision indexes, so that no run's time includes building one
         for s in sets:
             try:
