@@ -22,7 +22,9 @@ demo: $(VENV)/.stamp-run
 	$(BIN)/mprrt plan --map maze_small --primitives CAR1 --seed 0 --animate --out $(OUT)
 	@echo "wrote $(OUT)/plan.png, $(OUT)/path.json and $(OUT)/robot.gif"
 
+# Lint first, so a style slip fails here as it would in CI.
 test: $(VENV)/.stamp-dev
+	$(BIN)/ruff check src tests benchmarks scripts
 	$(BIN)/python -m pytest
 
 lint: $(VENV)/.stamp-dev

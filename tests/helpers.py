@@ -10,9 +10,9 @@ import mprrt
 from mprrt.world import Wall, World
 
 PAPER_SETS = ["FIG1", "CAR1", "CAR2", "CAR3", "CAR4", "TURTLE1", "TURTLE2", "TURTLE3"]
-SHARED = Path(__file__).resolve().parents[2] / "shared"
-PAPER_DIR = SHARED / "paper"
-FORMATS = SHARED / "formats"
+# Every file a test reads is in tests/data (a fresh clone has nothing beside the repository).
+DATA = Path(__file__).parent / "data"
+PAPER_DIR = DATA / "paper"
 
 
 def problem_for(world: mprrt.World, set_name: str, **kw) -> mprrt.Problem:

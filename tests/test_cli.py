@@ -1,5 +1,6 @@
 import json
 
+import numpy as np
 import pytest
 
 import mprrt
@@ -135,6 +136,9 @@ BAD = [
         "nowhere.yaml: cannot read primitive file",
     ),
     (["plan", "--map", str(PAPER_DIR / "maze_small.txt"), "--primitives", "CAR1"], "half-width"),
+    (["maps", "export", "maze_small"], "cannot tell the format from the suffix"),
+    (["maps", "export", "maze_medium", "--format", "txt"], "the built-in maps are maze_small, maze_large"),
+    (["maps", "export", "maze_small", "--format", "svg"], "invalid choice: 'svg'"),
 ]
 
 
@@ -189,6 +193,62 @@ def test_lists_and_show(tmp_path, capsys):
     assert code == 0 and "maze_small" in out and "maze_large" in out
     code, out, _ = run(capsys, "primitives", "show", "TURTLE3", "--out", str(tmp_path / "t.png"))
     assert code == 0 and (tmp_path / "t.png").stat().st_size > 1000
+
+
+def test_maps_export_writes_txt_and_yaml(tmp_path, capsys, maze_small):
+    txt = tmp_path / "maze_small.txt"
+    code, out, err = run(capsys, "maps", "export", "maze_small", "--out", str(txt))
+    assert code == 0 and err == "" and "--wall-half-width 0.1" in out
+    back = mprrt.load_map(txt, half_width=0.1)
+    assert np.array_equal(back.walls[0].points, maze_small.walls[0].points)
+    # The paper's own file, vertex for vertex: the README plans on this export.
+    assert np.array_equal(np.loadtxt(txt), np.loadtxt(PAPER_DIR / "maze_small.txt"))
+    for out_name, fmt in [("large.yml", None), ("large.map", "yaml")]:
+        argv = ["maps", "export", "maze_large", "--out", str(tmp_path / out_name)]
+        code, _, err = run(capsys, *argv, *(["--format", fmt] if fmt else []))
+        assert code == 0 and err == ""
+        large = mprrt.load_map(tmp_path / out_name)
+        assert large.to_dict() == mprrt.load_map("maze_large").to_dict()
+
+
+def test_validate_summarises_many_problems(tmp_path, capsys):
+    run(capsys, "plan", "--map", "maze_small", "--primitives", "CAR1", "--no-figure", "--out", str(tmp_path))
+    # A path from one maze checked against the other fails nearly everywhere.
+    doc = json.loads((tmp_path / "path.json").read_text())
+    problems = validate_document(doc, mprrt.load_map("maze_large"))
+    assert len(problems.problems) > 10
+    code, out, _ = run(capsys, "validate", str(tmp_path / "path.json"), "--map", "maze_large")
+    assert code == 1 and out.count("\n") == 1 and out.count("segment ") == 5
+    assert out.rstrip().endswith(f"... and {len(problems.problems) - 5} more problems")
+
+
+def test_closed_stdout_exits_quietly():
+    import subprocess
+    import sys
+
+    # The reader closes the pipe before mprrt writes (``mprrt primitives list | head -0``).
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "mprrt.cli", "primitives", "list"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
+    proc.stdout.close()
+    err = proc.stderr.read()
+    proc.stderr.close()
+    assert proc.wait(timeout=120) == 141 and err == b""
+
+
+def test_closed_stdout_in_process_exits_quietly(monkeypatch, capsys):
+    class ClosedPipe:
+        def write(self, text):
+            raise BrokenPipeError(32, "Broken pipe")
+
+        def flush(self):
+            raise BrokenPipeError(32, "Broken pipe")
+
+    monkeypatch.setattr("sys.stdout", ClosedPipe())
+    assert main(["maps", "list"]) == 141
+    assert capsys.readouterr().err == ""
 
 
 def test_console_script_is_installed():

@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 
 import mprrt
 from helpers import PAPER_SETS, plan_and_validate, problem_for, random_world
-from mprrt.planning import Status
+from mprrt.planning import Status, Termination
 from mprrt.validate import validate
 
 SEEDS = range(5)
@@ -25,7 +25,8 @@ def test_default_rrt_solves_every_paper_configuration(map_name, set_name, reques
         # Radius-2 arcs cannot turn round in the start's corridor: the whole tree is exhausted,
         # which proves no chain of these primitives reaches the goal.
         assert found == 0
-        assert all("exhausted" in r.message for r in results)
+        assert all(r.termination is Termination.EXHAUSTED for r in results)
+        assert all("blocked" in r.message for r in results)
         assert all(r.stats.iterations < 1000 for r in results)
     else:
         assert found == len(SEEDS)
@@ -102,9 +103,11 @@ def test_start_and_goal_problems_are_statuses(maze_small):
 
 def test_budgets_are_respected(maze_large):
     p = problem_for(maze_large, "CAR1")
-    assert mprrt.plan(p, max_iterations=5).status is Status.NOT_FOUND
+    short = mprrt.plan(p, max_iterations=5)
+    assert short.status is Status.NOT_FOUND and short.termination is Termination.ITERATIONS
+    assert short.stats.iterations == 5
     res = plan_and_validate(p, time_limit=1e-4, max_iterations=10**6, keep_going=True)
-    assert res.stats.iterations < 10**6 and res.stats.time_s < 5
+    assert res.termination is Termination.TIME and res.stats.iterations < 10**6
 
 
 @pytest.mark.parametrize(
@@ -112,6 +115,10 @@ def test_budgets_are_respected(maze_large):
     [
         ({"max_iterations": 0}, "at least 1"),
         ({"max_iterations": 2.5}, "integer"),
+        ({"max_iterations": True}, "integer"),
+        ({"time_limit": "2"}, "number of seconds"),
+        ({"time_limit": True}, "number of seconds"),
+        ({"seed": True}, "non-negative integer"),
         ({"time_limit": -1}, "greater than 0"),
         ({"goal_bias": 1.0}, r"\[0, 1\)"),
         ({"goal_bias": float("nan")}, "finite"),
@@ -178,14 +185,44 @@ def test_every_returned_path_validates_in_random_worlds(set_name):
     assert found >= 6  # the assertions above ran on real paths
 
 
+ALL_PLANNERS = ["rrt", "rrt-faithful", "sst", "ao-rrt", "lattice"]
+
+
+@pytest.mark.parametrize("planner", ALL_PLANNERS)
+def test_every_planner_finds_and_validates_paths_in_random_worlds(planner):
+    # The property test below checks whatever each example returns, so it would pass if nothing
+    # were ever found. Here the worlds and seeds are fixed, every start and goal is free, and at
+    # least half the runs must return a path (each validated): 10 to 12 of 16 do, and about 4 of
+    # the 16 have no path at all (the lattice exhausts them even with a large budget).
+    found = 0
+    for trial in range(16):
+        rng = np.random.default_rng(1000 + trial)
+        world = random_world(rng)
+        set_name = PAPER_SETS[trial % len(PAPER_SETS)]
+        while True:
+            start = np.array([*rng.uniform(1, 11, 2), rng.uniform(-np.pi, np.pi)])
+            goal = rng.uniform(1, 11, 2)
+            radius = rng.uniform(0.1, 0.5)
+            p = mprrt.Problem(world, mprrt.builtin_set(set_name), start, goal, robot_radius=radius)
+            if p.check()[0] is None:
+                break
+        budget = 20_000 if planner == "lattice" else 3000  # lattice counts expansions, not samples
+        res = plan_and_validate(p, planner, seed=trial, max_iterations=budget, keep_going=bool(trial % 2))
+        assert res.found == (res.path is not None)
+        found += res.found
+    assert found >= 8, f"{planner} found a path in only {found} of 16 random worlds"
+
+
 @settings(max_examples=60, deadline=None, derandomize=True)
 @given(
     world_seed=st.integers(0, 2**32 - 1),
-    set_name=st.sampled_from(["FIG1", "CAR1", "CAR2", "CAR3", "CAR4", "TURTLE1", "TURTLE2", "TURTLE3"]),
-    planner=st.sampled_from(["rrt", "rrt-faithful", "sst", "ao-rrt", "lattice"]),
+    set_name=st.sampled_from(PAPER_SETS),
+    planner=st.sampled_from(ALL_PLANNERS),
     keep_going=st.booleans(),
 )
 def test_property_every_returned_path_validates(world_seed, set_name, planner, keep_going):
+    # Any world, start and goal (often in collision): whatever comes back is consistent, and any
+    # path is valid. That enough paths come back is the fixed-seed test above.
     rng = np.random.default_rng(world_seed)
     world = random_world(rng)
     start = np.array([*rng.uniform(1, 11, 2), rng.uniform(-np.pi, np.pi)])

@@ -1,5 +1,7 @@
 """The README's examples work as written: its Python block, its map example and its commands."""
 
+import contextlib
+import io
 import re
 import shlex
 from pathlib import Path
@@ -7,7 +9,6 @@ from pathlib import Path
 import pytest
 
 import mprrt
-from helpers import SHARED
 from mprrt.cli import main
 
 README = (Path(__file__).resolve().parents[1] / "README.md").read_text()
@@ -56,22 +57,49 @@ COMMANDS = [
 ]
 
 
-@pytest.mark.parametrize("command", COMMANDS)
-def test_cli_commands_work(command, tmp_path, monkeypatch, capsys):
-    monkeypatch.chdir(tmp_path)
-    argv = [a.replace("../shared/", f"{SHARED}/") for a in shlex.split(command)[1:]]
-    if "results/car1/path.json" in argv:  # reads what the first plan command writes
-        assert main(["plan", "--map", "maze_small", "--primitives", "CAR1", "--out", "results/car1"]) == 0
-    assert main(argv) == 0, capsys.readouterr().err
-    if argv[0] == "plan":  # and what each plan command writes passes the independent check
+@pytest.fixture(scope="module")
+def command_outcomes(tmp_path_factory) -> list[tuple[int, str, bool | None]]:
+    """Run the README's commands as a reader would: in order, in one fresh folder.
 
-        def opt(name, default=None):
-            return argv[argv.index(name) + 1] if name in argv else default
+    Commands use what earlier ones wrote (``maps export`` writes the map a plan reads, ``animate``
+    reads a plan's path file), so they share the folder and run once, whichever test asks first.
+    Each outcome is (exit code, stderr, whether the path file the command wrote validates).
+    """
+    folder = tmp_path_factory.mktemp("readme")
+    outcomes = []
+    with pytest.MonkeyPatch.context() as mp:
+        mp.chdir(folder)
+        for command in COMMANDS:
+            argv = shlex.split(command)[1:]
+            err = io.StringIO()
+            try:
+                with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(err):
+                    code = main(argv)
+            except Exception as exc:  # recorded, so that the commands after it still run
+                code = -1
+                err.write(f"{type(exc).__name__}: {exc}")
+            valid = None
+            if code == 0 and argv[0] == "plan":  # checked now: a later plan may write the same file
+                doc = mprrt.pathfile.read_path_file(Path(option(argv, "--out", "results")) / "path.json")
+                hw = option(argv, "--wall-half-width")  # given for .txt maps only
+                world = mprrt.load_map(option(argv, "--map"), half_width=None if hw is None else float(hw))
+                valid = mprrt.validate_document(doc, world).ok
+            outcomes.append((code, err.getvalue(), valid))
+    return outcomes
 
-        doc = mprrt.pathfile.read_path_file(Path(opt("--out", "results")) / "path.json")
-        world = mprrt.load_map(opt("--map"), half_width=float(opt("--wall-half-width", 0.1)))
-        assert mprrt.validate_document(doc, world).ok
+
+def option(argv: list[str], name: str, default: object = None) -> object:
+    return argv[argv.index(name) + 1] if name in argv else default
+
+
+@pytest.mark.parametrize("index", range(len(COMMANDS)), ids=COMMANDS)
+def test_cli_commands_work(index, command_outcomes):
+    code, err, valid = command_outcomes[index]
+    assert code == 0, err
+    assert valid in (None, True)  # what each plan command writes passes the independent check
 
 
 def test_commands_were_found():
     assert len(COMMANDS) >= 8
+    # They run from a fresh clone, which has nothing beside the repository.
+    assert not [c for c in COMMANDS if "../" in c]

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import copy
 import math
-import time
 
 import numpy as np
 import pytest
@@ -503,28 +502,40 @@ def test_empty_document_path_is_the_start_only():
     assert report.min_clearance == pytest.approx(2.0)
 
 
+def test_summary_names_the_first_problems_and_counts_the_rest():
+    many = ValidationReport(False, tuple(f"segment {i}: bad" for i in range(110_000)), -1.0, None)
+    text = many.summary()
+    assert text.startswith("segment 0: bad; segment 1: bad;") and "segment 5:" not in text
+    assert text.endswith("; ... and 109995 more problems") and "\n" not in text
+    assert many.summary(limit=0) == "... and 110000 more problems"
+    assert ValidationReport(False, ("a", "b"), -1.0, None).summary(limit=1) == "a; ... and 1 more problem"
+    assert ValidationReport(False, ("a", "b"), -1.0, None).summary() == "a; b"
+    assert ValidationReport(True, (), 1.0, True).summary() == "no problems"
+    with pytest.raises(InvalidInputError, match="limit"):
+        many.summary(limit=-1)
+
+
 # --- planned paths --------------------------------------------------------------------------
 
 
 @pytest.mark.parametrize("set_name", ["CAR1", "TURTLE2"])
-def test_planned_path_on_a_builtin_maze_is_valid_and_fast(set_name):
+def test_planned_path_on_a_builtin_maze_is_valid(set_name):
+    # How long validation takes is measured by benchmarks/validate_speed.py, not asserted here:
+    # a wall-clock bound fails on a busy machine and proves nothing on a fast one.
     import mprrt
+    from mprrt.pathfile import path_document
 
     world = mprrt.load_map("maze_large")
     problem = mprrt.Problem(world, mprrt.builtin_set(set_name), world.start, world.goal)
     result = mprrt.plan(problem, seed=0)
     assert result.found
-    t0 = time.perf_counter()
     report = validate(result.path, world, problem.robot_radius, goal=result.goal, start=problem.start)
-    elapsed = time.perf_counter() - t0
     assert report.ok, report.problems
     assert report.reached_goal is True
-    assert elapsed < 0.5
     # The continuous clearance can only be below the clearance at the samples.
     sampled = world.clearance(result.path.poses()[:, :2]).min()
     assert report.min_clearance <= sampled + 1e-9
-    pathfile = pytest.importorskip("mprrt.pathfile")
-    doc = pathfile.path_document(result, map_label="maze_large", robot_radius=0.5, start=problem.start)
+    doc = path_document(result, map_label="maze_large", robot_radius=0.5, start=problem.start)
     doc_report = validate_document(doc, world)
     assert doc_report.ok, doc_report.problems
     assert doc_report.min_clearance == pytest.approx(report.min_clearance)

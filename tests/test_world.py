@@ -5,7 +5,7 @@ import pytest
 
 import mprrt
 from helpers import PAPER_DIR
-from mprrt.world import Wall, World, load_map, load_vertex_file, save_map
+from mprrt.world import Wall, World, load_map, load_vertex_file, save_map, save_vertex_file
 
 
 def test_clearance_against_walls_polygons_and_bounds():
@@ -38,6 +38,37 @@ def test_vertex_file_loads_with_half_width():
     assert w.bounds.tolist() == [-10, 10, -10, 10] and len(w.wall_segments) == 20
     with pytest.raises(mprrt.InvalidInputError, match="half-width"):
         load_map(str(PAPER_DIR / "maze_small.txt"))
+
+
+@pytest.mark.parametrize("name", ["maze_small", "maze_large"])
+def test_vertex_file_round_trip(tmp_path, name):
+    world = load_map(name)
+    hw = world.walls[0].half_width
+    written = save_vertex_file(world, tmp_path / "out" / f"{name}.txt")
+    back = load_vertex_file(written, hw)
+    assert np.array_equal(back.walls[0].points, world.walls[0].points) and back.walls[0].half_width == hw
+    # And it is the paper's file again, vertex for vertex.
+    assert np.array_equal(np.loadtxt(written), np.loadtxt(PAPER_DIR / f"{name}.txt"))
+    # The other way round: a vertex file written back out loads as the same wall.
+    raw = load_vertex_file(PAPER_DIR / f"{name}.txt", hw)
+    again = load_vertex_file(save_vertex_file(raw, tmp_path / "again.txt"), hw)
+    assert np.array_equal(again.walls[0].points, raw.walls[0].points)
+
+
+@pytest.mark.parametrize(
+    "walls, polygons, why",
+    [
+        ([Wall([[1, 1], [2, 1], [1, 1]], 0.1), Wall([[3, 3], [4, 3], [3, 3]], 0.1)], [], "2 walls"),
+        ([], [], "0 walls"),
+        ([Wall([[1, 1], [2, 1], [1, 1]], 0.1)], [[[5, 5], [6, 5], [6, 6]]], "1 polygon"),
+        ([Wall([[1, 1], [2, 1], [2, 2]], 0.1)], [], "not a closed polyline"),
+    ],
+)
+def test_vertex_file_refuses_what_it_cannot_hold(tmp_path, walls, polygons, why):
+    world = World([0, 10, 0, 10], walls, polygons, name="room")
+    with pytest.raises(mprrt.InvalidInputError, match=rf"map 'room' cannot be written .*{why}"):
+        save_vertex_file(world, tmp_path / "room.txt")
+    assert not list(tmp_path.iterdir())  # nothing half-written
 
 
 def test_map_written_by_someone_else_loads(tmp_path):

@@ -1,12 +1,15 @@
 """The ``mprrt`` command line: a thin layer over the public API.
 
-Exit codes: 0 path found, 1 no path within the budget, 2 bad input (one line on stderr).
+Exit codes: 0 path found, 1 no path within the budget, 2 bad input (one line on stderr), 141
+stdout closed by its reader (as if killed by SIGPIPE; nothing printed), 130 interrupted by Ctrl-C
+(one line on stderr; no output half written).
 """
 
 from __future__ import annotations
 
 import argparse
 import math
+import os
 import shlex
 import sys
 from collections.abc import Sequence
@@ -16,6 +19,8 @@ from . import __version__
 from .errors import InvalidInputError, MprrtError
 
 EXIT_FOUND, EXIT_NOT_FOUND, EXIT_BAD_INPUT = 0, 1, 2
+EXIT_BROKEN_PIPE = 128 + 13  # as if killed by SIGPIPE (13), the shell's convention
+EXIT_INTERRUPTED = 128 + 2  # Ctrl-C, as if killed by SIGINT (2)
 
 # Options whose values may start with "-" (negative coordinates).
 _VECTOR_OPTIONS = ("--start", "--goal")
@@ -52,7 +57,7 @@ def _floats(text: str, what: str, sizes: tuple[int, ...]) -> list[float]:
 
 
 def _build_parser() -> _ArgumentParser:
-    from .planning.api import DEFAULT_ITERATIONS, PLANNERS
+    from .planning.api import DEFAULT_BUDGETS, DEFAULT_TIME_LIMIT, KEEP_GOING_ITERATIONS, PLANNERS
 
     parser = _ArgumentParser(
         prog="mprrt",
@@ -77,9 +82,20 @@ def _build_parser() -> _ArgumentParser:
         help="rrt (first path, default), rrt-faithful (the paper's), sst and ao-rrt (keep improving "
         "until the budget is spent), lattice (Hybrid A*, deterministic)",
     )
-    budgets = ", ".join(f"{k} {v:,}" for k, v in DEFAULT_ITERATIONS.items())
-    p.add_argument("--max-iterations", type=int, help=f"iteration budget; lattice: expansions ({budgets})")
-    p.add_argument("--time-limit", type=float, help="wall-clock budget in seconds")
+    capped = ", ".join(f"{k} {n:,}" for k, (n, _) in DEFAULT_BUDGETS.items() if n is not None)
+    timed = " and ".join(k for k, (n, _) in DEFAULT_BUDGETS.items() if n is None)
+    p.add_argument(
+        "--max-iterations",
+        type=int,
+        help=f"iteration budget; lattice: expansions (without either budget: {capped}, "
+        f"rrt --keep-going {KEEP_GOING_ITERATIONS:,}; {timed} have no cap)",
+    )
+    p.add_argument(
+        "--time-limit",
+        type=float,
+        help="wall-clock budget in seconds; alone, only the clock binds "
+        f"(without either budget: {timed} {DEFAULT_TIME_LIMIT:g} s, the others none)",
+    )
     p.add_argument(
         "--goal-bias", type=float, help="probability of sampling the goal (rrt 0.1, sst/ao-rrt 0.05)"
     )
@@ -119,9 +135,18 @@ def _build_parser() -> _ArgumentParser:
     show.add_argument("spec", metavar="NAME|FILE")
     show.add_argument("--out", required=True, help="output PNG")
 
-    maps = sub.add_parser("maps", help="list the built-in maps")
+    maps = sub.add_parser("maps", help="list or export the built-in maps")
     msub = maps.add_subparsers(dest="action", required=True, parser_class=_ArgumentParser)
     msub.add_parser("list", help="list the built-in maps")
+    export = msub.add_parser("export", help="write a map to a file (a .txt vertex file or YAML)")
+    export.add_argument("name", metavar="NAME", help="built-in map name (see maps list)")
+    export.add_argument("--out", required=True, help="output file")
+    export.add_argument(
+        "--format",
+        choices=["txt", "yaml"],
+        help="txt: the paper's vertex list (one closed wall only); yaml: the full map "
+        "(default: from the --out suffix, .txt, .yaml or .yml)",
+    )
 
     sub.add_parser("warmup", help="compile the planning core now (it is cached for later runs)")
 
@@ -197,10 +222,11 @@ def _plan(args: argparse.Namespace) -> int:
 
     world = load_map(args.map, half_width=args.wall_half_width)
     pset = resolve_primitive_set(args.primitives)
-    start = _floats(args.start, "--start", (3,)) if args.start else world.start
+    # An empty --start or --goal is a mistake, not a request for the map's default.
+    start = _floats(args.start, "--start", (3,)) if args.start is not None else world.start
     if start is None:
         raise InvalidInputError(f"map {args.map!r} has no default start: give --start X,Y,YAW")
-    goal_xy = _floats(args.goal, "--goal", (2, 3)) if args.goal else world.goal
+    goal_xy = _floats(args.goal, "--goal", (2, 3)) if args.goal is not None else world.goal
     if goal_xy is None:
         raise InvalidInputError(f"map {args.map!r} has no default goal: give --goal X,Y[,YAW]")
     heading_tol = None if args.heading_tolerance is None else math.radians(args.heading_tolerance)
@@ -226,6 +252,20 @@ def _plan(args: argparse.Namespace) -> int:
             f"use --planner {' or '.join(ANYTIME_PLANNERS)}"
         )
     _check_ffmpeg(args.mp4)  # before planning: a missing ffmpeg must not leave half the outputs
+    from ._atomic import OutputSet
+
+    # Every output is checked before planning and put in place only when all are drawn, the path
+    # file last, so that a new path.json always has its own run's figures beside it (OutputSet).
+    out = FilePath(args.out)
+    suffix = ".mp4" if args.mp4 else ".gif"
+    figure_file = None if args.no_figure else out / "plan.png"
+    cost_file = out / "cost.png" if args.plot_cost else None
+    robot_file = out / f"robot{suffix}" if args.animate else None
+    growth_file = out / f"growth{suffix}" if args.show_growth else None
+    path_file = out / "path.json"
+    outputs = OutputSet(
+        f for f in (figure_file, cost_file, robot_file, growth_file, path_file) if f is not None
+    )
     compile_s = warmup(args.planner)  # timed apart: planning time never includes compiling
     result = plan(
         problem,
@@ -239,45 +279,47 @@ def _plan(args: argparse.Namespace) -> int:
     if result.status.value in ("invalid_start", "invalid_goal"):
         raise InvalidInputError(result.message)
 
-    out = FilePath(args.out)
     doc = path_document(
         result, map_label=str(args.map), robot_radius=problem.robot_radius, start=problem.start
     )
-    written = []
-    # Figures and animations first: if drawing fails, no path file is left behind either.
-    if not args.no_figure:
-        from .viz import plot_plan
-
-        written.append(plot_plan(world, result, out / "plan.png", robot_radius=problem.robot_radius))
-    if args.plot_cost:
-        from .viz import plot_cost_traces
-
-        label = f"{args.planner}, seed {result.stats.seed}"
-        title = f"{FilePath(str(args.map)).stem} / {pset.name}: best cost over time"
-        written.append(
-            plot_cost_traces(
-                {label: result.trace}, out / "cost.png", title=title, end_time=result.stats.time_s
-            )
-        )
-    suffix = ".mp4" if args.mp4 else ".gif"
     progress = sys.stderr.isatty()
-    if args.animate and result.path is not None:
-        from .viz import animate_path
+    # The writers pick the format by suffix, which a staged temporary file keeps.
+    with outputs:
+        if figure_file is not None:
+            from .viz import plot_plan
 
-        tree = result.tree if args.show_tree else None
-        robot = out / f"robot{suffix}"
-        written.append(
-            animate_path(world, result.path, robot, goal=goal, robot_radius=problem.robot_radius, tree=tree,
-                         primitives=pset, progress=progress)
-        )  # fmt: skip
-    if args.show_growth:
-        from .viz import animate_growth
+            with outputs.stage(figure_file) as tmp:
+                plot_plan(world, result, tmp, robot_radius=problem.robot_radius)
+        if cost_file is not None:
+            from .viz import plot_cost_traces
 
-        growth = out / f"growth{suffix}"
-        written.append(
-            animate_growth(world, result, growth, robot_radius=problem.robot_radius, progress=progress)
-        )
-    written.insert(0, write_path_file(doc, out / "path.json"))
+            label = f"{args.planner}, seed {result.stats.seed}"
+            title = f"{FilePath(str(args.map)).stem} / {pset.name}: best cost over time"
+            with outputs.stage(cost_file) as tmp:
+                plot_cost_traces({label: result.trace}, tmp, title=title, end_time=result.stats.time_s)
+        if robot_file is not None and result.path is not None:
+            from .viz import animate_path
+
+            tree = result.tree if args.show_tree else None
+            with outputs.stage(robot_file) as tmp:
+                animate_path(
+                    world,
+                    result.path,
+                    tmp,
+                    goal=goal,
+                    robot_radius=problem.robot_radius,
+                    tree=tree,
+                    primitives=pset,
+                    progress=progress,
+                )
+        if growth_file is not None:
+            from .viz import animate_growth
+
+            with outputs.stage(growth_file) as tmp:
+                animate_growth(world, result, tmp, robot_radius=problem.robot_radius, progress=progress)
+        with outputs.stage(path_file) as tmp:
+            write_path_file(doc, tmp)
+    written = [path_file, *(f for f in outputs.written if f != path_file)]  # the path file first
     # Loading the cached core takes a fraction of a second; only a real compile is worth a word.
     compiled = f" (compiled the planning core first: {compile_s:.1f} s)" if compile_s > 1.0 else ""
     print(f"{result.summary()}{compiled} -> {', '.join(str(w) for w in written)}")
@@ -299,9 +341,36 @@ def _primitives(args: argparse.Namespace) -> int:
     return 0
 
 
-def _maps(args: argparse.Namespace) -> int:
-    from .world import BUILTIN_MAPS, load_map
+_MAP_SUFFIXES = {".txt": "txt", ".yaml": "yaml", ".yml": "yaml"}
 
+
+def _maps(args: argparse.Namespace) -> int:
+    from .world import BUILTIN_MAPS, load_map, save_map, save_vertex_file
+
+    if args.action == "export":
+        fmt = args.format or _MAP_SUFFIXES.get(FilePath(args.out).suffix.lower())
+        if fmt is None:
+            raise InvalidInputError(
+                f"--out {args.out!r}: cannot tell the format from the suffix: "
+                "give --format txt or --format yaml, or end the file in .txt, .yaml or .yml"
+            )
+        if args.name not in BUILTIN_MAPS:
+            raise InvalidInputError(
+                f"unknown map {args.name!r}: the built-in maps are {', '.join(BUILTIN_MAPS)}"
+            )
+        world = load_map(args.name)
+        if fmt == "txt":
+            written = save_vertex_file(world, args.out)
+            # The vertex format has no half-width, so say which one gives back the same map.
+            hw = world.walls[0].half_width
+            n = len(world.walls[0].points) - 1
+            print(
+                f"{world.name}: 1 wall, {n} vertices -> {written} (plan on it with --wall-half-width {hw!r})"
+            )
+        else:
+            save_map(world, args.out)
+            print(f"{world.name}: {len(world.walls)} wall(s), {len(world.polygons)} polygon(s) -> {args.out}")
+        return 0
     for name, description in BUILTIN_MAPS.items():
         w = load_map(name)
         print(
@@ -349,23 +418,31 @@ def _validate(args: argparse.Namespace) -> int:
     if report.ok:
         print(f"valid: {args.path_file} reaches the goal, min clearance {report.min_clearance:.4f}")
         return 0
-    print(f"invalid: {args.path_file}: {'; '.join(report.problems)}")
+    # A path can fail at every sample: the first few problems locate it, the count does the rest.
+    print(f"invalid: {args.path_file}: {report.summary(limit=5)}")
     return EXIT_NOT_FOUND
 
 
 def _reproduce(args: argparse.Namespace) -> int:
     from .bench import PAPER_MAPS, PAPER_SETS, reproduce
 
-    def names(text: str | None, default: tuple[str, ...]) -> tuple[str, ...]:
-        return default if text is None else tuple(n.strip() for n in text.split(",") if n.strip())
+    def names(text: str | None, default: tuple[str, ...], option: str) -> tuple[str, ...]:
+        if text is None:
+            return default
+        chosen = tuple(n.strip() for n in text.split(",") if n.strip())
+        if not chosen:
+            raise InvalidInputError(
+                f"{option} {text!r} names nothing: give comma-separated names, e.g. {default[0]}"
+            )
+        return chosen
 
     command = "mprrt " + shlex.join(args.argv)
     report = reproduce(
         args.out,
         seeds=args.seeds,
         jobs=args.jobs,
-        maps=names(args.maps, PAPER_MAPS),
-        sets=names(args.sets, PAPER_SETS),
+        maps=names(args.maps, PAPER_MAPS, "--maps"),
+        sets=names(args.sets, PAPER_SETS, "--sets"),
         animations=not args.no_animations,
         progress=sys.stderr.isatty(),
         command=command,
@@ -401,6 +478,11 @@ _COMMANDS = {
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit code.
 
+    Exit codes are 0 (path found, or the command succeeded), 1 (no path within the budget, or
+    an invalid path file), 2 (bad input), and 141 when whoever reads stdout closes it early
+    (``mprrt primitives list | head -1``): 128 + SIGPIPE, what a shell reports for a POSIX tool
+    killed by the broken pipe; nothing is printed then.
+
     Examples
     --------
     >>> main(["maps", "list"])  # doctest: +ELLIPSIS
@@ -411,7 +493,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         args = _build_parser().parse_args(args_list)
         args.argv = args_list
-        return _COMMANDS[args.command](args)
+        code = _COMMANDS[args.command](args)
+        sys.stdout.flush()  # so a closed pipe shows up here, in the handlers below, not at exit
+        return code
     except _UsageError as exc:
         print(str(exc), file=sys.stderr)
         return EXIT_BAD_INPUT
@@ -419,9 +503,30 @@ def main(argv: Sequence[str] | None = None) -> int:
         one_line = " ".join(str(exc).split())  # the promise is one line, whatever the message
         print(f"mprrt: error: {one_line}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except BrokenPipeError:
+        # The reader went away (``mprrt ... | head``): stop quietly, as POSIX tools do. Pointing
+        # stdout at /dev/null lets the interpreter's final flush succeed instead of complaining.
+        try:
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        except (AttributeError, OSError, ValueError):  # no real file (main called in-process)
+            pass
+        return EXIT_BROKEN_PIPE
     except OSError as exc:
-        print(f"mprrt: error: {exc.filename or ''}: {exc.strerror}", file=sys.stderr)
+        where = f"{exc.filename}: " if exc.filename else ""
+        what = exc.strerror or " ".join(str(exc).split()) or type(exc).__name__
+        print(f"mprrt: error: {where}{what}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        # Ctrl-C: the writers removed their temporary files on the way here (no output is half
+        # written), so one line says it all, not a traceback.
+        if argv is None:
+            # Run as the program, which now only exits: a second Ctrl-C must not turn that into
+            # a traceback from the interpreter's shutdown.
+            import signal
+
+            signal.signal(signal.SIGINT, signal.SIG_IGN)
+        print("mprrt: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
 
 
 if __name__ == "__main__":

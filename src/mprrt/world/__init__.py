@@ -1,6 +1,6 @@
 """Worlds (bounds, walls, polygons), map files and the built-in mazes."""
 
-from .maps import BUILTIN_MAPS, load_map, load_vertex_file, map_from_dict, save_map
+from .maps import BUILTIN_MAPS, load_map, load_vertex_file, map_from_dict, save_map, save_vertex_file
 from .world import Wall, World
 
 __all__ = [
@@ -11,4 +11,5 @@ __all__ = [
     "load_vertex_file",
     "map_from_dict",
     "save_map",
+    "save_vertex_file",
 ]

@@ -16,6 +16,7 @@ The YAML format::
 from __future__ import annotations
 
 import os
+from collections.abc import Iterable
 from importlib import resources
 from pathlib import Path
 
@@ -23,11 +24,11 @@ import numpy as np
 import yaml
 
 from .._atomic import atomic_write_text
-from .._yamlfile import read_yaml
+from .._yamlfile import input_path, parse_yaml, read_text, read_yaml, short_repr
 from ..errors import InvalidInputError, MapFormatError
 from .world import Wall, World
 
-__all__ = ["BUILTIN_MAPS", "load_map", "load_vertex_file", "map_from_dict", "save_map"]
+__all__ = ["BUILTIN_MAPS", "load_map", "load_vertex_file", "map_from_dict", "save_map", "save_vertex_file"]
 
 #: Built-in maps shipped as package data: name -> description.
 BUILTIN_MAPS = {
@@ -43,17 +44,36 @@ def _field_error(source: str, field: str, exc: Exception) -> MapFormatError:
     return MapFormatError(f"{source}: field '{field}': {msg}")
 
 
+def _no_bools(value: object, source: str, field: str) -> None:
+    """Refuse ``true``/``false`` where numbers belong: Python would read them as 1 and 0."""
+    stack = [value]
+    while stack:
+        v = stack.pop()
+        if isinstance(v, (bool, np.bool_)):
+            raise MapFormatError(f"{source}: field '{field}' must hold numbers, got the boolean {v!r}")
+        if isinstance(v, (list, tuple)):
+            stack.extend(v)
+
+
+def _names(keys: Iterable[object]) -> list[str]:
+    """Sorted key names for a message (keys of mixed types do not sort)."""
+    return sorted(k if isinstance(k, str) else repr(k) for k in keys)
+
+
 def map_from_dict(doc: object, source: str, default_name: str = "map") -> World:
     """Build a :class:`World` from a parsed map document; errors name ``source`` and the field."""
     if not isinstance(doc, dict):
         raise MapFormatError(f"{source}: expected a mapping with at least 'bounds'")
-    unknown = sorted(set(doc) - _FIELDS)
+    unknown = _names(set(doc) - _FIELDS)
     if unknown:
         raise MapFormatError(f"{source}: unknown field(s) {unknown}; known fields are {sorted(_FIELDS)}")
     if "bounds" not in doc:
         raise MapFormatError(f"{source}: missing field 'bounds' ([xmin, xmax, ymin, ymax])")
+    for key in ("bounds", "start", "goal", "polygons"):
+        _no_bools(doc.get(key), source, key)
     walls = []
-    raw_walls = doc.get("walls") or []
+    raw_walls = doc.get("walls")
+    raw_walls = [] if raw_walls is None else raw_walls
     if not isinstance(raw_walls, list):
         raise MapFormatError(f"{source}: field 'walls' must be a list of {{points, half_width}}")
     for i, w in enumerate(raw_walls):
@@ -62,14 +82,17 @@ def map_from_dict(doc: object, source: str, default_name: str = "map") -> World:
             raise MapFormatError(
                 f"{source}: field '{where}' must be a mapping with 'points' and 'half_width'"
             )
-        extra = sorted(set(w) - {"points", "half_width"})
+        extra = _names(set(w) - {"points", "half_width"})
         if extra:
             raise MapFormatError(f"{source}: field '{where}' has unknown key(s) {extra}")
+        _no_bools(w["points"], source, f"{where}.points")
+        _no_bools(w["half_width"], source, f"{where}.half_width")
         try:
             walls.append(Wall(w["points"], w["half_width"]))
         except MapFormatError as exc:
             raise _field_error(source, where, exc) from None
-    polygons = doc.get("polygons") or []
+    polygons = doc.get("polygons")
+    polygons = [] if polygons is None else polygons
     if not isinstance(polygons, list):
         raise MapFormatError(f"{source}: field 'polygons' must be a list of vertex lists")
     try:
@@ -101,11 +124,8 @@ def load_vertex_file(path: str | os.PathLike, half_width: float, *, name: str | 
     World
         Bounds are the vertices' bounding box; no default start or goal.
     """
-    p = Path(path)
-    try:
-        lines = p.read_text(encoding="utf-8").splitlines()
-    except OSError as exc:
-        raise MapFormatError(f"{p}: cannot read map file ({exc.strerror})") from None
+    p = input_path(path, "vertex file", InvalidInputError)
+    lines = read_text(p, "map file", MapFormatError).splitlines()
     rows = []
     for lineno, line in enumerate(lines, start=1):
         text = line.split("#", 1)[0].strip()
@@ -129,6 +149,64 @@ def load_vertex_file(path: str | os.PathLike, half_width: float, *, name: str | 
         raise MapFormatError(f"{p}: {exc}") from None
 
 
+def save_vertex_file(world: World, path: str | os.PathLike) -> Path:
+    """Write ``world``'s wall in the paper's raw vertex format, atomically.
+
+    The format holds one closed polyline and nothing else: one ``x y`` vertex a line, the first
+    joined to the last. So the file keeps the wall's vertices exactly (floats written to round
+    trip) and drops the rest; a ``#`` comment line at the top records the half-width, bounds,
+    start and goal for the reader, and :func:`load_vertex_file` ignores it.
+
+    Parameters
+    ----------
+    world : World
+        Exactly one wall, a closed polyline (last vertex equal to the first), and no polygons.
+    path : path-like
+        Output file; its folder is created if needed.
+
+    Returns
+    -------
+    pathlib.Path
+        The file written.
+
+    Raises
+    ------
+    InvalidInputError
+        If the world has no wall, several walls, polygons, or an open wall: the format cannot
+        hold them, and writing only part of the map would silently change it. The message names
+        the map and says why; nothing is written.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> world = load_map("maze_small")
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     back = load_vertex_file(save_vertex_file(world, f"{d}/maze.txt"), world.walls[0].half_width)
+    >>> np.array_equal(back.walls[0].points, world.walls[0].points)
+    True
+    """
+    pts = world.walls[0].points if len(world.walls) == 1 else None
+    why = None
+    if world.polygons:
+        why = f"it has {len(world.polygons)} polygon(s), and the format holds one wall only"
+    elif pts is None:
+        why = f"it has {len(world.walls)} walls, and the format holds exactly one"
+    elif len(pts) < 3 or not np.array_equal(pts[0], pts[-1]):
+        why = "its wall is not a closed polyline (first vertex repeated last), and the format reads one"
+    if why is not None:
+        raise InvalidInputError(
+            f"map {world.name!r} cannot be written as a .txt vertex file: {why}; write YAML instead"
+        )
+    wall = world.walls[0]
+    # load_vertex_file closes the polyline by repeating the first vertex, so leave the last out.
+    rows = "".join(f"{x!r} {y!r}\n" for x, y in pts[:-1].tolist())
+    notes = [f"half_width {wall.half_width!r}", f"bounds {world.bounds.tolist()}"]
+    notes += [f"{k} {v.tolist()}" for k, v in (("start", world.start), ("goal", world.goal)) if v is not None]
+    target = Path(path)
+    atomic_write_text(target, f"# {world.name}: {', '.join(notes)}\n{rows}")
+    return target
+
+
 def load_map(spec: str | os.PathLike, *, half_width: float | None = None) -> World:
     """Load a map by built-in name or from a file.
 
@@ -138,7 +216,8 @@ def load_map(spec: str | os.PathLike, *, half_width: float | None = None) -> Wor
         A built-in name (``maze_small``, ``maze_large``), a ``.yaml``/``.yml`` map file, or a
         ``.txt`` vertex file in the paper's format.
     half_width : float, optional
-        Wall half-width for vertex files (required for them, ignored otherwise).
+        Wall half-width for vertex files: required for them, refused for any other map (it
+        would be silently ignored).
 
     Returns
     -------
@@ -149,28 +228,49 @@ def load_map(spec: str | os.PathLike, *, half_width: float | None = None) -> Wor
     MapFormatError
         If the file is missing or malformed; the message names the file and the field.
     InvalidInputError
-        If ``spec`` is neither a file nor a built-in name; the message lists the names.
+        If ``spec`` is not a str or path-like, is neither a file nor a built-in name (the
+        message lists the names), or ``half_width`` is given for a map that is not a ``.txt``
+        vertex file.
 
     Examples
     --------
     >>> load_map("maze_small")
     World('maze_small', bounds=[-10.0, 10.0, -10.0, 10.0], walls=1, polygons=0)
     """
+    if not isinstance(spec, (str, os.PathLike)):
+        raise InvalidInputError(
+            f"map must be a built-in name ({', '.join(BUILTIN_MAPS)}) or a file path (str or "
+            f"os.PathLike), got {short_repr(spec)}"
+        )
+    p = input_path(spec, "map", InvalidInputError)
     text = os.fspath(spec)
+    vertex_file = text not in BUILTIN_MAPS and p.suffix.lower() == ".txt"
+    if half_width is not None and not vertex_file:
+        raise InvalidInputError(
+            f"map {text!r}: a wall half-width (--wall-half-width) applies only to .txt vertex maps; "
+            "this map's walls have their own"
+        )
     if text in BUILTIN_MAPS:
         data = resources.files("mprrt").joinpath("data", "maps", f"{text}.yaml").read_text("utf-8")
-        return map_from_dict(yaml.safe_load(data), f"built-in map {text}", default_name=text)
-    p = Path(text)
-    if p.suffix.lower() == ".txt":
+        source = f"built-in map {text}"
+        return map_from_dict(parse_yaml(data, source, MapFormatError), source, default_name=text)
+    if vertex_file:
         if half_width is None:
             raise InvalidInputError(f"{p}: a vertex file needs a wall half-width (--wall-half-width)")
         return load_vertex_file(p, half_width)
-    if p.suffix.lower() in (".yaml", ".yml") or p.exists():
+    if p.suffix.lower() in (".yaml", ".yml") or _is_file(p):
         doc = read_yaml(p, "map file", MapFormatError)
         return map_from_dict(doc, str(p), default_name=p.stem)
     raise InvalidInputError(
         f"unknown map {text!r}: not a file, and the built-in maps are {', '.join(BUILTIN_MAPS)}"
     )
+
+
+def _is_file(p: Path) -> bool:
+    try:
+        return p.exists()
+    except (OSError, ValueError):  # a name too long for the system, say: then it is not a file
+        return False
 
 
 def save_map(world: World, path: str | os.PathLike) -> None:
