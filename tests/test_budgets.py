@@ -1,6 +1,7 @@
 """Budgets mean what they say, every run says why it ended, and path files record both."""
 
 import json
+import re
 
 import numpy as np
 import pytest
@@ -318,3 +319,29 @@ def test_a_deepened_quadtree_finds_the_same_nearest_nodes():
         got = kernels.qt_nearest(q[0], q[1], links.poses, deep.qt, deep.counts, deep.head, links.qt_next,
                                  deep.stack, deep.stack_d, order, dists)  # fmt: skip
         assert got == int(np.argmin(d))
+
+
+@pytest.mark.parametrize(
+    "field, value, match",
+    [
+        ("robot_radius", 1e300, "field 'robot_radius' 1e\\+300 is more than 1000 times"),
+        ("robot_radius", "abc", "field 'robot_radius' must be a number"),
+        ("robot_radius", -1.0, "field 'robot_radius' must be greater than 0"),
+        ("goal", {"position": [8, -8], "tolerance": 1e15}, "field 'goal.tolerance' 1e\\+15"),
+    ],
+)
+def test_animate_refuses_sizes_it_cannot_draw(field, value, match, tmp_path, capsys):
+    # A robot disc of 1e300 from a path file used to hang the drawing.
+    assert (
+        main(["plan", "--map", "maze_small", "--primitives", "CAR1", "--no-figure", "--out", str(tmp_path)])
+        == 0
+    )
+    doc = read_path_file(tmp_path / "path.json")
+    doc[field] = value
+    (tmp_path / "bad.json").write_text(json.dumps(doc))
+    capsys.readouterr()
+    gif = tmp_path / "bad.gif"
+    assert main(["animate", str(tmp_path / "bad.json"), "--out", str(gif), "--max-frames", "5"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and re.search(match, err), err
+    assert not gif.exists()

@@ -401,10 +401,27 @@ def _animate(args: argparse.Namespace) -> int:
         goal = Goal(g["position"], g.get("tolerance", 0.5), g.get("yaw"), g.get("yaw_tolerance"))
     except (KeyError, TypeError) as exc:
         raise InvalidInputError(f"{args.path_file}: malformed field 'goal' ({exc})") from None
-    radius = doc.get("robot_radius", 0.5)
+    radius = _drawable_size(doc.get("robot_radius", 0.5), f"{args.path_file}: field 'robot_radius'", world)
+    _drawable_size(goal.tolerance, f"{args.path_file}: field 'goal.tolerance'", world)
     written = animate_path(world, path, args.out, goal=goal, robot_radius=radius, **_animation_kwargs(args))
     print(f"animated {len(path)} primitives -> {written}")
     return 0
+
+
+def _drawable_size(value: object, what: str, world) -> float:
+    """A robot radius or goal tolerance from a file, checked as :class:`mprrt.Problem` checks
+    its own: positive, finite and at most ``REACH_FACTOR`` times the map's extent (a disc of
+    1e300 would hang the drawing)."""
+    from ._checks import positive_float
+    from .world.world import REACH_FACTOR
+
+    size = positive_float(value, what)
+    limit = REACH_FACTOR * max(world.extent)
+    if size > limit:
+        raise InvalidInputError(
+            f"{what} {size:g} is more than {REACH_FACTOR:g} times the map's extent: at most {limit:g}"
+        )
+    return size
 
 
 def _validate(args: argparse.Namespace) -> int:
