@@ -415,11 +415,17 @@ def test_booleans_are_refused_in_primitive_files(tmp_path, entry, field):
     assert "True" in str(info.value) or "False" in str(info.value) or "1.0" in str(info.value)
 
 
-def test_boolean_spacing_and_unsigned_exponent_are_refused(tmp_path):
+def test_boolean_spacing_is_refused_and_exponents_are_numbers(tmp_path):
     with pytest.raises(PrimitiveError, match="field 'spacing' must be a number, got True"):
         load_primitive_set(write(tmp_path, "p.yaml", "spacing: true\n" + CAR))
-    f = write(tmp_path, "q.yaml", CAR + "  - {name: x, kind: arc, curvature: 0, length: 1.0e5}\n")
-    with pytest.raises(PrimitiveError, match=r"got '1.0e5' \(YAML reads an exponent without a sign as text"):
+    # YAML 1.1 reads 1e3 and 2.0e2 as text; the loader reads them as numbers, as YAML 1.2 does.
+    f = write(tmp_path, "q.yaml", CAR + "  - {name: x, kind: arc, curvature: 0, length: 2.0e0}\n"
+              "  - {name: y, kind: arc, curvature: 1e-1, length: 1e0}\n")  # fmt: skip
+    pset = load_primitive_set(f)
+    assert pset[-2].length == 2.0 and pset[-1].curvature == 0.1
+    # And 1e+12 is then a number too, which the limits refuse with their own message.
+    f = write(tmp_path, "r.yaml", CAR + "  - {name: z, kind: arc, curvature: 0, length: 1e+12}\n")
+    with pytest.raises(PrimitiveError, match="length 1e\\+12"):
         load_primitive_set(f)
 
 

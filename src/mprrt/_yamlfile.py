@@ -10,6 +10,7 @@ overflow the stack), expand a few hundred bytes of nested aliases into billions 
 from __future__ import annotations
 
 import os
+import re
 from pathlib import Path
 
 import yaml
@@ -150,6 +151,13 @@ class _LimitedComposer(Composer, SafeConstructor, Resolver):
 
 
 _LimitedComposer.add_constructor("tag:yaml.org,2002:int", _LimitedComposer.construct_yaml_int)
+# YAML 1.1, which PyYAML follows, reads 1e5, 1e+12 and 2E-3 as text (its floats need a dot and a
+# signed exponent); YAML 1.2 and every user read them as numbers, so the loader does too.
+_LimitedComposer.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
+    list("-+0123456789"),
+)
 
 
 def limited_loader(parser: type) -> type:

@@ -80,14 +80,7 @@ _KNOWN = {
 def _number(value: object, what: str) -> float:
     """A finite number from a file; ``true`` is refused, though Python would take it for 1."""
     if not isinstance(value, numbers.Real) or isinstance(value, bool):
-        hint = ""
-        if isinstance(value, str) and "e" in value.lower():
-            try:
-                float(value)
-                hint = " (YAML reads an exponent without a sign as text: write 1.0e+5, not 1.0e5)"
-            except ValueError:
-                pass
-        raise PrimitiveError(f"{what} must be a number, got {short_repr(value)}{hint}")
+        raise PrimitiveError(f"{what} must be a number, got {short_repr(value)}")
     return finite_float(value, what, error=PrimitiveError)
 
 
