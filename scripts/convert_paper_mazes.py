@@ -1,6 +1,6 @@
 """Convert the paper's raw maze files to the package's YAML maps (run once; output is committed).
 
-Usage: python scripts/convert_paper_mazes.py ../shared/paper src/mprrt/data/maps
+Usage: python scripts/convert_paper_mazes.py tests/data/paper src/mprrt/data/maps
 """
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ from pathlib import Path
 
 from mprrt.world import World, load_vertex_file, save_map
 
-# From shared/paper/FACTS.md: half-width, sampling region, start, goal.
+# From the paper's facts (FACTS.md beside its source): half-width, sampling region, start, goal.
 MAZES = {
     "maze_small": (0.1, [-10.0, 10.0, -10.0, 10.0], [-8.0, -8.0, 0.0], [8.0, -8.0]),
     "maze_large": (0.01, [0.0, 30.0, 0.0, 30.0], [23.0, 27.5, math.pi / 2], [23.0, 3.5]),
