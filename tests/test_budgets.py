@@ -13,7 +13,7 @@ from mprrt.errors import InvalidInputError
 from mprrt.pathfile import path_document, read_path_file
 from mprrt.planning import DEFAULT_BUDGETS, Status, Termination, default_budget
 from mprrt.planning._common import QUADTREE_NODE_SPEC, NodeArrays, Quadtree
-from mprrt.validate import validate_document
+from mprrt.validate import TERMINATIONS, validate_document
 from mprrt.world import Wall, World
 
 PLANNERS = ["rrt", "rrt-faithful", "sst", "ao-rrt", "lattice"]
@@ -57,6 +57,11 @@ def test_default_budgets():
     assert set(DEFAULT_BUDGETS) == set(PLANNERS)
 
 
+def test_the_validator_knows_every_termination_reason():
+    # validate.py keeps its own list, being independent of the planners on purpose.
+    assert set(TERMINATIONS) == {t.value for t in Termination}
+
+
 def test_a_time_limit_alone_is_the_only_budget():
     # Before, the default 50,000 iterations ended this run long before its time limit.
     result = mprrt.plan(boxed_goal(), "rrt", time_limit=0.3, seed=0)
@@ -83,7 +88,7 @@ def test_anytime_planners_run_on_the_clock_alone(planner):
 
 
 def test_without_a_budget_rrt_has_a_clock_and_no_cap():
-    result = mprrt.plan(problem_for(mprrt.load_map("maze_small"), "CAR1"), seed=0)
+    result = plan_and_validate(problem_for(mprrt.load_map("maze_small"), "CAR1"), seed=0)
     assert result.found and result.termination is Termination.GOAL
     assert (result.stats.max_iterations, result.stats.time_limit) == (None, 10.0)
 
@@ -240,6 +245,7 @@ def test_cli_summary_says_why_the_run_ended(tmp_path, capsys):
         == 0
     )
     assert "ended: goal" in capsys.readouterr().out
+    assert validate_document(read_path_file(tmp_path / "path.json"), mprrt.load_map("maze_small")).ok
     code = main(["plan", "--map", "maze_small", "--primitives", "CAR1", "--no-figure", "--max-iterations", "3",
                  "--out", str(tmp_path)])  # fmt: skip
     assert code == 1
@@ -337,6 +343,7 @@ def test_animate_refuses_sizes_it_cannot_draw(field, value, match, tmp_path, cap
         == 0
     )
     doc = read_path_file(tmp_path / "path.json")
+    assert validate_document(doc, mprrt.load_map("maze_small")).ok
     doc[field] = value
     (tmp_path / "bad.json").write_text(json.dumps(doc))
     capsys.readouterr()

@@ -448,7 +448,7 @@ def test_boolean_spacing_is_refused_and_exponents_are_numbers(tmp_path):
 )
 def test_booleans_are_refused_in_map_files(tmp_path, text, field):
     f = write(tmp_path, "m.yaml", text)
-    match = re.escape(f"m.yaml: field '{field}' must hold numbers, got the boolean")
+    match = re.escape(f"m.yaml: field '{field}' must be numbers, got the boolean")
     with pytest.raises(MapFormatError, match=match):
         load_map(f)
 

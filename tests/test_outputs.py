@@ -10,6 +10,7 @@ from pathlib import Path
 
 import pytest
 
+import mprrt
 from mprrt._atomic import OutputSet, atomic_path
 from mprrt.cli import main
 from mprrt.errors import MprrtError
@@ -45,7 +46,14 @@ def earlier_run(tmp_path_factory) -> Path:
     out = tmp_path_factory.mktemp("earlier")
     code = main(["plan", "--map", "maze_small", "--primitives", "CAR1", "--animate", "--out", str(out)])
     assert code == 0
+    assert_valid(out / "path.json")
     return out
+
+
+def assert_valid(path_file: Path) -> None:
+    """The path a run wrote passes the independent check."""
+    doc = mprrt.pathfile.read_path_file(path_file)
+    assert mprrt.validate_document(doc, mprrt.load_map("maze_small")).ok
 
 
 @pytest.mark.parametrize("in_the_way", ALL_OUTPUTS)
@@ -114,6 +122,7 @@ def test_ctrl_c_while_renaming_waits_until_the_set_is_in_place(tmp_path, capsys,
     assert sorted(after) == sorted(before) == ["path.json", "plan.png", "robot.gif"]
     # the new run's path file and figure, both; this run draws no robot.gif
     assert after["path.json"] != before["path.json"] and after["plan.png"] != before["plan.png"]
+    assert_valid(out / "path.json")
 
 
 @pytest.mark.parametrize("named", [True, False])
@@ -145,6 +154,7 @@ def test_a_new_run_replaces_the_whole_set(tmp_path, capsys, earlier_run):
     after = snapshot(out)
     assert sorted(after) == sorted(before)  # no temporary file left
     assert after["path.json"] != before["path.json"] and after["plan.png"] != before["plan.png"]
+    assert_valid(out / "path.json")
 
 
 def test_animate_names_the_users_file(tmp_path, capsys, monkeypatch, earlier_run):

@@ -170,14 +170,7 @@ def test_every_returned_path_validates_in_random_worlds(set_name):
     rng = np.random.default_rng(1234)
     found = 0
     for trial in range(12):
-        world = random_world(rng)
-        while True:  # a start and goal in free space, so that the planner really plans
-            start = np.array([*rng.uniform(1, 11, 2), rng.uniform(-np.pi, np.pi)])
-            goal = rng.uniform(1, 11, 2)
-            radius = rng.uniform(0.2, 0.5)
-            p = mprrt.Problem(world, mprrt.builtin_set(set_name), start, goal, robot_radius=radius)
-            if p.check()[0] is None:
-                break
+        p = free_problem(rng, random_world(rng), set_name, (0.2, 0.5))
         res = plan_and_validate(p, seed=trial, max_iterations=3000)
         found += res.found
         if res.status is Status.FOUND:
@@ -186,6 +179,17 @@ def test_every_returned_path_validates_in_random_worlds(set_name):
 
 
 ALL_PLANNERS = ["rrt", "rrt-faithful", "sst", "ao-rrt", "lattice"]
+
+
+def free_problem(rng, world, set_name, radius_range) -> mprrt.Problem:
+    """A problem on ``world`` whose random start and goal are free, so the planner really plans."""
+    while True:
+        start = np.array([*rng.uniform(1, 11, 2), rng.uniform(-np.pi, np.pi)])
+        goal = rng.uniform(1, 11, 2)
+        radius = rng.uniform(*radius_range)
+        p = mprrt.Problem(world, mprrt.builtin_set(set_name), start, goal, robot_radius=radius)
+        if p.check()[0] is None:
+            return p
 
 
 @pytest.mark.parametrize("planner", ALL_PLANNERS)
@@ -197,15 +201,7 @@ def test_every_planner_finds_and_validates_paths_in_random_worlds(planner):
     found = 0
     for trial in range(16):
         rng = np.random.default_rng(1000 + trial)
-        world = random_world(rng)
-        set_name = PAPER_SETS[trial % len(PAPER_SETS)]
-        while True:
-            start = np.array([*rng.uniform(1, 11, 2), rng.uniform(-np.pi, np.pi)])
-            goal = rng.uniform(1, 11, 2)
-            radius = rng.uniform(0.1, 0.5)
-            p = mprrt.Problem(world, mprrt.builtin_set(set_name), start, goal, robot_radius=radius)
-            if p.check()[0] is None:
-                break
+        p = free_problem(rng, random_world(rng), PAPER_SETS[trial % len(PAPER_SETS)], (0.1, 0.5))
         budget = 20_000 if planner == "lattice" else 3000  # lattice counts expansions, not samples
         res = plan_and_validate(p, planner, seed=trial, max_iterations=budget, keep_going=bool(trial % 2))
         assert res.found == (res.path is not None)

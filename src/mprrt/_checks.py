@@ -21,6 +21,18 @@ def finite_float(value: object, what: str, *, error: type[Exception] = InvalidIn
     return number
 
 
+def no_bools(value: object, what: str, *, error: type[Exception] = InvalidInputError) -> None:
+    """Refuse ``true``/``false`` anywhere in nested lists where numbers belong: Python and numpy
+    would read them as 1 and 0. Iterative, so any depth is fine."""
+    stack = [value]
+    while stack:
+        v = stack.pop()
+        if isinstance(v, (bool, np.bool_)):
+            raise error(f"{what} must be numbers, got the boolean {v!r}")
+        if isinstance(v, (list, tuple)):
+            stack.extend(v)
+
+
 def positive_float(value: object, what: str, *, error: type[Exception] = InvalidInputError) -> float:
     """Return ``value`` as a finite float greater than zero."""
     number = finite_float(value, what, error=error)

@@ -383,6 +383,7 @@ def _maps(args: argparse.Namespace) -> int:
 def _animate(args: argparse.Namespace) -> int:
     from .pathfile import path_from_document, read_path_file
     from .planning import Goal
+    from .planning.problem import size_on_map
     from .viz import animate_path
     from .world import load_map
 
@@ -401,27 +402,12 @@ def _animate(args: argparse.Namespace) -> int:
         goal = Goal(g["position"], g.get("tolerance", 0.5), g.get("yaw"), g.get("yaw_tolerance"))
     except (KeyError, TypeError) as exc:
         raise InvalidInputError(f"{args.path_file}: malformed field 'goal' ({exc})") from None
-    radius = _drawable_size(doc.get("robot_radius", 0.5), f"{args.path_file}: field 'robot_radius'", world)
-    _drawable_size(goal.tolerance, f"{args.path_file}: field 'goal.tolerance'", world)
+    # Checked as a Problem checks its own: a disc of 1e300 from a file would hang the drawing.
+    radius = size_on_map(doc.get("robot_radius", 0.5), f"{args.path_file}: field 'robot_radius'", world)
+    size_on_map(goal.tolerance, f"{args.path_file}: field 'goal.tolerance'", world)
     written = animate_path(world, path, args.out, goal=goal, robot_radius=radius, **_animation_kwargs(args))
     print(f"animated {len(path)} primitives -> {written}")
     return 0
-
-
-def _drawable_size(value: object, what: str, world) -> float:
-    """A robot radius or goal tolerance from a file, checked as :class:`mprrt.Problem` checks
-    its own: positive, finite and at most ``REACH_FACTOR`` times the map's extent (a disc of
-    1e300 would hang the drawing)."""
-    from ._checks import positive_float
-    from .world.world import REACH_FACTOR
-
-    size = positive_float(value, what)
-    limit = REACH_FACTOR * max(world.extent)
-    if size > limit:
-        raise InvalidInputError(
-            f"{what} {size:g} is more than {REACH_FACTOR:g} times the map's extent: at most {limit:g}"
-        )
-    return size
 
 
 def _validate(args: argparse.Namespace) -> int:
@@ -496,9 +482,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit code.
 
     Exit codes are 0 (path found, or the command succeeded), 1 (no path within the budget, or
-    an invalid path file), 2 (bad input), and 141 when whoever reads stdout closes it early
-    (``mprrt primitives list | head -1``): 128 + SIGPIPE, what a shell reports for a POSIX tool
-    killed by the broken pipe; nothing is printed then.
+    an invalid path file), 2 (bad input), 130 on Ctrl-C (one line, nothing half written), and
+    141 when whoever reads stdout closes it early (``mprrt primitives list | head -1``):
+    128 + SIGPIPE, what a shell reports for a POSIX tool killed by the broken pipe; nothing is
+    printed then.
 
     Examples
     --------

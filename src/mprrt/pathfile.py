@@ -177,12 +177,7 @@ def path_from_document(doc: dict, source: str = "path file") -> Path | None:
     try:
         indices = [int(s["primitive"]) for s in doc.get("segments") or []]
         start = np.array(doc["start"], dtype=float)
-    except (
-        KeyError,
-        TypeError,
-        ValueError,
-        OverflowError,
-    ) as exc:  # int(inf), or an int past the float range
+    except (KeyError, TypeError, ValueError, OverflowError) as exc:  # OverflowError: int(inf)
         raise InvalidInputError(f"{source}: malformed field 'segments' or 'start' ({exc})") from None
     if start.shape != (3,) or not np.all(np.isfinite(start)):
         raise InvalidInputError(f"{source}: field 'start' must be [x, y, yaw]")

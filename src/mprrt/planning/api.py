@@ -175,9 +175,7 @@ def plan(
     >>> best.path.cost < result.path.cost, len(best.trace) > 0
     (True, True)
     """
-    if not isinstance(problem, Problem):
-        raise InvalidInputError(f"problem must be a mprrt.Problem, got {type(problem).__name__}")
-    planner_obj = make_planner(planner, **options)
+    planner_obj = make_planner(planner, **options)  # solve() checks the problem and the budget
     max_iterations, time_limit = default_budget(planner, max_iterations, time_limit, keep_going)
     return planner_obj.solve(
         problem, max_iterations=max_iterations, time_limit=time_limit, seed=seed, keep_going=keep_going

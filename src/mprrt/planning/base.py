@@ -11,6 +11,7 @@ from typing import ClassVar
 
 import numpy as np
 
+from ..errors import InvalidInputError
 from ._common import check_run
 from .problem import Problem
 from .result import CostTrace, Path, PlanResult, PlanStats, Status, Termination, Tree
@@ -199,8 +200,6 @@ class Planner:
             An invalid start or goal is a status, as is finding no path.
         """
         if not isinstance(problem, Problem):
-            from ..errors import InvalidInputError
-
             raise InvalidInputError(f"problem must be a mprrt.Problem, got {type(problem).__name__}")
         max_iterations, time_limit, seed = check_run(max_iterations, time_limit, seed)
         from .._core import warmup

@@ -102,6 +102,26 @@ class Goal:
         }
 
 
+def size_on_map(value: object, what: str, world: World) -> float:
+    """``value`` as a robot radius or goal tolerance on ``world``: positive, finite and at most
+    ``REACH_FACTOR`` times the map's extent (its larger side). Larger sizes mean nothing on the
+    map, and a figure would try to draw them (a disc of 1e300 hangs the renderer).
+
+    Raises
+    ------
+    InvalidInputError
+        Naming ``what`` and the limit.
+    """
+    size = positive_float(value, what)
+    extent = max(world.extent)
+    if size > REACH_FACTOR * extent:
+        raise InvalidInputError(
+            f"{what} {size:g} is more than {REACH_FACTOR:g} times the map's extent "
+            f"({extent:g}): at most {REACH_FACTOR * extent:g}"
+        )
+    return size
+
+
 class Problem:
     """Everything a planner needs: where, what the robot can do, from where, to where.
 
@@ -150,15 +170,8 @@ class Problem:
         start_arr[2] = wrap_angle(start_arr[2])
         self.start = start_arr
         self.goal = goal if isinstance(goal, Goal) else Goal.from_array(goal)
-        self.robot_radius = positive_float(robot_radius, "robot radius")
-        # Larger sizes mean nothing on the map, and a figure would try to draw them.
-        extent = max(world.extent)
-        for what, size in (("robot radius", self.robot_radius), ("goal tolerance", self.goal.tolerance)):
-            if size > REACH_FACTOR * extent:
-                raise InvalidInputError(
-                    f"{what} {size:g} is more than {REACH_FACTOR:g} times the map's extent "
-                    f"({extent:g}): at most {REACH_FACTOR * extent:g}"
-                )
+        self.robot_radius = size_on_map(robot_radius, "robot radius", world)
+        size_on_map(self.goal.tolerance, "goal tolerance", world)
 
     @property
     def margin(self) -> float:

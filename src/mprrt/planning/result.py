@@ -14,7 +14,14 @@ from .problem import Goal
 __all__ = ["CostTrace", "Path", "PlanResult", "PlanStats", "Status", "Termination", "Tree"]
 
 
-class Status(str, enum.Enum):
+class _Word(str, enum.Enum):
+    """A string enum that prints as its value (``found``, not ``Status.FOUND``)."""
+
+    def __str__(self) -> str:
+        return self.value
+
+
+class Status(_Word):
     """Outcome of a planning run. Failing to find a path is a status, never an exception."""
 
     FOUND = "found"
@@ -22,11 +29,8 @@ class Status(str, enum.Enum):
     INVALID_START = "invalid_start"
     INVALID_GOAL = "invalid_goal"
 
-    def __str__(self) -> str:
-        return self.value
 
-
-class Termination(str, enum.Enum):
+class Termination(_Word):
     """Why a planning run ended.
 
     - ``GOAL``: a planner that stops at its first path (``rrt``, ``rrt-faithful``, ``lattice``)
@@ -45,9 +49,6 @@ class Termination(str, enum.Enum):
     ITERATIONS = "iterations"
     EXHAUSTED = "exhausted"
     CONVERGED = "converged"
-
-    def __str__(self) -> str:
-        return self.value
 
 
 @dataclass(frozen=True, eq=False)

@@ -26,7 +26,7 @@ import os
 import yaml
 
 from .._atomic import atomic_write_text
-from .._checks import finite_float
+from .._checks import finite_float, no_bools
 from .._yamlfile import input_path, read_yaml, short_repr
 from ..errors import PrimitiveError
 from .primitive import DEFAULT_SPACING, MotionPrimitive
@@ -84,17 +84,6 @@ def _number(value: object, what: str) -> float:
     return finite_float(value, what, error=PrimitiveError)
 
 
-def _no_bools(value: object, what: str) -> None:
-    """Refuse ``true``/``false`` among numbers (samples): numpy would read them as 1.0 and 0.0."""
-    stack = [value]
-    while stack:
-        v = stack.pop()
-        if isinstance(v, bool):
-            raise PrimitiveError(f"{what} must be numbers, got the boolean {v!r}")
-        if isinstance(v, (list, tuple)):
-            stack.extend(v)
-
-
 def primitive_from_dict(entry: object, where: str, *, spacing: float = DEFAULT_SPACING) -> MotionPrimitive:
     """Build one primitive from its file description; ``where`` prefixes every error message."""
     if not isinstance(entry, dict):
@@ -138,7 +127,7 @@ def primitive_from_dict(entry: object, where: str, *, spacing: float = DEFAULT_S
             )
         if "samples" not in entry:
             raise PrimitiveError(f"{where}: missing field 'samples'")
-        _no_bools(entry["samples"], f"{where}: field 'samples'")
+        no_bools(entry["samples"], f"{where}: field 'samples'", error=PrimitiveError)
         return MotionPrimitive.sampled(
             name, entry["samples"], cost=cost, direction=int(direction), spacing=spacing
         )

@@ -24,6 +24,7 @@ import numpy as np
 import yaml
 
 from .._atomic import atomic_write_text
+from .._checks import no_bools
 from .._yamlfile import input_path, parse_yaml, read_text, read_yaml, short_repr
 from ..errors import InvalidInputError, MapFormatError
 from .world import Wall, World
@@ -44,17 +45,6 @@ def _field_error(source: str, field: str, exc: Exception) -> MapFormatError:
     return MapFormatError(f"{source}: field '{field}': {msg}")
 
 
-def _no_bools(value: object, source: str, field: str) -> None:
-    """Refuse ``true``/``false`` where numbers belong: Python would read them as 1 and 0."""
-    stack = [value]
-    while stack:
-        v = stack.pop()
-        if isinstance(v, (bool, np.bool_)):
-            raise MapFormatError(f"{source}: field '{field}' must hold numbers, got the boolean {v!r}")
-        if isinstance(v, (list, tuple)):
-            stack.extend(v)
-
-
 def _names(keys: Iterable[object]) -> list[str]:
     """Sorted key names for a message (keys of mixed types do not sort)."""
     return sorted(k if isinstance(k, str) else repr(k) for k in keys)
@@ -70,7 +60,7 @@ def map_from_dict(doc: object, source: str, default_name: str = "map") -> World:
     if "bounds" not in doc:
         raise MapFormatError(f"{source}: missing field 'bounds' ([xmin, xmax, ymin, ymax])")
     for key in ("bounds", "start", "goal", "polygons"):
-        _no_bools(doc.get(key), source, key)
+        no_bools(doc.get(key), f"{source}: field '{key}'", error=MapFormatError)
     walls = []
     raw_walls = doc.get("walls")
     raw_walls = [] if raw_walls is None else raw_walls
@@ -85,8 +75,8 @@ def map_from_dict(doc: object, source: str, default_name: str = "map") -> World:
         extra = _names(set(w) - {"points", "half_width"})
         if extra:
             raise MapFormatError(f"{source}: field '{where}' has unknown key(s) {extra}")
-        _no_bools(w["points"], source, f"{where}.points")
-        _no_bools(w["half_width"], source, f"{where}.half_width")
+        no_bools(w["points"], f"{source}: field '{where}.points'", error=MapFormatError)
+        no_bools(w["half_width"], f"{source}: field '{where}.half_width'", error=MapFormatError)
         try:
             walls.append(Wall(w["points"], w["half_width"]))
         except MapFormatError as exc:
