@@ -71,7 +71,7 @@ def run(world: World, **budget) -> tuple[str, int, float, str]:
     result = mprrt.plan(problem, "rrt", seed=budget.pop("seed"), **budget)
     elapsed = time.perf_counter() - t0
     if result.found:
-        assert mprrt.validate(result.path, world, problem.robot_radius, goal=problem.goal).ok
+        assert mprrt.validate(result).ok
     return result.status.value, result.stats.iterations, elapsed, result.termination.value
 
 
@@ -86,7 +86,8 @@ def main() -> None:
     print("|---|---|---|---|---|---|---|")
     for size in (float(s) for s in args.sizes.split(",")):
         world = perfect_maze(size)
-        world.collision_index(0.525)  # built once per map, as for every planner
+        # The collision index is built once per map, as for every planner, and kept by the world.
+        mprrt.Problem(world, mprrt.builtin_set("CAR1"), world.start, world.goal).prepare(heuristic_cell=None)
         for seed in range(args.seeds):
             for label, budget in (
                 ("50,000 iterations", {"max_iterations": 50_000}),

@@ -47,16 +47,18 @@ def _check(problem: mprrt.Problem, result) -> bool:
     """True when the result has no path, or its path passes the independent check."""
     if result.path is None:
         return True
-    return mprrt.validate(result.path, problem.world, problem.robot_radius, goal=problem.goal).ok
+    return mprrt.validate(result).ok
 
 
 def run_lattice(map_name: str, set_name: str, repeats: int = 3) -> dict:
     problem = _problem(map_name, set_name)
     mprrt.warmup()
-    problem.world.collision_index(problem.margin)  # shared by every planner: built before timing
+    problem.prepare(
+        heuristic_cell=None
+    )  # the collision index is shared by every planner: built before timing
     times, result = [], None
     for _ in range(repeats):
-        problem.world.__dict__.pop("_heuristics", None)  # the bound is the lattice's own work: time it
+        problem.world.heuristics.clear()  # the cost-to-go bound is the lattice's own work: time it
         t0 = time.perf_counter()
         result = mprrt.plan(problem, "lattice")
         times.append(time.perf_counter() - t0)
@@ -71,7 +73,7 @@ def run_lattice(map_name: str, set_name: str, repeats: int = 3) -> dict:
 def run_seed(map_name: str, set_name: str, planner: str, seed: int, budget: float) -> dict:
     problem = _problem(map_name, set_name)
     mprrt.warmup()
-    problem.world.collision_index(problem.margin)
+    problem.prepare(heuristic_cell=None)  # the collision index only: the bound is the planner's work
     if planner == "rrt":
         result = mprrt.plan(problem, "rrt", seed=seed)
         trace = CostTrace(

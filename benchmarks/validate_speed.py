@@ -51,15 +51,13 @@ def measure(map_name: str, set_name: str, seeds: int, repeats: int) -> dict | No
         if not result.found:
             continue
         path = result.path
-        doc = path_document(
-            result, map_label=map_name, robot_radius=problem.robot_radius, start=problem.start
-        )
-        report = validate(path, world, problem.robot_radius, goal=result.goal, start=problem.start)
+        doc = path_document(result, map_label=map_name)
+        report = validate(result)
         if not report.ok:  # a wrong path's timing means nothing; the tests catch the error itself
             raise SystemExit(f"{map_name}/{set_name} seed {seed}: invalid path: {report.summary()}")
         primitives.append(len(path))
         samples.append(len(path.poses()))
-        check = partial(validate, path, world, problem.robot_radius, goal=result.goal, start=problem.start)
+        check = partial(validate, result)
         check_s.append(best_of(repeats, check))
         doc_s.append(best_of(repeats, partial(validate_document, doc, world)))
     if not check_s:

@@ -85,7 +85,9 @@ def record(name: str) -> dict:
         "nodes": len(tree),
         "iterations": result.stats.iterations,
         "collision_checks": result.stats.collision_checks,
-        "tree": digest(tree.poses, tree.parents.astype(np.int64), tree.primitives.astype(np.int64), tree.costs),
+        "tree": digest(
+            tree.poses, tree.parents.astype(np.int64), tree.primitives.astype(np.int64), tree.costs
+        ),
         "path": None,
         "cost": None,
     }

@@ -45,9 +45,7 @@ def plan_and_validate(problem: mprrt.Problem, planner: str = "rrt", **kw) -> mpr
     """Plan, and check any path found with the independent :func:`mprrt.validate`."""
     result = mprrt.plan(problem, planner, **kw)
     if result.found:
-        report = mprrt.validate(
-            result.path, problem.world, problem.robot_radius, goal=problem.goal, start=problem.start
-        )
+        report = mprrt.validate(result)
         assert report.ok, report.problems
-        assert report.min_clearance >= problem.robot_radius
+        assert report.min_clearance >= problem.robot.radius
     return result

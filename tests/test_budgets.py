@@ -24,19 +24,29 @@ def boxed_goal(primitives: str = "CAR1") -> mprrt.Problem:
     never runs out, so only a budget can end a run."""
     box = [[5, 5], [7, 5], [7, 7], [5, 7]]
     walls = [Wall([box[i], box[(i + 1) % 4]], 0.05) for i in range(4)]
-    return mprrt.Problem(World([0, 12, 0, 12], walls), mprrt.builtin_set(primitives), [2, 2, 0], [6, 6], 0.3)
+    return mprrt.Problem(
+        World([0, 12, 0, 12], walls),
+        mprrt.builtin_set(primitives),
+        [2, 2, 0],
+        [6, 6],
+        robot=mprrt.Robot.disc(0.3),
+    )
 
 
 def off_lattice_goal() -> mprrt.Problem:
     """TURTLE3 moves on a unit lattice of positions; this goal lies between its points, out of
     reach of every chain of primitives though not of the robot's disc."""
     turtle = mprrt.builtin_set("TURTLE3")
-    return mprrt.Problem(World([0, 12, 0, 12]), turtle, [2, 2, 0], mprrt.Goal([6.5, 6.5], 0.3), 0.3)
+    return mprrt.Problem(
+        World([0, 12, 0, 12]), turtle, [2, 2, 0], mprrt.Goal([6.5, 6.5], 0.3), robot=mprrt.Robot.disc(0.3)
+    )
 
 
 def tiny_open() -> mprrt.Problem:
     """A 4 x 4 room with a goal two straights away: the optimising planners converge quickly."""
-    return mprrt.Problem(World([0, 4, 0, 4]), mprrt.builtin_set("TURTLE3"), [1, 1, 0], [3, 1], 0.3)
+    return mprrt.Problem(
+        World([0, 4, 0, 4]), mprrt.builtin_set("TURTLE3"), [1, 1, 0], [3, 1], robot=mprrt.Robot.disc(0.3)
+    )
 
 
 # --- which budget a run gets ------------------------------------------------------------------
@@ -194,7 +204,7 @@ def test_lattice_does_not_claim_a_proof_when_its_cells_dropped_states(maze_small
 
 def test_path_file_records_termination_and_budget(maze_small):
     result = plan_and_validate(problem_for(maze_small, "CAR1"), seed=0)
-    doc = path_document(result, map_label="maze_small", robot_radius=0.5, start=maze_small.start)
+    doc = path_document(result, map_label="maze_small")
     assert doc["termination"] == "goal" and doc["stats"]["termination"] == "goal"
     assert doc["stats"]["max_iterations"] is None and doc["stats"]["time_limit"] == 10.0
     assert doc["primitive_set"]["spacing"] == 0.05
@@ -313,7 +323,7 @@ def test_a_deepened_quadtree_finds_the_same_nearest_nodes():
         quad.insert(i, links.poses[i, 0], links.poses[i, 1], links)
     retired = rng.choice(n, 100, replace=False)
     for j in retired:
-        kernels.qt_remove(j, quad.qt, quad.counts, quad.head, links.qt_next, links.qt_prev, links.qt_leaf)
+        kernels.qt_remove(j, quad.struct(links))
     deep = quad.deepened(links, n, bounds)
     assert deep.depth == 3 and deep.counts[0] == n - len(retired)
     assert deep.deepened(links, 10, bounds) is deep  # not crowded: unchanged
@@ -322,8 +332,7 @@ def test_a_deepened_quadtree_finds_the_same_nearest_nodes():
     order, dists = np.zeros(4, dtype=np.int64), np.zeros(4)
     for q in rng.uniform(-1, 11, (300, 2)):
         d = np.where(active, np.sum((links.poses[:, :2] - q) ** 2, axis=1), np.inf)
-        got = kernels.qt_nearest(q[0], q[1], links.poses, deep.qt, deep.counts, deep.head, links.qt_next,
-                                 deep.stack, deep.stack_d, order, dists)  # fmt: skip
+        got = kernels.qt_nearest(q[0], q[1], links.poses, deep.struct(links), order, dists)
         assert got == int(np.argmin(d))
 
 

@@ -11,8 +11,11 @@ import pytest
 
 import mprrt
 from helpers import problem_for, random_world
-from mprrt._core import kernels, warmup
+from mprrt._core import kernels
+from mprrt._core.structs import Quadtree as QuadtreeStruct
+from mprrt.planning._common import primitive_table
 from mprrt.planning._common import rng_state as _rng_state
+from mprrt.planning.warmup import warmup
 from naive import Xoshiro128, naive_rrt
 
 
@@ -69,20 +72,19 @@ def test_quadtree_nearest_matches_a_linear_scan(spread):
     stack, stack_d = np.zeros((4 * depth + 8, 3), dtype=np.int64), np.zeros(4 * depth + 8)
     order, dists = np.zeros(4, dtype=np.int64), np.zeros(4)
     active = np.zeros(n, dtype=bool)
+    quad = QuadtreeStruct(qt, counts, head, nxt, prv, leaf, stack, stack_d)
     for i in range(n):
-        kernels.qt_insert(i, poses[i, 0], poses[i, 1], qt, counts, head, nxt, prv, leaf)
+        kernels.qt_insert(i, poses[i, 0], poses[i, 1], quad)
         active[i] = True
         if i % 3 == 2:  # retire some nodes as the planner does
             j = int(rng.integers(0, i + 1))
             if active[j]:
-                kernels.qt_remove(j, qt, counts, head, nxt, prv, leaf)
+                kernels.qt_remove(j, quad)
                 active[j] = False
         q = rng.uniform(-1, 11, 2)
         d = np.where(active[: i + 1], np.sum((poses[: i + 1, :2] - q) ** 2, axis=1), np.inf)
         want = int(np.argmin(d)) if np.isfinite(d.min()) else -1
-        assert (
-            kernels.qt_nearest(q[0], q[1], poses, qt, counts, head, nxt, stack, stack_d, order, dists) == want
-        )
+        assert kernels.qt_nearest(q[0], q[1], poses, quad, order, dists) == want
     assert counts[0] == active.sum()
 
 
@@ -118,15 +120,14 @@ def test_collision_check_of_primitives_matches_naive_loop(maze_small):
     pset = mprrt.builtin_set("CAR3")
     problem = mprrt.Problem(maze_small, pset, maze_small.start, maze_small.goal)
     assert math.isclose(problem.margin, 0.5 + pset.max_step / 2) and pset.max_step <= 0.05
-    index = maze_small.collision_index(problem.margin)
+    index = problem.checker.index
+    assert index.margin == problem.margin
     rng = np.random.default_rng(5)
     refused = 0
     for _ in range(200):
         x, y, th = *rng.uniform(-9.5, 9.5, 2), rng.uniform(-np.pi, np.pi)
         for p, prim in enumerate(pset):
-            fast = kernels.primitive_free(
-                x, y, th, p, pset.samples, pset.counts, problem.margin, *index.packed()
-            )
+            fast = kernels.primitive_free(x, y, th, p, primitive_table(pset), index.struct)
             pts = mprrt.se2.compose([x, y, th], prim.samples)[:, :2]
             naive = bool(np.all(maze_small.clearance(pts) >= problem.margin))
             assert fast == naive
@@ -187,8 +188,18 @@ def test_damaged_cache_is_rebuilt(tmp_path):
         text=True,
         env=full_env,
     )
-    assert proc.returncode == 0 and "compiling afresh" in proc.stderr
+    assert proc.returncode == 0, proc.stderr
+    assert "CacheWarning" in proc.stderr and "compiling afresh" in proc.stderr
     assert json.loads(proc.stdout) == first  # and the answer is the same
+    rebuilt = list((tmp_path / "cache").rglob("kernels.*.nb[ci]"))
+    assert rebuilt and all(f.read_bytes() != b"garbage\n" for f in rebuilt)  # deleted, then saved anew
+    again = subprocess.run(  # and the next run loads the new cache without a word
+        [sys.executable, "-c", _SCRIPT, "maze_small", "CAR1", "300"],
+        capture_output=True,
+        text=True,
+        env=full_env,
+    )
+    assert again.returncode == 0 and "CacheWarning" not in again.stderr
 
 
 def test_warmup_by_planner():

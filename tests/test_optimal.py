@@ -92,7 +92,7 @@ def test_every_path_validates_on_random_worlds(planner):
         set_name = ["CAR1", "CAR2", "TURTLE1", "TURTLE3"][seed % 4]
         start = [*_free_point(world, rng, 0.6), rng.uniform(-np.pi, np.pi)]
         goal = _free_point(world, rng, 0.6)
-        problem = mprrt.Problem(world, mprrt.builtin_set(set_name), start, goal, robot_radius=0.3)
+        problem = mprrt.Problem(world, mprrt.builtin_set(set_name), start, goal, robot=mprrt.Robot.disc(0.3))
         result = plan_and_validate(problem, planner, seed=seed, max_iterations=20_000)
         _check_tree(result)
         found += result.found
@@ -121,7 +121,7 @@ def test_lattice_is_exact_on_a_lattice_aligned_set(seed):
     pset = mprrt.builtin_set("TURTLE3") if seed % 2 else mprrt.turtle_set([0, 90, 180, -90], 0.5, name="grid")
     start = [float(rng.integers(1, 11)), float(rng.integers(1, 11)), float(rng.choice([0, np.pi / 2]))]
     goal = [float(rng.integers(1, 11)), float(rng.integers(1, 11))]
-    problem = mprrt.Problem(world, pset, start, mprrt.Goal(goal, 0.3), robot_radius=0.3)
+    problem = mprrt.Problem(world, pset, start, mprrt.Goal(goal, 0.3), robot=mprrt.Robot.disc(0.3))
     if problem.check()[0] is not None:
         pytest.skip("start or goal in a block")
     result = plan_and_validate(problem, "lattice", max_iterations=10**6)
@@ -169,7 +169,11 @@ def test_unreachable_goal_exhausts_every_optimising_planner():
     box = [[5, 5], [7, 5], [7, 7], [5, 7]]
     walls = [mprrt.Wall([box[i], box[(i + 1) % 4]], 0.05) for i in range(4)]
     problem = mprrt.Problem(
-        World([0, 12, 0, 12], walls), mprrt.builtin_set("TURTLE3"), [2, 2, 0], [6, 6], 0.3
+        World([0, 12, 0, 12], walls),
+        mprrt.builtin_set("TURTLE3"),
+        [2, 2, 0],
+        [6, 6],
+        robot=mprrt.Robot.disc(0.3),
     )
     for planner in OPTIMISING:
         result = plan_and_validate(problem, planner, max_iterations=10**6)
@@ -211,6 +215,6 @@ def test_in_place_turn_sets_have_a_heuristic():
     spin = PrimitiveSet([MotionPrimitive.turn_then_straight("spin", math.pi / 2, 0.0, cost=0.5),
                          MotionPrimitive.turn_then_straight("go", 0.0, 1.0)], "spin")  # fmt: skip
     world = World([0, 10, 0, 10])
-    problem = mprrt.Problem(world, spin, [2, 2, 0], [8, 2], robot_radius=0.3)
+    problem = mprrt.Problem(world, spin, [2, 2, 0], [8, 2], robot=mprrt.Robot.disc(0.3))
     result = plan_and_validate(problem, "lattice")
     assert result.found and result.path.cost == pytest.approx(6.0)

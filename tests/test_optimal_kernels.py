@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from mprrt._core import kernels
+from mprrt._core.structs import Heap, Witnesses
 from mprrt.planning._common import QUADTREE_NODE_SPEC, NodeArrays, Quadtree
 from mprrt.planning.aorrt import _Octree
 from naive import naive_grid_dijkstra, se2_metric
@@ -49,13 +50,10 @@ def test_best_within_and_metric_nearest_match_a_linear_scan(seed):
         d = np.array([se2_metric(p, q, w) if a else np.inf for p, a in zip(poses, active, strict=True)])
         inside = np.flatnonzero(d <= radius)
         want = inside[np.lexsort((inside, costs[inside]))][0] if len(inside) else -1
-        got = kernels.qt_best_within(
-            q[0], q[1], q[2], radius, w, poses, costs, quad.qt, quad.head, links.qt_next
-        )
+        got = kernels.qt_best_within(q[0], q[1], q[2], radius, w, poses, costs, quad.struct(links))
         assert got == want
         want_near = int(np.argmin(d))  # argmin: lowest index on ties
-        got_near = kernels.qt_nearest_se2(q[0], q[1], q[2], w, poses, quad.qt, quad.counts, quad.head,
-                                          links.qt_next, quad.stack, quad.stack_d, order, dists)  # fmt: skip
+        got_near = kernels.qt_nearest_se2(q[0], q[1], q[2], w, poses, quad.struct(links), order, dists)
         assert got_near == want_near
 
 
@@ -69,13 +67,11 @@ def test_octree_nearest_in_state_cost_space_matches_a_linear_scan(seed):
     octree = _Octree(BOUNDS, int(rng.integers(2, 5)))
     octree.ot[5] = 20.0
     active = rng.random(n) < 0.8
+    tree = octree.struct(links)
     for i in np.flatnonzero(active):
-        kernels.ot_insert(int(i), poses[i, 0], poses[i, 1], costs[i], octree.ot, octree.counts, octree.head,
-                          links.qt_next, links.qt_prev, links.qt_leaf)  # fmt: skip
+        kernels.ot_insert(int(i), poses[i, 0], poses[i, 1], costs[i], tree)
     for i in np.flatnonzero(active)[::3]:  # removal keeps the counts and lists right
-        kernels.ot_remove(
-            int(i), octree.ot, octree.counts, octree.head, links.qt_next, links.qt_prev, links.qt_leaf
-        )
+        kernels.ot_remove(int(i), tree)
         active[i] = False
     assert octree.counts[0] == active.sum()
     order, dists = np.empty(8, dtype=np.int64), np.empty(8)
@@ -90,8 +86,7 @@ def test_octree_nearest_in_state_cost_space_matches_a_linear_scan(seed):
             se2_metric(p, q, w, c, qc, cw) if a else np.inf
             for p, c, a in zip(poses, costs, active, strict=True)
         ]
-        got = kernels.ot_nearest(q[0], q[1], q[2], qc, w, cw, poses, costs, octree.ot, octree.counts, octree.head,
-                                 links.qt_next, octree.stack, octree.stack_d, order, dists)  # fmt: skip
+        got = kernels.ot_nearest(q[0], q[1], q[2], qc, w, cw, poses, costs, tree, order, dists)
         assert got == int(np.argmin(d))
 
 
@@ -110,7 +105,9 @@ def test_witness_nearest_finds_every_witness_within_a_cell():
     for _ in range(400):
         q = [rng.uniform(BOUNDS[0], BOUNDS[1]), rng.uniform(BOUNDS[2], BOUNDS[3]), rng.uniform(-np.pi, np.pi)]
         d = np.array([se2_metric(p, q, 0.2) for p in wpos])
-        got, got_d = kernels.witness_nearest(q[0], q[1], q[2], 0.2, wmeta, whead, wnext, wpos)
+        got, got_d = kernels.witness_nearest(
+            q[0], q[1], q[2], 0.2, Witnesses(wmeta, whead, wnext, wpos, np.full(300, -1))
+        )
         if d.min() <= cell:  # within the radius: the true nearest witness, always
             assert got == int(np.argmin(d)) and got_d == pytest.approx(d.min())
         else:  # none within the radius: whatever is returned is farther than it
@@ -122,13 +119,13 @@ def test_heap_pops_in_key_tie_value_order():
     n = 2000
     keys = np.round(rng.uniform(0, 10, n), 1)
     ties = rng.integers(0, 3, n).astype(float)
-    hk, ht, hv = np.empty(n), np.empty(n), np.empty(n, dtype=np.int64)
+    heap = Heap(np.empty(n), np.empty(n), np.empty(n, dtype=np.int64))
     size = 0
     for i in range(n):
-        size = kernels.heap_push(hk, ht, hv, size, keys[i], ties[i], i)
+        size = kernels.heap_push(heap, size, keys[i], ties[i], i)
     popped = []
     while size:
-        k, t, v, size = kernels.heap_pop(hk, ht, hv, size)
+        k, t, v, size = kernels.heap_pop(heap, size)
         popped.append((k, t, v))
     assert popped == sorted(zip(keys.tolist(), ties.tolist(), range(n), strict=True))
 

@@ -15,10 +15,13 @@ import pytest
 
 import mprrt
 from mprrt._core import kernels
+from mprrt._core.structs import CollisionGrid
 from mprrt.cli import main
 from mprrt.errors import InvalidInputError, MapFormatError
 from mprrt.planning import Goal, Path, Problem
+from mprrt.planning._common import primitive_table
 from mprrt.primitives import MotionPrimitive, PrimitiveSet, builtin_set, car_set
+from mprrt.robot import Robot
 from mprrt.validate import _arc_segment, _point_segment, validate
 from mprrt.world import Wall, World, map_from_dict
 from mprrt.world import index as index_module
@@ -85,8 +88,10 @@ def test_absurd_robot_radius_and_goal_tolerance_are_refused():
     world = World([0, 10, 0, 10])
     with pytest.raises(InvalidInputError, match=r"goal tolerance must be at most 1e\+16"):
         Goal([5, 5], tolerance=1e308)
-    with pytest.raises(InvalidInputError, match=r"robot radius 1e\+308 .*at most 10000"):
-        Problem(world, builtin_set("CAR1"), [1, 1, 0], [5, 5], robot_radius=1e308)
+    with pytest.raises(InvalidInputError, match=r"robot radius must be at most 1e\+16, got 1e\+308"):
+        Robot.disc(1e308)
+    with pytest.raises(InvalidInputError, match=r"robot radius 1e\+15 .*at most 10000"):
+        Problem(world, builtin_set("CAR1"), [1, 1, 0], [5, 5], robot=Robot.disc(1e15))
     with pytest.raises(InvalidInputError, match=r"goal tolerance 1e\+15 .*at most 10000"):
         Problem(world, builtin_set("CAR1"), [1, 1, 0], Goal([5, 5], tolerance=1e15))
     assert COORDINATE_LIMIT**2 < 1e308  # squares of the largest accepted sizes are finite
@@ -164,7 +169,7 @@ def test_point_clear_kernel_fails_closed(compiled):
     cf, ci = (a.copy() for a in world.collision_index(margin).packed())
     point_clear = kernels.point_clear if compiled else kernels.point_clear.py_func
     pts = [(5.0, 5.7), (5.0, 5.6), (np.nan, 2.0), (2.0, np.nan), (np.inf, 2.0), (2.0, -np.inf), (5.0, 2.0)]
-    assert [point_clear(x, y, margin, cf, ci) for x, y in pts] == [
+    assert [point_clear(x, y, CollisionGrid(cf, ci, margin)) for x, y in pts] == [
         True,
         False,
         False,
@@ -173,16 +178,19 @@ def test_point_clear_kernel_fails_closed(compiled):
         False,
         True,
     ]
-    assert not point_clear(5.0, 2.0, math.nan, cf, ci)
+    assert not point_clear(5.0, 2.0, CollisionGrid(cf, ci, math.nan))
     # The wall's ends pushed to 1e154: (5, 5.7) is still 0.6 away, but that overflows.
     cf[kernels.F_EDGES : kernels.F_EDGES + 4] = [-HUGE, 5.0, HUGE, 5.0]
-    assert not point_clear(5.0, 5.7, margin, cf, ci)
-    assert point_clear(5.0, 2.0, margin, cf, ci)  # a cell listing nothing needs no distance
+    assert not point_clear(5.0, 5.7, CollisionGrid(cf, ci, margin))
+    assert point_clear(5.0, 2.0, CollisionGrid(cf, ci, margin))  # a cell listing nothing needs no distance
     seg = kernels.point_segment_distance if compiled else kernels.point_segment_distance.py_func
     assert math.isnan(seg(5.0, 5.0, 0.0, 0.0, 1e200, 1e200))
     assert seg(5.0, 5.0, 0.0, 4.0, 10.0, 4.0) == pytest.approx(1.0)
     clear_points = kernels.clear_points if compiled else kernels.clear_points.py_func
-    assert clear_points(np.array([[5.0, 5.7], [5.0, 2.0]]), margin, cf, ci).tolist() == [False, True]
+    assert clear_points(np.array([[5.0, 5.7], [5.0, 2.0]]), CollisionGrid(cf, ci, margin)).tolist() == [
+        False,
+        True,
+    ]
 
 
 @pytest.mark.parametrize("compiled", [True, False])
@@ -196,15 +204,16 @@ def test_polygon_and_reach_kernels_fail_closed(compiled):
     world = World([0, 10, 0, 10])
     cf, ci = (a.copy() for a in world.collision_index(0.55).packed())
     surely = k(kernels.surely_clear_within)
-    assert surely(5.0, 5.0, 1.0, 0.55, cf, ci)
-    assert not surely(math.nan, 5.0, 1.0, 0.55, cf, ci)
-    assert not surely(5.0, 5.0, 1.0, math.nan, cf, ci)
+    grid = CollisionGrid(cf, ci, 0.55)
+    assert surely(5.0, 5.0, 1.0, grid)
+    assert not surely(math.nan, 5.0, 1.0, grid)
+    assert not surely(5.0, 5.0, 1.0, CollisionGrid(cf, ci, math.nan))
     cf[ci[kernels.I_CELL_CLEARANCE] :] = math.nan
-    assert not surely(5.0, 5.0, 1.0, 0.55, cf, ci)
-    pset = builtin_set("CAR1")
+    assert not surely(5.0, 5.0, 1.0, grid)
+    prims = primitive_table(builtin_set("CAR1"))
     free = k(kernels.primitive_free)
-    assert free(5.0, 5.0, 0.0, 0, pset.samples, pset.counts, 0.55, cf, ci)
-    assert not free(5.0, 5.0, math.nan, 0, pset.samples, pset.counts, 0.55, cf, ci)
+    assert free(5.0, 5.0, 0.0, 0, prims, grid)
+    assert not free(5.0, 5.0, math.nan, 0, prims, grid)
 
 
 def test_index_lists_edges_whose_distance_overflows(monkeypatch):
@@ -250,7 +259,7 @@ def test_validator_counts_nan_as_collision():
 
 def test_wall_out_at_1e4_is_respected_by_planner_and_validator():
     world = World([0, 10, 0, 10], walls=[Wall([[-1e4, 5.0], [6.0, 5.0]], 0.1)])
-    problem = Problem(world, builtin_set("CAR1"), [2.0, 2.0, math.pi / 2], [2.0, 8.0], robot_radius=0.3)
+    problem = Problem(world, builtin_set("CAR1"), [2.0, 2.0, math.pi / 2], [2.0, 8.0], robot=Robot.disc(0.3))
     for planner in ("rrt", "lattice"):
         result = mprrt.plan(problem, planner, max_iterations=20_000, seed=0)
         assert result.found, planner
@@ -265,7 +274,7 @@ def test_wall_out_at_1e4_is_respected_by_planner_and_validator():
     assert not world.collision_index(problem.margin).is_clear(np.array([[2.0, 5.0]])).any()
     # A wall across the whole map: no path, as a status.
     closed = World([0, 10, 0, 10], walls=[Wall([[-1e4, 5.0], [1e4, 5.0]], 0.1)])
-    problem = Problem(closed, builtin_set("CAR1"), [2.0, 2.0, math.pi / 2], [2.0, 8.0], robot_radius=0.3)
+    problem = Problem(closed, builtin_set("CAR1"), [2.0, 2.0, math.pi / 2], [2.0, 8.0], robot=Robot.disc(0.3))
     result = mprrt.plan(problem, "rrt", max_iterations=3000, seed=0)
     assert not result.found
 
@@ -280,7 +289,7 @@ def test_a_path_file_sample_out_at_1e307_is_a_problem_not_a_crash():
     from mprrt.pathfile import path_document
     from mprrt.validate import validate_document
 
-    doc = path_document(result, map_label="maze_small", robot_radius=0.5, start=problem.start)
+    doc = path_document(result, map_label="maze_small")
     entry = next(p for p in doc["primitive_set"]["primitives"] if p["kind"] == "turn_then_straight")
     entry["samples"][-3][0] = 4.0969208207372814e307
     report = validate_document(doc, world)

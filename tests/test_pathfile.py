@@ -19,7 +19,7 @@ def planned(maze_small):
 
 def test_document_has_the_documented_fields(planned, tmp_path):
     problem, result = planned
-    doc = path_document(result, map_label="maze_small", robot_radius=0.5, start=problem.start)
+    doc = path_document(result, map_label="maze_small")
     f = write_path_file(doc, tmp_path / "p.json")
     back = json.loads(f.read_text())
     assert back["format"] == FORMAT == "mprrt-path/1"
@@ -53,7 +53,7 @@ def test_document_has_the_documented_fields(planned, tmp_path):
 
 def test_round_trip_rebuilds_the_same_path(planned, tmp_path):
     problem, result = planned
-    doc = path_document(result, map_label="maze_small", robot_radius=0.5, start=problem.start)
+    doc = path_document(result, map_label="maze_small")
     write_path_file(doc, tmp_path / "p.json")
     path = path_from_document(read_path_file(tmp_path / "p.json"))
     assert np.array_equal(path.indices, result.path.indices)
@@ -63,7 +63,7 @@ def test_round_trip_rebuilds_the_same_path(planned, tmp_path):
 
 def test_tampered_file_fails_the_check(planned):
     problem, result = planned
-    doc = path_document(result, map_label="maze_small", robot_radius=0.5, start=problem.start)
+    doc = path_document(result, map_label="maze_small")
     doc["segments"][2]["end"][0] += 0.3
     assert not validate_document(doc, problem.world).ok
 
@@ -71,7 +71,7 @@ def test_tampered_file_fails_the_check(planned):
 def test_no_path_document(maze_small):
     problem = problem_for(maze_small, "CAR1")
     result = mprrt.plan(problem, max_iterations=3)
-    doc = path_document(result, map_label="maze_small", robot_radius=0.5, start=problem.start)
+    doc = path_document(result, map_label="maze_small")
     assert doc["reached_goal"] is False and doc["segments"] == [] and doc["status"] == "not_found"
     assert path_from_document(doc) is None
 
@@ -88,8 +88,8 @@ def test_bad_path_files(tmp_path):
 
 
 def test_write_is_atomic(tmp_path, planned, monkeypatch):
-    problem, result = planned
-    doc = path_document(result, map_label="maze_small", robot_radius=0.5, start=problem.start)
+    _, result = planned
+    doc = path_document(result, map_label="maze_small")
     target = tmp_path / "p.json"
     target.write_text("old")
     doc["cost"] = float("nan")  # refused by the JSON encoder midway

@@ -138,8 +138,8 @@ def test_impossible_parameters_are_clear_errors(maze_small, kwargs, match):
 @pytest.mark.parametrize(
     "kwargs, match",
     [
-        ({"robot_radius": 0.0}, "robot radius"),
-        ({"robot_radius": float("inf")}, "robot radius"),
+        ({"robot": 0.5}, "robot must be a mprrt.Robot"),
+        ({"robot": mprrt.Robot.disc(1e9)}, "robot radius 1e\\+09 is more than 1000 times the map's extent"),
         ({"start": [0.0, float("nan"), 0.0]}, "start"),
         ({"goal": [1.0]}, "goal must be"),
     ],
@@ -187,7 +187,7 @@ def free_problem(rng, world, set_name, radius_range) -> mprrt.Problem:
         start = np.array([*rng.uniform(1, 11, 2), rng.uniform(-np.pi, np.pi)])
         goal = rng.uniform(1, 11, 2)
         radius = rng.uniform(*radius_range)
-        p = mprrt.Problem(world, mprrt.builtin_set(set_name), start, goal, robot_radius=radius)
+        p = mprrt.Problem(world, mprrt.builtin_set(set_name), start, goal, robot=mprrt.Robot.disc(radius))
         if p.check()[0] is None:
             return p
 
@@ -223,7 +223,9 @@ def test_property_every_returned_path_validates(world_seed, set_name, planner, k
     world = random_world(rng)
     start = np.array([*rng.uniform(1, 11, 2), rng.uniform(-np.pi, np.pi)])
     goal = rng.uniform(1, 11, 2)
-    p = mprrt.Problem(world, mprrt.builtin_set(set_name), start, goal, robot_radius=rng.uniform(0.1, 0.5))
+    p = mprrt.Problem(
+        world, mprrt.builtin_set(set_name), start, goal, robot=mprrt.Robot.disc(rng.uniform(0.1, 0.5))
+    )
     res = plan_and_validate(p, planner, seed=world_seed % 1000, max_iterations=1500, keep_going=keep_going)
     assert res.found == (res.path is not None)
     if p.check()[0] is not None:

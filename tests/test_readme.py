@@ -25,9 +25,9 @@ def test_python_examples_run(tmp_path, monkeypatch):
         exec(compile(code, "README.md", "exec"), namespace)
     assert (tmp_path / "path.json").exists() and (tmp_path / "plan.png").exists()
     assert (tmp_path / "cost.png").exists()
-    best, lattice, problem = namespace["best"], namespace["lattice"], namespace["problem"]
+    best, lattice = namespace["best"], namespace["lattice"]
     for result in (best, lattice):
-        assert mprrt.validate(result.path, problem.world, problem.robot_radius, goal=problem.goal).ok
+        assert mprrt.validate(result).ok
 
 
 def test_map_example_plans_without_changes(tmp_path, capsys):

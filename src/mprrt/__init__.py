@@ -36,6 +36,7 @@ from .primitives import (
     save_primitive_set,
     turtle_set,
 )
+from .robot import Robot
 from .validate import ValidationReport, validate, validate_document
 from .world import BUILTIN_MAPS, Wall, World, load_map, save_map
 
@@ -43,12 +44,13 @@ from .world import BUILTIN_MAPS, Wall, World, load_map, save_map
 def warmup(*planners: str) -> float:
     """Compile the planning core ahead of time (or load it from the cache); returns seconds.
 
-    With planner names (``"rrt"``, ``"sst"``, ``"ao-rrt"``, ``"lattice"``) only their kernels,
-    otherwise every planner's. Planning calls this itself before starting its clock, so it is
-    only needed to move the one-off compile out of the first plan. It loads numba, which
-    ``import mprrt`` does not.
+    With planner names (``"rrt"``, ``"rrt-faithful"``, ``"sst"``, ``"ao-rrt"``, ``"lattice"``)
+    only their kernels, otherwise every planner's. Planning calls this itself before starting
+    its clock, so it is only needed to move the one-off compile out of the first plan. It loads
+    numba, which ``import mprrt`` does not. A damaged cache is deleted and compiled afresh, with
+    a :class:`mprrt.planning.warmup.CacheWarning`.
     """
-    from ._core import warmup as _warmup
+    from .planning.warmup import warmup as _warmup
 
     return _warmup(*planners)
 
@@ -70,6 +72,7 @@ __all__ = [
     "PrimitiveError",
     "PrimitiveSet",
     "Problem",
+    "Robot",
     "Status",
     "Termination",
     "Tree",

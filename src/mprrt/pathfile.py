@@ -51,16 +51,15 @@ def primitive_set_document(pset: PrimitiveSet) -> dict:
     return {"name": pset.name, "spacing": max(DEFAULT_SPACING, float(pset.max_step)), "primitives": entries}
 
 
-def path_document(result: PlanResult, *, map_label: str, robot_radius: float, start: np.ndarray) -> dict:
-    """Build the path-file dict for ``result``.
+def path_document(result: PlanResult, *, map_label: str | None = None) -> dict:
+    """Build the path-file dict for ``result``, with the robot, start and goal of the problem
+    the result carries.
 
     Parameters
     ----------
     result : PlanResult
-    map_label : str
-        The map's name or the path the user gave.
-    robot_radius : float
-    start : numpy.ndarray, shape (3,)
+    map_label : str, optional
+        The map's name or the path the user gave; by default the world's name.
 
     Returns
     -------
@@ -70,12 +69,14 @@ def path_document(result: PlanResult, *, map_label: str, robot_radius: float, st
         ``exhausted`` or ``converged``). An anytime planner's result also has ``cost_trace``:
         lists ``time_s``, ``iteration`` and ``cost``, one entry per improvement of the best path.
     """
-    path = result.path
+    if not isinstance(result, PlanResult):
+        raise InvalidInputError(f"path_document takes a PlanResult, got {type(result).__name__}")
+    path, start, robot = result.path, result.start, result.robot
     pset = path.primitive_set if path is not None else None
     return {
         "format": FORMAT,
-        "map": map_label,
-        "robot_radius": float(robot_radius),
+        "map": result.world.name if map_label is None else str(map_label),
+        "robot_radius": float(robot.radius),
         "start": np.asarray(start, dtype=float).tolist(),
         "goal": result.goal.to_dict(),
         "status": result.status.value,

@@ -17,6 +17,8 @@ import math
 import numpy as np
 from numba import njit
 
+from .structs import Heap
+
 _MASK32 = np.uint64(0xFFFFFFFF)
 _U1 = np.uint64(1)
 _U5 = np.uint64(5)
@@ -147,7 +149,7 @@ def point_in_polygon(px, py, cf, base, first, last):
 
 
 @njit(cache=True, inline="always")
-def point_clear(px, py, margin, cf, ci):
+def point_clear(px, py, grid):
     """True when the clearance at (px, py) is at least ``margin`` (exact, like World.is_clear).
 
     A cell's state is 0 when it is clear everywhere (most of a map: one lookup), 1 when it is
@@ -156,6 +158,9 @@ def point_clear(px, py, margin, cf, ci):
     Fails closed: every test is written so that a NaN fails it. The bounds come first, so that a
     NaN or infinite point (or margin) is blocked before ``int()`` would make a cell of it.
     """
+    cf = grid.cf
+    ci = grid.ci
+    margin = grid.margin
     # Bitwise, not short-circuit: one branch instead of four hard-to-predict ones.
     if not ((px - cf[0] >= margin) & (cf[1] - px >= margin)
             & (py - cf[2] >= margin) & (cf[3] - py >= margin)):
@@ -190,41 +195,43 @@ def point_clear(px, py, margin, cf, ci):
 
 
 @njit(cache=True, inline="always")
-def surely_clear_within(x, y, reach, margin, cf, ci):
+def surely_clear_within(x, y, reach, grid):
     """True when every point within ``reach`` of (x, y) is clear by ``margin``, from the cell bound.
 
     Clearance is 1-Lipschitz: a point within ``reach`` of the node has at least the node's
     clearance minus ``reach``, and the node has at least its cell's lower bound. False for a
     point outside the bounds (or NaN) and for a NaN bound: then every sample gets checked.
     """
+    cf = grid.cf
     if not ((x >= cf[0]) & (x <= cf[1]) & (y >= cf[2]) & (y <= cf[3])):
         return False
     nx = int(cf[7])
     ix = min(max(int((x - cf[4]) / cf[6]), 0), nx - 1)
     iy = min(max(int((y - cf[5]) / cf[6]), 0), int(cf[8]) - 1)
-    return cf[ci[I_CELL_CLEARANCE] + iy * nx + ix] - reach >= margin
+    return cf[grid.ci[I_CELL_CLEARANCE] + iy * nx + ix] - reach >= grid.margin
 
 
 @njit(cache=True, inline="always")
-def primitive_free(x, y, th, p, samples, counts, margin, cf, ci):
-    """True when every sample of primitive ``p`` applied at (x, y, th) is clear by ``margin``."""
+def primitive_free(x, y, th, p, prims, grid):
+    """True when every sample of primitive ``p`` applied at (x, y, th) is clear by the margin."""
+    samples = prims.samples
     c = math.cos(th)
     s = math.sin(th)
     # From the end backwards: the far end is where a motion usually meets a wall.
-    for k in range(counts[p] - 1, -1, -1):
+    for k in range(prims.counts[p] - 1, -1, -1):
         lx = samples[p, k, 0]
         ly = samples[p, k, 1]
-        if not point_clear(x + c * lx - s * ly, y + s * lx + c * ly, margin, cf, ci):
+        if not point_clear(x + c * lx - s * ly, y + s * lx + c * ly, grid):
             return False
     return True
 
 
 @njit(cache=True)
-def clear_points(points, margin, cf, ci):
+def clear_points(points, grid):
     """Vector form of :func:`point_clear`, for tests and the problem check."""
     out = np.zeros(points.shape[0], dtype=np.bool_)
     for i in range(points.shape[0]):
-        out[i] = point_clear(points[i, 0], points[i, 1], margin, cf, ci)
+        out[i] = point_clear(points[i, 0], points[i, 1], grid)
     return out
 
 
@@ -254,7 +261,13 @@ def _leaf_of(x, y, qt):
 
 
 @njit(cache=True, inline="always")
-def qt_insert(node, x, y, qt, counts, head, nxt, prv, leaf_of):
+def qt_insert(node, x, y, quad):
+    qt = quad.params
+    counts = quad.counts
+    head = quad.head
+    nxt = quad.next
+    prv = quad.prev
+    leaf_of = quad.leaf
     depth = int(qt[4])
     ix, iy = _leaf_of(x, y, qt)
     for level in range(depth + 1):
@@ -270,8 +283,13 @@ def qt_insert(node, x, y, qt, counts, head, nxt, prv, leaf_of):
 
 
 @njit(cache=True, inline="always")
-def qt_remove(node, qt, counts, head, nxt, prv, leaf_of):
-    depth = int(qt[4])
+def qt_remove(node, quad):
+    counts = quad.counts
+    head = quad.head
+    nxt = quad.next
+    prv = quad.prev
+    leaf_of = quad.leaf
+    depth = int(quad.params[4])
     leaf = leaf_of[node]
     if leaf < 0:
         return
@@ -291,13 +309,13 @@ def qt_remove(node, qt, counts, head, nxt, prv, leaf_of):
 
 
 @njit(cache=True)
-def qt_rebuild(n_nodes, poses, qt, counts, head, nxt, prv, leaf_of):
+def qt_rebuild(n_nodes, poses, quad):
     """Insert every node that is in a quadtree (``leaf_of >= 0``) into the empty one ``qt``,
-    ``counts`` and ``head`` describe: a tree grown deeper for more nodes. The nearest-node
+    ``quad`` describes: a tree grown deeper for more nodes. The nearest-node
     searches are exact whatever the depth, so this changes speed only, never an answer."""
     for n in range(n_nodes):
-        if leaf_of[n] >= 0:
-            qt_insert(n, poses[n, 0], poses[n, 1], qt, counts, head, nxt, prv, leaf_of)
+        if quad.leaf[n] >= 0:
+            qt_insert(n, poses[n, 0], poses[n, 1], quad)
 
 
 @njit(cache=True, inline="always")
@@ -343,13 +361,19 @@ def _sort_far_first(order, dists, n):
 
 
 @njit(cache=True, inline="always")
-def qt_nearest(qx, qy, poses, qt, counts, head, nxt, stack, stack_d, order, dists):
+def qt_nearest(qx, qy, poses, quad, order, dists):
     """Index of the active node nearest to (qx, qy), lowest index on ties; -1 if none.
 
-    Returns exactly what a linear scan's argmin over the active nodes returns. ``stack``
-    (4 * depth + 8, 3) int, ``stack_d`` (4 * depth + 8,), ``order`` (4,) int and ``dists`` (4,)
-    are scratch space.
+    Returns exactly what a linear scan's argmin over the active nodes returns. ``quad.stack``
+    (4 * depth + 8, 3) int, ``quad.stack_d`` (4 * depth + 8,), ``order`` (4,) int and ``dists``
+    (4,) are scratch space.
     """
+    qt = quad.params
+    counts = quad.counts
+    head = quad.head
+    nxt = quad.next
+    stack = quad.stack
+    stack_d = quad.stack_d
     if counts[0] == 0:
         return -1
     depth = int(qt[4])
@@ -481,18 +505,33 @@ def in_goal(x, y, th, goal):
 
 
 @njit(cache=True)
-def rrt_iterate(
-    max_iteration, keep_going, goal, goal_bias, heading_weight, no_repeat, retire, prune,
-    ends, samples, counts, costs, reach, margin, cf, ci,
-    rng, counters, poses, parents, prims, node_costs, used, free, checked,
-    qt, qt_counts, qt_head, qt_next, qt_prev, qt_leaf, qt_stack, qt_stack_d, table,
-):
+def rrt_iterate(max_iteration, settings, prims, grid, tree, quad, rng, counters):
     """Run Motion-Primitives-RRT iterations until ``counters[C_ITER] == max_iteration`` or a stop.
 
-    ``goal`` is ``[x, y, tolerance, has_yaw, yaw, yaw_tolerance]``. All state lives in the
-    arrays, so a run can be continued by calling again with a larger ``max_iteration``; arrays
-    must have room for ``max_iteration - counters[C_ITER]`` more nodes.
+    ``settings`` is an :class:`~mprrt._core.structs.RRTSettings`, ``prims`` a
+    :class:`~mprrt._core.structs.PrimitiveTable`, ``grid`` a ``CollisionGrid``, ``tree`` an
+    ``RRTTree`` and ``quad`` the nearest-node ``Quadtree``. All state lives in the arrays, so a
+    run can be continued by calling again with a larger ``max_iteration``; arrays must have room
+    for ``max_iteration - counters[C_ITER]`` more nodes.
     """
+    goal = settings.goal
+    goal_bias = settings.goal_bias
+    heading_weight = settings.heading_weight
+    no_repeat = settings.no_repeat
+    retire = settings.retire
+    prune = settings.prune
+    keep_going = settings.keep_going
+    ends = prims.ends
+    costs = prims.costs
+    cf = grid.cf
+    poses = tree.poses
+    parents = tree.parents
+    node_prims = tree.prims
+    node_costs = tree.costs
+    used = tree.used
+    free = tree.free
+    checked = tree.checked
+    table = tree.table
     n_prims = ends.shape[0]
     cand = np.empty(n_prims, dtype=np.int64)
     cand_d = np.empty(n_prims)
@@ -520,7 +559,7 @@ def rrt_iterate(
             qx = cf[0] + (cf[1] - cf[0]) * rng_uniform(rng)
             qy = cf[2] + (cf[3] - cf[2]) * rng_uniform(rng)
         # q_near <- NearestNode(q_rand, G), over the nodes that can still grow.
-        near = qt_nearest(qx, qy, poses, qt, qt_counts, qt_head, qt_next, qt_stack, qt_stack_d, order, dists)
+        near = qt_nearest(qx, qy, poses, quad, order, dists)
         if near < 0:
             counters[C_EXHAUSTED] = 1
             break
@@ -529,11 +568,11 @@ def rrt_iterate(
         th = poses[near, 2]
         # feasible_prim <- CollisionCheck(q_near, prim, obs), once per node.
         if not checked[near]:
-            if surely_clear_within(x, y, reach, margin, cf, ci):
+            if surely_clear_within(x, y, prims.reach, grid):
                 free[near, :] = True  # far from everything: no sample can collide
             else:
                 for p in range(n_prims):
-                    free[near, p] = primitive_free(x, y, th, p, samples, counts, margin, cf, ci)
+                    free[near, p] = primitive_free(x, y, th, p, prims, grid)
             checked[near] = True
             counters[C_CHECKS] += n_prims
         # poses <- Transform(q_near, feasible_prim), with their distances to q_rand.
@@ -556,7 +595,7 @@ def rrt_iterate(
                 n_cand += 1
         if n_cand == 0:
             if retire:
-                qt_remove(near, qt, qt_counts, qt_head, qt_next, qt_prev, qt_leaf)
+                qt_remove(near, quad)
             continue
         # q_new <- ClosestPose(poses, q_rand); a pose already in the tree yields to the next.
         new = -1
@@ -578,13 +617,13 @@ def rrt_iterate(
             if prune and hash_find_or_add(cand_x[j], cand_y[j], cand_t[j], n, table, poses) >= 0:
                 continue
             parents[n] = near
-            prims[n] = p
+            node_prims[n] = p
             node_costs[n] = node_costs[near] + costs[p]
             counters[C_NODES] = n + 1
             # A repeat can never be the nearest node while its twin (lower index, same distance)
             # is searchable, and without retiring the twin always is: leave it out of the search.
             if not (repeat and not retire):
-                qt_insert(n, cand_x[j], cand_y[j], qt, qt_counts, qt_head, qt_next, qt_prev, qt_leaf)
+                qt_insert(n, cand_x[j], cand_y[j], quad)
             new = n
             break
         if retire and no_repeat:
@@ -594,7 +633,7 @@ def rrt_iterate(
                     spent = False
                     break
             if spent:
-                qt_remove(near, qt, qt_counts, qt_head, qt_next, qt_prev, qt_leaf)
+                qt_remove(near, quad)
         if new >= 0 and in_goal(poses[new, 0], poses[new, 1], poses[new, 2], goal):
             best = counters[C_BEST]
             if best < 0 or node_costs[new] < node_costs[best]:
@@ -613,21 +652,23 @@ def se2_distance(ax, ay, at, bx, by, bt, heading_weight):
 
 
 @njit(cache=True, inline="always")
-def heuristic_at(x, y, hg, hm):
-    """The cost-to-go lower bound of the cell holding (x, y); ``hm`` is ``[x0, y0, cell, nx, ny]``."""
+def heuristic_at(x, y, cost_to_go):
+    """The cost-to-go lower bound of the cell holding (x, y)."""
+    hm = cost_to_go.meta
     ix = min(max(int((x - hm[0]) / hm[2]), 0), int(hm[3]) - 1)
     iy = min(max(int((y - hm[1]) / hm[2]), 0), int(hm[4]) - 1)
-    return hg[iy, ix]
+    return cost_to_go.values[iy, ix]
 
 
 @njit(cache=True, inline="always")
-def sample_state(goal, goal_bias, cf, rng):
+def sample_state(goal, goal_bias, grid, rng):
     """A uniform state over the bounds, or with probability ``goal_bias`` one at the goal."""
     if goal_bias > 0.0 and rng_uniform(rng) < goal_bias:
         th = goal[4]
         if goal[3] <= 0.0:
             th = _TWO_PI * rng_uniform(rng) - math.pi
         return goal[0], goal[1], th
+    cf = grid.cf
     x = cf[0] + (cf[1] - cf[0]) * rng_uniform(rng)
     y = cf[2] + (cf[3] - cf[2]) * rng_uniform(rng)
     return x, y, _TWO_PI * rng_uniform(rng) - math.pi
@@ -654,13 +695,16 @@ def pick_untried(node, tried, rng):
 
 
 @njit(cache=True)
-def qt_best_within(qx, qy, qth, radius, heading_weight, poses, node_costs, qt, head, nxt):
+def qt_best_within(qx, qy, qth, radius, heading_weight, poses, node_costs, quad):
     """The searchable node of least cost within ``radius`` (SE(2) metric) of the query; -1 if none.
 
     Scans the leaves that overlap the square of side ``2 * radius`` around the query: the
     planar distance never exceeds the metric, so no node within the radius lies outside it.
     Ties go to the lowest index.
     """
+    qt = quad.params
+    head = quad.head
+    nxt = quad.next
     side = 1 << int(qt[4])
     ix0, iy0 = _leaf_of(qx - radius, qy - radius, qt)
     ix1, iy1 = _leaf_of(qx + radius, qy + radius, qt)
@@ -681,13 +725,19 @@ def qt_best_within(qx, qy, qth, radius, heading_weight, poses, node_costs, qt, h
 
 
 @njit(cache=True)
-def qt_nearest_se2(qx, qy, qth, heading_weight, poses, qt, counts, head, nxt, stack, stack_d, order, dists):
+def qt_nearest_se2(qx, qy, qth, heading_weight, poses, quad, order, dists):
     """The searchable node nearest to the query in the metric ``|dxy| + heading_weight |dθ|``;
     -1 if none; lowest index on ties.
 
     A depth-first search, nearest cell first, pruning cells whose planar distance (a lower
     bound of the metric) exceeds the best so far.
     """
+    qt = quad.params
+    counts = quad.counts
+    head = quad.head
+    nxt = quad.next
+    stack = quad.stack
+    stack_d = quad.stack_d
     if counts[0] == 0:
         return -1
     depth = int(qt[4])
@@ -739,12 +789,12 @@ def qt_nearest_se2(qx, qy, qth, heading_weight, poses, qt, counts, head, nxt, st
 
 
 @njit(cache=True, inline="always")
-def edge_free(near, p, x, y, th, free_node, samples, counts, margin, cf, ci):
+def edge_free(near, p, x, y, th, free_node, prims, grid):
     """Is primitive ``p`` from node ``near`` collision-free? ``free_node[near]`` caches that the
     node's cell is clear by more than the reach, so that no sample needs checking."""
     if free_node[near]:
         return True
-    return primitive_free(x, y, th, p, samples, counts, margin, cf, ci)
+    return primitive_free(x, y, th, p, prims, grid)
 
 
 # --- SST: Stable Sparse RRT (Li, Littlefield and Bekris, IJRR 2016) --------------------------------
@@ -763,8 +813,12 @@ def _witness_cell(x, y, wmeta):
 
 
 @njit(cache=True)
-def witness_nearest(x, y, th, heading_weight, wmeta, whead, wnext, wpos):
+def witness_nearest(x, y, th, heading_weight, witnesses):
     """The witness nearest to (x, y, th) among those within one grid cell; (-1, inf) if none."""
+    wmeta = witnesses.meta
+    whead = witnesses.head
+    wnext = witnesses.next
+    wpos = witnesses.pos
     nx = int(wmeta[3])
     ny = int(wmeta[4])
     ix, iy = _witness_cell(x, y, wmeta)
@@ -783,20 +837,36 @@ def witness_nearest(x, y, th, heading_weight, wmeta, whead, wnext, wpos):
 
 
 @njit(cache=True)
-def sst_iterate(
-    max_iteration, goal, goal_bias, heading_weight, delta_bn, delta_s,
-    ends, samples, counts, costs, reach, margin, cf, ci, hg, hm,
-    rng, counters, poses, parents, prims, node_costs, children, alive, pinned, tried, free_node, free_rows,
-    qt, qt_counts, qt_head, qt_next, qt_prev, qt_leaf, qt_stack, qt_stack_d,
-    wmeta, whead, wnext, wpos, wrep,
-):  # fmt: skip
+def sst_iterate(max_iteration, settings, prims, grid, cost_to_go, tree, quad, witnesses, rng, counters):
     """Run SST iterations until ``counters[C_ITER] == max_iteration``, the best path improves
     (``counters[C_IMPROVED]`` is set) or no node can grow.
 
-    ``alive`` is 0 for a free row, 1 for an active node, 2 for an inactive one (dominated in
-    its witness region, kept while it has children). Rows freed by pruning are reused.
+    ``tree.alive`` is 0 for a free row, 1 for an active node, 2 for an inactive one (dominated
+    in its witness region, kept while it has children). Rows freed by pruning are reused.
     The arrays must have room for ``max_iteration - counters[C_ITER]`` more nodes and witnesses.
     """
+    goal = settings.goal
+    goal_bias = settings.goal_bias
+    heading_weight = settings.heading_weight
+    delta_bn = settings.delta_bn
+    delta_s = settings.delta_s
+    ends = prims.ends
+    costs = prims.costs
+    poses = tree.poses
+    parents = tree.parents
+    node_prims = tree.prims
+    node_costs = tree.costs
+    children = tree.children
+    alive = tree.alive
+    pinned = tree.pinned
+    tried = tree.tried
+    free_node = tree.free_node
+    free_rows = tree.free_rows
+    wmeta = witnesses.meta
+    whead = witnesses.head
+    wnext = witnesses.next
+    wpos = witnesses.pos
+    wrep = witnesses.rep
     order = np.empty(4, dtype=np.int64)
     dists = np.empty(4)
     counters[C_IMPROVED] = 0
@@ -805,11 +875,10 @@ def sst_iterate(
         best = counters[C_BEST]
         best_cost = np.inf if best < 0 else node_costs[best]
         # x_rand <- Sample(X); x_selected <- BestNear(V_active, x_rand, delta_BN).
-        qx, qy, qth = sample_state(goal, goal_bias, cf, rng)
-        sel = qt_best_within(qx, qy, qth, delta_bn, heading_weight, poses, node_costs, qt, qt_head, qt_next)
+        qx, qy, qth = sample_state(goal, goal_bias, grid, rng)
+        sel = qt_best_within(qx, qy, qth, delta_bn, heading_weight, poses, node_costs, quad)
         if sel < 0:
-            sel = qt_nearest_se2(qx, qy, qth, heading_weight, poses, qt, qt_counts, qt_head, qt_next,
-                                 qt_stack, qt_stack_d, order, dists)  # fmt: skip
+            sel = qt_nearest_se2(qx, qy, qth, heading_weight, poses, quad, order, dists)
         if sel < 0:
             counters[C_EXHAUSTED] = 1
             break
@@ -818,17 +887,17 @@ def sst_iterate(
         th = poses[sel, 2]
         # Branch and bound: a node that cannot beat the best path even in the best case, or whose
         # every primitive was tried, can add nothing; it stops being selectable.
-        if node_costs[sel] + heuristic_at(x, y, hg, hm) >= best_cost:
-            qt_remove(sel, qt, qt_counts, qt_head, qt_next, qt_prev, qt_leaf)
+        if node_costs[sel] + heuristic_at(x, y, cost_to_go) >= best_cost:
+            qt_remove(sel, quad)
             continue
         # x_new <- MonteCarlo-Prop(x_selected): a random primitive not yet applied here (the
         # same primitive from the same node gives the same state, never locally better).
         p = pick_untried(sel, tried, rng)
         if p < 0:
-            qt_remove(sel, qt, qt_counts, qt_head, qt_next, qt_prev, qt_leaf)
+            qt_remove(sel, quad)
             continue
         counters[C_CHECKS] += 1
-        if not edge_free(sel, p, x, y, th, free_node, samples, counts, margin, cf, ci):
+        if not edge_free(sel, p, x, y, th, free_node, prims, grid):
             continue
         c = math.cos(th)
         s = math.sin(th)
@@ -836,10 +905,10 @@ def sst_iterate(
         ny_ = y + s * ends[p, 0] + c * ends[p, 1]
         nt = wrap(th + ends[p, 2])
         new_cost = node_costs[sel] + costs[p]
-        if new_cost + heuristic_at(nx_, ny_, hg, hm) >= best_cost:
+        if new_cost + heuristic_at(nx_, ny_, cost_to_go) >= best_cost:
             continue
         # IsNodeLocallyTheBest(x_new, S, delta_s): a witness farther than delta_s is created.
-        w, wd = witness_nearest(nx_, ny_, nt, heading_weight, wmeta, whead, wnext, wpos)
+        w, wd = witness_nearest(nx_, ny_, nt, heading_weight, witnesses)
         if w < 0 or wd > delta_s:
             w = counters[C_WITNESSES]
             counters[C_WITNESSES] = w + 1
@@ -865,15 +934,15 @@ def sst_iterate(
         poses[n, 1] = ny_
         poses[n, 2] = nt
         parents[n] = sel
-        prims[n] = p
+        node_prims[n] = p
         node_costs[n] = new_cost
         children[n] = 0
         children[sel] += 1
         alive[n] = 1
         pinned[n] = False
         tried[n, :] = False
-        free_node[n] = surely_clear_within(nx_, ny_, reach, margin, cf, ci)
-        qt_insert(n, nx_, ny_, qt, qt_counts, qt_head, qt_next, qt_prev, qt_leaf)
+        free_node[n] = surely_clear_within(nx_, ny_, prims.reach, grid)
+        qt_insert(n, nx_, ny_, quad)
         if in_goal(nx_, ny_, nt, goal) and new_cost < best_cost:
             if best >= 0:
                 pinned[best] = False
@@ -886,7 +955,7 @@ def sst_iterate(
         while peer >= 0 and alive[peer] != 0:
             if alive[peer] == 1:
                 alive[peer] = 2
-                qt_remove(peer, qt, qt_counts, qt_head, qt_next, qt_prev, qt_leaf)
+                qt_remove(peer, quad)
             if children[peer] > 0 or pinned[peer] or alive[peer] != 2:
                 break
             parent = parents[peer]
@@ -902,11 +971,17 @@ def sst_iterate(
 
 
 @njit(cache=True)
-def sst_refine(n_rows, n_witnesses, wmeta, whead, wnext, wpos, alive, tried, poses,
-               qt, qt_counts, qt_head, qt_next, qt_prev, qt_leaf):  # fmt: skip
+def sst_refine(n_rows, n_witnesses, witnesses, tree, quad):
     """Start a finer epoch of SST: relink the witnesses into a grid of the new cell size
-    ``wmeta[2]``, make every primitive of every live node untried again, and make every
-    active node selectable again."""
+    ``witnesses.meta[2]``, make every primitive of every live node untried again, and make
+    every active node selectable again."""
+    wmeta = witnesses.meta
+    whead = witnesses.head
+    wnext = witnesses.next
+    wpos = witnesses.pos
+    alive = tree.alive
+    tried = tree.tried
+    poses = tree.poses
     whead[:] = -1
     nx = int(wmeta[3])
     for w in range(n_witnesses):
@@ -916,8 +991,8 @@ def sst_refine(n_rows, n_witnesses, wmeta, whead, wnext, wpos, alive, tried, pos
     for n in range(n_rows):
         if alive[n] != 0:
             tried[n, :] = False
-        if alive[n] == 1 and qt_leaf[n] < 0:
-            qt_insert(n, poses[n, 0], poses[n, 1], qt, qt_counts, qt_head, qt_next, qt_prev, qt_leaf)
+        if alive[n] == 1 and quad.leaf[n] < 0:
+            qt_insert(n, poses[n, 0], poses[n, 1], quad)
 
 
 # --- AO-RRT: RRT in state-cost space (Hauser and Zhou, IEEE T-RO 2016) --------------------------
@@ -944,7 +1019,13 @@ def _ot_leaf_of(x, y, c, ot):
 
 
 @njit(cache=True, inline="always")
-def ot_insert(node, x, y, c, ot, counts, head, nxt, prv, leaf_of):
+def ot_insert(node, x, y, c, octree):
+    ot = octree.params
+    counts = octree.counts
+    head = octree.head
+    nxt = octree.next
+    prv = octree.prev
+    leaf_of = octree.leaf
     depth = int(ot[6])
     ix, iy, ic = _ot_leaf_of(x, y, c, ot)
     for level in range(depth + 1):
@@ -962,11 +1043,16 @@ def ot_insert(node, x, y, c, ot, counts, head, nxt, prv, leaf_of):
 
 
 @njit(cache=True, inline="always")
-def ot_remove(node, ot, counts, head, nxt, prv, leaf_of):
+def ot_remove(node, octree):
+    counts = octree.counts
+    head = octree.head
+    nxt = octree.next
+    prv = octree.prev
+    leaf_of = octree.leaf
     leaf = leaf_of[node]
     if leaf < 0:
         return
-    depth = int(ot[6])
+    depth = int(octree.params[6])
     side = 1 << depth
     ix = leaf % side
     iy = (leaf // side) % side
@@ -1003,10 +1089,16 @@ def _ot_cell_bound(qx, qy, qc, cost_weight, level, ix, iy, ic, ot):
 
 
 @njit(cache=True)
-def ot_nearest(qx, qy, qth, qc, heading_weight, cost_weight, poses, node_costs, ot, counts, head, nxt,
-               stack, stack_d, order, dists):  # fmt: skip
+def ot_nearest(qx, qy, qth, qc, heading_weight, cost_weight, poses, node_costs, octree, order, dists):
     """The octree node nearest to the query in ``|dxy| + heading_weight |dθ| + cost_weight |dc|``;
-    -1 if none; lowest index on ties. ``stack`` (8 * depth + 8, 4) int, ``order``/``dists`` (8,)."""
+    -1 if none; lowest index on ties. ``octree.stack`` (8 * depth + 8, 4) int, ``order`` and
+    ``dists`` (8,) are scratch space."""
+    ot = octree.params
+    counts = octree.counts
+    head = octree.head
+    nxt = octree.next
+    stack = octree.stack
+    stack_d = octree.stack_d
     if counts[0] == 0:
         return -1
     depth = int(ot[6])
@@ -1064,30 +1156,36 @@ def ot_nearest(qx, qy, qth, qc, heading_weight, cost_weight, poses, node_costs, 
 
 
 @njit(cache=True)
-def ot_rebuild(n_nodes, best_cost, poses, node_costs, hg, hm, ot, counts, head, nxt, prv, leaf_of):
+def ot_rebuild(n_nodes, best_cost, poses, node_costs, cost_to_go, octree):
     """Put every node that may still lead to a path cheaper than ``best_cost`` into the octree
     (whose cost axis spans [0, best_cost]); the rest are pruned for good."""
-    counts[:] = 0
-    head[:] = -1
+    octree.counts[:] = 0
+    octree.head[:] = -1
     for n in range(n_nodes):
-        leaf_of[n] = -1
-        if node_costs[n] + heuristic_at(poses[n, 0], poses[n, 1], hg, hm) < best_cost:
-            ot_insert(n, poses[n, 0], poses[n, 1], node_costs[n], ot, counts, head, nxt, prv, leaf_of)
+        octree.leaf[n] = -1
+        if node_costs[n] + heuristic_at(poses[n, 0], poses[n, 1], cost_to_go) < best_cost:
+            ot_insert(n, poses[n, 0], poses[n, 1], node_costs[n], octree)
 
 
 @njit(cache=True)
-def aorrt_iterate(
-    max_iteration, goal, goal_bias, heading_weight, cost_weight,
-    ends, samples, counts, costs, reach, margin, cf, ci, hg, hm,
-    rng, counters, poses, parents, prims, node_costs, tried, free_node,
-    qt, qt_counts, qt_head, qt_next, qt_prev, qt_leaf, qt_stack, qt_stack_d,
-    ot, ot_counts, ot_head, ot_stack, ot_stack_d,
-):  # fmt: skip
+def aorrt_iterate(max_iteration, settings, prims, grid, cost_to_go, tree, quad, octree, rng, counters):
     """Run AO-RRT iterations until ``counters[C_ITER] == max_iteration``, the best path improves
     or no node can grow. Nodes are in the (x, y) quadtree until a path is known, then in the
-    octree (rebuilt by :func:`ot_rebuild` at each improvement); ``qt_next``, ``qt_prev`` and
-    ``qt_leaf`` link whichever is in use. The arrays must have room for the remaining
-    iterations' nodes."""
+    octree (rebuilt by :func:`ot_rebuild` at each improvement); both share the per-node links
+    (``next``, ``prev``, ``leaf``), which link whichever is in use. The arrays must have room
+    for the remaining iterations' nodes."""
+    goal = settings.goal
+    goal_bias = settings.goal_bias
+    heading_weight = settings.heading_weight
+    cost_weight = settings.cost_weight
+    ends = prims.ends
+    costs = prims.costs
+    poses = tree.poses
+    parents = tree.parents
+    node_prims = tree.prims
+    node_costs = tree.costs
+    tried = tree.tried
+    free_node = tree.free_node
     order = np.empty(8, dtype=np.int64)
     dists = np.empty(8)
     counters[C_IMPROVED] = 0
@@ -1097,14 +1195,12 @@ def aorrt_iterate(
         solved = best >= 0
         best_cost = node_costs[best] if solved else np.inf
         # (x_rand, c_rand): a state, and a cost below the best so far (none before a solution).
-        qx, qy, qth = sample_state(goal, goal_bias, cf, rng)
+        qx, qy, qth = sample_state(goal, goal_bias, grid, rng)
         if solved:
             qc = best_cost * rng_uniform(rng)
-            near = ot_nearest(qx, qy, qth, qc, heading_weight, cost_weight, poses, node_costs,
-                              ot, ot_counts, ot_head, qt_next, ot_stack, ot_stack_d, order, dists)  # fmt: skip
+            near = ot_nearest(qx, qy, qth, qc, heading_weight, cost_weight, poses, node_costs, octree, order, dists)
         else:
-            near = qt_nearest_se2(qx, qy, qth, heading_weight, poses, qt, qt_counts, qt_head, qt_next,
-                                  qt_stack, qt_stack_d, order, dists)  # fmt: skip
+            near = qt_nearest_se2(qx, qy, qth, heading_weight, poses, quad, order, dists)
         if near < 0:
             counters[C_EXHAUSTED] = 1
             break
@@ -1113,16 +1209,16 @@ def aorrt_iterate(
         th = poses[near, 2]
         # Nodes that cannot lead to a better path, or have tried every primitive, are dropped.
         p = -1
-        if node_costs[near] + heuristic_at(x, y, hg, hm) < best_cost:
+        if node_costs[near] + heuristic_at(x, y, cost_to_go) < best_cost:
             p = pick_untried(near, tried, rng)  # Extend with a random control, each at most once
         if p < 0:
             if solved:
-                ot_remove(near, ot, ot_counts, ot_head, qt_next, qt_prev, qt_leaf)
+                ot_remove(near, octree)
             else:
-                qt_remove(near, qt, qt_counts, qt_head, qt_next, qt_prev, qt_leaf)
+                qt_remove(near, quad)
             continue
         counters[C_CHECKS] += 1
-        if not edge_free(near, p, x, y, th, free_node, samples, counts, margin, cf, ci):
+        if not edge_free(near, p, x, y, th, free_node, prims, grid):
             continue
         c = math.cos(th)
         s = math.sin(th)
@@ -1130,7 +1226,7 @@ def aorrt_iterate(
         ny_ = y + s * ends[p, 0] + c * ends[p, 1]
         nt = wrap(th + ends[p, 2])
         new_cost = node_costs[near] + costs[p]
-        if new_cost + heuristic_at(nx_, ny_, hg, hm) >= best_cost:
+        if new_cost + heuristic_at(nx_, ny_, cost_to_go) >= best_cost:
             continue
         n = counters[C_NODES]
         counters[C_NODES] = n + 1
@@ -1138,13 +1234,13 @@ def aorrt_iterate(
         poses[n, 1] = ny_
         poses[n, 2] = nt
         parents[n] = near
-        prims[n] = p
+        node_prims[n] = p
         node_costs[n] = new_cost
-        free_node[n] = surely_clear_within(nx_, ny_, reach, margin, cf, ci)
+        free_node[n] = surely_clear_within(nx_, ny_, prims.reach, grid)
         if solved:
-            ot_insert(n, nx_, ny_, new_cost, ot, ot_counts, ot_head, qt_next, qt_prev, qt_leaf)
+            ot_insert(n, nx_, ny_, new_cost, octree)
         else:
-            qt_insert(n, nx_, ny_, qt, qt_counts, qt_head, qt_next, qt_prev, qt_leaf)
+            qt_insert(n, nx_, ny_, quad)
         if in_goal(nx_, ny_, nt, goal):
             counters[C_BEST] = n
             counters[C_IMPROVED] = 1
@@ -1155,7 +1251,10 @@ def aorrt_iterate(
 
 
 @njit(cache=True, inline="always")
-def _heap_less(hk, ht, hv, a, b):
+def _heap_less(heap, a, b):
+    hk = heap.keys
+    ht = heap.ties
+    hv = heap.values
     if hk[a] != hk[b]:
         return hk[a] < hk[b]
     if ht[a] != ht[b]:
@@ -1164,7 +1263,10 @@ def _heap_less(hk, ht, hv, a, b):
 
 
 @njit(cache=True, inline="always")
-def _heap_swap(hk, ht, hv, a, b):
+def _heap_swap(heap, a, b):
+    hk = heap.keys
+    ht = heap.ties
+    hv = heap.values
     k = hk[a]
     hk[a] = hk[b]
     hk[b] = k
@@ -1177,24 +1279,30 @@ def _heap_swap(hk, ht, hv, a, b):
 
 
 @njit(cache=True)
-def heap_push(hk, ht, hv, size, key, tie, value):
+def heap_push(heap, size, key, tie, value):
     """Push onto a heap of ``size`` entries; returns the new size."""
+    hk = heap.keys
+    ht = heap.ties
+    hv = heap.values
     i = size
     hk[i] = key
     ht[i] = tie
     hv[i] = value
     while i > 0:
         up = (i - 1) >> 1
-        if not _heap_less(hk, ht, hv, i, up):
+        if not _heap_less(heap, i, up):
             break
-        _heap_swap(hk, ht, hv, i, up)
+        _heap_swap(heap, i, up)
         i = up
     return size + 1
 
 
 @njit(cache=True)
-def heap_pop(hk, ht, hv, size):
+def heap_pop(heap, size):
     """Remove the least entry; returns (key, tie, value, new size). ``size`` must be > 0."""
+    hk = heap.keys
+    ht = heap.ties
+    hv = heap.values
     key = hk[0]
     tie = ht[0]
     value = hv[0]
@@ -1209,11 +1317,11 @@ def heap_pop(hk, ht, hv, size):
             if a >= size:
                 break
             b = a + 1
-            if b < size and _heap_less(hk, ht, hv, b, a):
+            if b < size and _heap_less(heap, b, a):
                 a = b
-            if not _heap_less(hk, ht, hv, a, i):
+            if not _heap_less(heap, a, i):
                 break
-            _heap_swap(hk, ht, hv, i, a)
+            _heap_swap(heap, i, a)
             i = a
     return key, tie, value, size
 
@@ -1222,16 +1330,16 @@ def heap_pop(hk, ht, hv, size):
 
 
 @njit(cache=True)
-def _grown(hk, ht, hv):
-    """The heap's arrays at twice the size, contents kept."""
-    n = hk.shape[0]
+def _grown(heap):
+    """The heap at twice the size, contents kept."""
+    n = heap.keys.shape[0]
     k = np.empty(2 * n)
     t = np.empty(2 * n)
     v = np.empty(2 * n, dtype=np.int64)
-    k[:n] = hk
-    t[:n] = ht
-    v[:n] = hv
-    return k, t, v
+    k[:n] = heap.keys
+    t[:n] = heap.ties
+    v[:n] = heap.values
+    return Heap(k, t, v)
 
 
 @njit(cache=True)
@@ -1242,20 +1350,18 @@ def grid_dijkstra(free, sources, cell):
     dist = np.full((ny, nx), np.inf)
     done = np.zeros((ny, nx), dtype=np.bool_)
     cap = 4 * (ny + nx) + 64  # the open list is a front, far smaller than the grid; it grows
-    hk = np.empty(cap)
-    ht = np.zeros(cap)
-    hv = np.empty(cap, dtype=np.int64)
+    heap = Heap(np.empty(cap), np.zeros(cap), np.empty(cap, dtype=np.int64))
     size = 0
     for iy in range(ny):
         for ix in range(nx):
             if sources[iy, ix] and free[iy, ix]:
                 dist[iy, ix] = 0.0
-                if size == hk.shape[0]:
-                    hk, ht, hv = _grown(hk, ht, hv)
-                size = heap_push(hk, ht, hv, size, 0.0, 0.0, iy * nx + ix)
+                if size == heap.keys.shape[0]:
+                    heap = _grown(heap)
+                size = heap_push(heap, size, 0.0, 0.0, iy * nx + ix)
     diag = cell * math.sqrt(2.0)
     while size > 0:
-        d, _, v, size = heap_pop(hk, ht, hv, size)
+        d, _, v, size = heap_pop(heap, size)
         iy = v // nx
         ix = v % nx
         if done[iy, ix]:
@@ -1272,9 +1378,9 @@ def grid_dijkstra(free, sources, cell):
                 step = cell if dx == 0 or dy == 0 else diag
                 if d + step < dist[jy, jx]:
                     dist[jy, jx] = d + step
-                    if size == hk.shape[0]:
-                        hk, ht, hv = _grown(hk, ht, hv)
-                    size = heap_push(hk, ht, hv, size, d + step, 0.0, jy * nx + jx)
+                    if size == heap.keys.shape[0]:
+                        heap = _grown(heap)
+                    size = heap_push(heap, size, d + step, 0.0, jy * nx + jx)
     return dist
 
 
@@ -1306,10 +1412,7 @@ def _same_pose(x, y, th, poses, m):
 
 
 @njit(cache=True)
-def lattice_expand(
-    max_iteration, goal, ends, samples, counts, costs, reach, margin, cf, ci, hg, hm, lmeta, cells,
-    counters, poses, parents, prims, g, closed, hk, ht, hv,
-):  # fmt: skip
+def lattice_expand(max_iteration, settings, prims, grid, cost_to_go, nodes, heap, counters):
     """Expand Hybrid A* nodes until ``counters[C_ITER] == max_iteration``, a node in the goal is
     expanded (``counters[C_BEST]``) or the open list empties (``counters[C_EXHAUSTED]``).
 
@@ -1319,13 +1422,23 @@ def lattice_expand(
     over the cell-pruned graph. The arrays must have room for the remaining expansions' nodes
     and heap entries (``n_primitives`` per expansion).
     """
+    goal = settings.goal
+    lmeta = settings.lmeta
+    ends = prims.ends
+    costs = prims.costs
+    poses = nodes.poses
+    parents = nodes.parents
+    node_prims = nodes.prims
+    g = nodes.g
+    closed = nodes.closed
+    cells = nodes.cells
     n_prims = ends.shape[0]
     size = counters[C_HEAP]
     while counters[C_ITER] < max_iteration:
         if size == 0:
             counters[C_EXHAUSTED] = 1
             break
-        _, neg_g, node, size = heap_pop(hk, ht, hv, size)
+        _, neg_g, node, size = heap_pop(heap, size)
         if closed[node] or -neg_g > g[node]:
             continue  # expanded already, or replaced in its cell by a cheaper state
         closed[node] = True
@@ -1336,7 +1449,7 @@ def lattice_expand(
         if in_goal(x, y, th, goal):
             counters[C_BEST] = node
             break
-        clear = surely_clear_within(x, y, reach, margin, cf, ci)
+        clear = surely_clear_within(x, y, prims.reach, grid)
         c = math.cos(th)
         s = math.sin(th)
         for p in range(n_prims):
@@ -1352,11 +1465,11 @@ def lattice_expand(
                 if not _same_pose(ex, ey, et, poses, m):
                     counters[C_PRUNED] += 1  # a different state: a chain through it may be lost
                 continue
-            h = heuristic_at(ex, ey, hg, hm)
+            h = heuristic_at(ex, ey, cost_to_go)
             if h == np.inf:
                 continue
             counters[C_CHECKS] += 1
-            if not clear and not primitive_free(x, y, th, p, samples, counts, margin, cf, ci):
+            if not clear and not primitive_free(x, y, th, p, prims, grid):
                 continue
             if m >= 0 and not closed[m] and not _same_pose(ex, ey, et, poses, m):
                 counters[C_PRUNED] += 1  # the open state it replaces is dropped
@@ -1369,8 +1482,8 @@ def lattice_expand(
             poses[m, 1] = ey
             poses[m, 2] = et
             parents[m] = node
-            prims[m] = p
+            node_prims[m] = p
             g[m] = gn
             # Ties on f go to the deeper node (larger g): it is nearer the goal.
-            size = heap_push(hk, ht, hv, size, gn + h, -gn, m)
+            size = heap_push(heap, size, gn + h, -gn, m)
     counters[C_HEAP] = size

@@ -63,10 +63,11 @@ def _world(map_name: str):
 def _problem(map_name: str, set_name: str):
     from ..planning import Goal, Problem
     from ..primitives import builtin_set
+    from ..robot import Robot
 
     world = _world(map_name)
     goal = Goal(world.goal[:2], GOAL_TOLERANCE)
-    return world, Problem(world, builtin_set(set_name), world.start, goal, robot_radius=ROBOT_RADIUS)
+    return world, Problem(world, builtin_set(set_name), world.start, goal, robot=Robot.disc(ROBOT_RADIUS))
 
 
 def _run(spec: RunSpec, out: str, figure: bool) -> dict:
@@ -85,7 +86,7 @@ def _run(spec: RunSpec, out: str, figure: bool) -> dict:
         else:
             result = plan(problem, "rrt", seed=spec.seed)
         folder = FilePath(out) / spec.folder
-        doc = path_document(result, map_label=spec.map_name, robot_radius=ROBOT_RADIUS, start=problem.start)
+        doc = path_document(result, map_label=spec.map_name)
         write_path_file(doc, folder / "path.json")
         record.update(
             status=result.status.value,
@@ -108,7 +109,7 @@ def _run(spec: RunSpec, out: str, figure: bool) -> dict:
         if figure:
             from ..viz import plot_plan
 
-            plot_plan(world, result, folder / "plan.png", robot_radius=ROBOT_RADIUS)
+            plot_plan(result, folder / "plan.png")
             record["figure"] = f"{spec.folder}/plan.png"
     except Exception as exc:  # a failed configuration is reported, not fatal
         record.update(error=f"{type(exc).__name__}: {exc}", found=False, status="error")
@@ -124,7 +125,7 @@ def _animate(record: dict, out: str) -> dict:
         world, problem = _problem(record["map_name"], record["set_name"])
         path = path_from_document(read_path_file(FilePath(out) / record["path_file"]))
         name = f"{record['map_name']}/{record['set_name']}/robot.gif"
-        animate_path(world, path, FilePath(out) / name, goal=problem.goal, robot_radius=ROBOT_RADIUS)
+        animate_path(path, FilePath(out) / name, world=world, robot=problem.robot, goal=problem.goal)
         return {"animation": name, "animation_error": None}
     except Exception as exc:
         return {"animation": None, "animation_error": f"{type(exc).__name__}: {exc}"}
@@ -381,8 +382,8 @@ def reproduce(
     for m in maps:  # and the maps' collision indexes, so that no run's time includes building one
         for s in sets:
             try:
-                world, problem = _problem(m, s.upper())
-                world.collision_index(problem.margin)
+                _, problem = _problem(m, s.upper())
+                problem.prepare(heuristic_cell=None)
             except Exception:  # the run itself reports it, in its table row
                 pass
     t0 = time.perf_counter()

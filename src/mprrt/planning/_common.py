@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import math
 import numbers
-from dataclasses import dataclass
 
 import numpy as np
 
@@ -12,7 +11,7 @@ from .._checks import finite_float
 from ..errors import InvalidInputError
 from .problem import Goal
 
-__all__ = ["NodeArrays", "PsetArrays", "Quadtree", "check_run", "goal_array", "rng_state"]
+__all__ = ["NodeArrays", "Quadtree", "check_run", "goal_array", "primitive_table", "rng_state"]
 
 
 def check_run(
@@ -66,27 +65,21 @@ def rng_state(seed: int) -> np.ndarray:
     return words
 
 
-@dataclass(frozen=True, eq=False)
-class PsetArrays:
-    """A primitive set's arrays, contiguous and typed for the kernels (cached per set)."""
+def primitive_table(pset):
+    """The primitive set as the kernels take it (:class:`mprrt._core.structs.PrimitiveTable`).
 
-    ends: np.ndarray
-    samples: np.ndarray
-    counts: np.ndarray
-    costs: np.ndarray
+    The set's arrays are already contiguous and typed (see :class:`PrimitiveSet`), so this
+    copies nothing.
+    """
+    from .._core.structs import PrimitiveTable
 
-    @classmethod
-    def of(cls, pset) -> PsetArrays:
-        cached = pset.__dict__.get("_kernel_arrays")
-        if cached is None:
-            cached = cls(
-                np.ascontiguousarray(pset.ends, dtype=np.float64),
-                np.ascontiguousarray(pset.samples, dtype=np.float64),
-                np.ascontiguousarray(pset.counts, dtype=np.int64),
-                np.ascontiguousarray(pset.costs, dtype=np.float64),
-            )
-            pset.__dict__["_kernel_arrays"] = cached
-        return cached
+    return PrimitiveTable(
+        np.ascontiguousarray(pset.ends, dtype=np.float64),
+        np.ascontiguousarray(pset.samples, dtype=np.float64),
+        np.ascontiguousarray(pset.counts, dtype=np.int64),
+        np.ascontiguousarray(pset.costs, dtype=np.float64),
+        float(pset.reach),
+    )
 
 
 class NodeArrays:
@@ -100,6 +93,12 @@ class NodeArrays:
         self._spec = spec
         for name, (shape, dtype, fill) in spec.items():
             setattr(self, name, np.full((capacity, *shape), fill, dtype=dtype))
+
+    def struct(self, kind, **others):
+        """The arrays as the named tuple ``kind`` (fields by name), with ``others`` added."""
+        return kind(
+            **{name: others[name] if name in others else getattr(self, name) for name in kind._fields}
+        )
 
     @property
     def capacity(self) -> int:
@@ -173,18 +172,18 @@ class Quadtree:
         if self.depth >= 10 or n_nodes <= 4 * (1 << (2 * self.depth)):
             return self
         grown = Quadtree(bounds, self.depth + 1)
-        kernels.qt_rebuild(n_nodes, links.poses, grown.qt, grown.counts, grown.head, links.qt_next,
-                           links.qt_prev, links.qt_leaf)  # fmt: skip
+        kernels.qt_rebuild(n_nodes, links.poses, grown.struct(links))
         return grown
 
     def insert(self, node: int, x: float, y: float, links: NodeArrays) -> None:
         from .._core import kernels
 
-        kernels.qt_insert(
-            node, x, y, self.qt, self.counts, self.head, links.qt_next, links.qt_prev, links.qt_leaf
-        )
+        kernels.qt_insert(node, x, y, self.struct(links))
 
-    def arrays(self, links: NodeArrays) -> tuple:
-        """The quadtree arguments in the kernels' order."""
-        return (self.qt, self.counts, self.head, links.qt_next, links.qt_prev, links.qt_leaf, self.stack,
-                self.stack_d)  # fmt: skip
+    def struct(self, links: NodeArrays):
+        """The quadtree as the kernels take it (:class:`mprrt._core.structs.Quadtree`), with the
+        per-node links of ``links``."""
+        from .._core.structs import Quadtree as QuadtreeStruct
+
+        return QuadtreeStruct(self.qt, self.counts, self.head, links.qt_next, links.qt_prev, links.qt_leaf,
+                              self.stack, self.stack_d)  # fmt: skip

@@ -4,16 +4,19 @@ the cost trace."""
 
 from __future__ import annotations
 
-import time
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ._common import PsetArrays
+from ._common import primitive_table
 from .base import Run
 from .heuristic import DistanceHeuristic
 from .result import CostTrace, PlanStats, Termination
+
+if TYPE_CHECKING:
+    from .._core.structs import CollisionGrid, CostToGo, PrimitiveTable
 
 __all__ = ["UNREACHABLE", "SearchSetup", "run_anytime", "setup_search"]
 
@@ -27,45 +30,29 @@ UNREACHABLE = (
 
 @dataclass(frozen=True, eq=False)
 class SearchSetup:
-    """What a search kernel needs of the problem: the checker, the primitives, the heuristic."""
+    """What a search kernel needs of the problem, as the kernels take it: the collision grid of
+    the validity checker, the primitive table and the cost-to-go bound."""
 
     bounds: np.ndarray
-    margin: float
-    cf: np.ndarray
-    ci: np.ndarray
-    arrays: PsetArrays
-    reach: float
+    grid: CollisionGrid
+    prims: PrimitiveTable
+    cost_to_go: CostToGo
     heuristic: DistanceHeuristic
     start_unreachable: bool
 
-    def kernel_args(self) -> tuple:
-        """``ends, samples, counts, costs, reach, margin, cf, ci, hg, hm``, in the kernels' order."""
-        a, h = self.arrays, self.heuristic
-        return (
-            a.ends,
-            a.samples,
-            a.counts,
-            a.costs,
-            self.reach,
-            self.margin,
-            self.cf,
-            self.ci,
-            h.values,
-            h.meta,
-        )
-
 
 def setup_search(problem, heuristic_cell: float, stats: PlanStats) -> SearchSetup:
-    """The collision index, primitive arrays and cost-to-go bound for ``problem``; the seconds
-    spent on the bound go in ``stats.details["heuristic_s"]`` (0 when it was cached)."""
-    index = problem.world.collision_index(problem.margin)
-    cf, ci = index.packed()
-    t0 = time.perf_counter()
+    """The collision index, primitive table and cost-to-go bound for ``problem``, through
+    :meth:`Problem.prepare`; the seconds that took go in ``stats.details["prepare_s"]`` (near 0
+    when they were prepared before), those of the bound alone in ``"heuristic_s"``."""
+    seconds = problem.prepare(heuristic_cell)
+    stats.details["prepare_s"] = seconds["index_s"] + seconds["heuristic_s"]
+    stats.details["heuristic_s"] = seconds["heuristic_s"]
     heuristic = DistanceHeuristic.of(problem, heuristic_cell)
-    stats.details["heuristic_s"] = time.perf_counter() - t0
+    index = problem.checker.index
     unreachable = not np.isfinite(heuristic.at(problem.start[None, :2])[0])
-    return SearchSetup(index.bounds, index.margin, cf, ci, PsetArrays.of(problem.primitives),
-                       problem.primitives.reach, heuristic, bool(unreachable))  # fmt: skip
+    return SearchSetup(index.bounds, index.struct, primitive_table(problem.primitives), heuristic.struct,
+                       heuristic, bool(unreachable))  # fmt: skip
 
 
 def run_anytime(

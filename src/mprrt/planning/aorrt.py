@@ -11,8 +11,7 @@ The loop runs compiled (:func:`mprrt._core.kernels.aorrt_iterate`).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import ClassVar
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -61,19 +60,24 @@ class AORRT(Planner):
     tuning radii, which makes it a fair, parameter-light contrast to SST.
     """
 
-    heading_weight: float = 0.2
-    cost_weight: float = 1.0
-    goal_bias: float = 0.05
-    heuristic_cell: float = 0.1
+    heading_weight: float = field(
+        default=0.2,
+        metadata={"help": "metres per radian of heading difference in the state distance |dxy| + w |dtheta|"},
+    )
+    cost_weight: float = field(
+        default=1.0,
+        metadata={"help": "metres of state distance per unit of cost difference in the state-cost metric"},
+    )
+    goal_bias: float = field(default=0.05, metadata={"help": "probability, in [0, 1), of sampling the goal"})
+    heuristic_cell: float = field(
+        default=0.1, metadata={"help": "cell size of the obstacle-aware cost-to-go lower bound"}
+    )
     name: str = "ao-rrt"
-    kernels: ClassVar[str] = "ao-rrt"
 
     def __post_init__(self) -> None:
-        for field in ("heading_weight", "cost_weight"):
-            if finite_float(getattr(self, field), field.replace("_", " ")) < 0:
-                raise InvalidInputError(
-                    f"{field.replace('_', ' ')} must be >= 0, got {getattr(self, field)!r}"
-                )
+        for attr in ("heading_weight", "cost_weight"):
+            if finite_float(getattr(self, attr), attr.replace("_", " ")) < 0:
+                raise InvalidInputError(f"{attr.replace('_', ' ')} must be >= 0, got {getattr(self, attr)!r}")
         if finite_float(self.heuristic_cell, "heuristic cell") <= 0:
             raise InvalidInputError(f"heuristic cell must be greater than 0, got {self.heuristic_cell!r}")
         bias = finite_float(self.goal_bias, "goal bias")
@@ -82,6 +86,7 @@ class AORRT(Planner):
 
     def _search(self, problem: Problem, run: Run) -> PlanResult:
         from .._core import kernels
+        from .._core.structs import AORRTSettings, AORRTTree
 
         s = setup_search(problem, self.heuristic_cell, run.stats)
         pset = problem.primitives
@@ -101,12 +106,13 @@ class AORRT(Planner):
         trees = [quad]  # the (x, y) quadtree, deepened as an uncapped run grows
         start = problem.start
         nodes.poses[0] = start
-        nodes.free_node[0] = kernels.surely_clear_within(start[0], start[1], pset.reach, s.margin, s.cf, s.ci)
+        nodes.free_node[0] = kernels.surely_clear_within(start[0], start[1], s.prims.reach, s.grid)
         quad.insert(0, start[0], start[1], nodes)
         counters = np.zeros(kernels.N_COUNTERS, dtype=np.int64)
         counters[kernels.C_NODES] = 1
         counters[kernels.C_BEST] = 0 if problem.goal.contains(start[None])[0] else -1
-        goal = goal_array(problem.goal)
+        settings = AORRTSettings(goal_array(problem.goal), float(self.goal_bias), float(self.heading_weight),
+                                 float(self.cost_weight))  # fmt: skip
         rng = rng_state(run.seed)
         octree = _Octree(s.bounds, quad.depth)
 
@@ -116,12 +122,8 @@ class AORRT(Planner):
             if counters[kernels.C_BEST] < 0:  # after a solution the links serve the octree
                 trees[0] = trees[0].deepened(nodes, n_nodes, s.bounds)
             quad = trees[0]
-            kernels.aorrt_iterate(
-                target, goal, float(self.goal_bias), float(self.heading_weight), float(self.cost_weight),
-                *s.kernel_args(), rng, counters,
-                nodes.poses, nodes.parents, nodes.prims, nodes.costs, nodes.tried, nodes.free_node,
-                *quad.arrays(nodes), *octree.arrays(),
-            )  # fmt: skip
+            kernels.aorrt_iterate(target, settings, s.prims, s.grid, s.cost_to_go, nodes.struct(AORRTTree),
+                                  quad.struct(nodes), octree.struct(nodes), rng, counters)  # fmt: skip
             if counters[kernels.C_IMPROVED]:
                 # A cheaper path bounds the cost axis anew: nodes that cannot beat it leave.
                 octree.rebuild(
@@ -165,8 +167,12 @@ class _Octree:
         from .._core import kernels
 
         self.ot[5] = max(best_cost, 1e-9)
-        kernels.ot_rebuild(n, best_cost, nodes.poses, nodes.costs, s.heuristic.values, s.heuristic.meta, self.ot,
-                           self.counts, self.head, nodes.qt_next, nodes.qt_prev, nodes.qt_leaf)  # fmt: skip
+        kernels.ot_rebuild(n, best_cost, nodes.poses, nodes.costs, s.cost_to_go, self.struct(nodes))
 
-    def arrays(self) -> tuple:
-        return self.ot, self.counts, self.head, self.stack, self.stack_d
+    def struct(self, links: NodeArrays):
+        """The octree as the kernels take it (:class:`mprrt._core.structs.Octree`), linked
+        through the quadtree's per-node arrays of ``links``."""
+        from .._core.structs import Octree
+
+        return Octree(self.ot, self.counts, self.head, links.qt_next, links.qt_prev, links.qt_leaf, self.stack,
+                      self.stack_d)  # fmt: skip

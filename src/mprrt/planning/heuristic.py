@@ -53,18 +53,21 @@ class DistanceHeuristic:
 
     @classmethod
     def of(cls, problem: Problem, cell: float = 0.1) -> DistanceHeuristic:
-        """The heuristic for ``problem`` on a grid of ``cell`` (cached on the problem's world).
+        """The heuristic for ``problem`` on a grid of ``cell``, kept in the world's bounded cache
+        (:attr:`World.heuristics`) by cell, robot, goal and primitive costs.
 
         On a map so large that the grid would pass 4 million cells, the cells are made larger.
         """
+        goal, pset = problem.goal, problem.primitives
+        key = (float(cell), problem.robot, tuple(goal.position), goal.tolerance, tuple(pset.costs),
+               tuple(pset.lengths))  # fmt: skip
+        return problem.world.heuristics.get_or_build(key, lambda: cls._build(problem, float(cell)))
+
+    @classmethod
+    def _build(cls, problem: Problem, cell: float) -> DistanceHeuristic:
         from .._core import kernels
 
         world, goal, pset = problem.world, problem.goal, problem.primitives
-        key = ("heuristic", float(cell), problem.robot_radius, tuple(goal.position), goal.tolerance,
-               tuple(pset.costs), tuple(pset.lengths))  # fmt: skip
-        cache = world.__dict__.setdefault("_heuristics", {})
-        if key in cache:
-            return cache[key]
         xmin, xmax, ymin, ymax = (float(b) for b in world.bounds)
         # Any cell size gives a valid bound; a huge map gets coarser cells, not a huge grid.
         cell = max(float(cell), math.sqrt((xmax - xmin) * (ymax - ymin) / _MAX_CELLS))
@@ -75,13 +78,8 @@ class DistanceHeuristic:
         gx, gy = np.meshgrid(cx, cy)
         centres = np.column_stack([gx.ravel(), gy.ravel()])
         half_diag = 0.5 * math.sqrt(2.0) * cell
-        need = problem.robot_radius - half_diag
-        # Both fail closed: a clearance that cannot be computed makes a cell blocked, never free.
-        if need > 0:  # the compiled edge grid answers exactly what numpy would, much faster
-            free = world.collision_index(need).is_clear(centres)
-        else:
-            free = world.clearance(centres) >= need
-        free = np.asarray(free, dtype=np.bool_).reshape(ny, nx)
+        # Fails closed: a clearance that cannot be computed makes a cell blocked, never free.
+        free = problem.checker.cells_free(centres, half_diag).reshape(ny, nx)
         to_goal = np.hypot(centres[:, 0] - goal.position[0], centres[:, 1] - goal.position[1])
         sources = (to_goal <= goal.tolerance + half_diag).reshape(ny, nx)
         dist = kernels.grid_dijkstra(free, sources, float(cell))
@@ -91,9 +89,14 @@ class DistanceHeuristic:
             bound = np.maximum(0.0, dist / OCTILE_STRETCH - 2.0 * half_diag) * lam
         bound[~np.isfinite(dist)] = np.inf
         meta = np.array([xmin, ymin, float(cell), float(nx), float(ny)])
-        out = cls(np.ascontiguousarray(bound), meta, lam)
-        cache[key] = out
-        return out
+        return cls(np.ascontiguousarray(bound), meta, lam)
+
+    @property
+    def struct(self):
+        """The bound as the kernels take it: a :class:`mprrt._core.structs.CostToGo`."""
+        from .._core.structs import CostToGo
+
+        return CostToGo(self.values, self.meta)
 
     def at(self, points: np.ndarray) -> np.ndarray:
         """The bound at each of ``points`` (M, 2) (clamped to the grid), shape (M,)."""

@@ -12,8 +12,7 @@ from __future__ import annotations
 
 import math
 import numbers
-from dataclasses import dataclass
-from typing import ClassVar
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -74,11 +73,16 @@ class HybridAStar(Planner):
     that needs two states in one cell (a tight turn-around) can be missed entirely.
     """
 
-    cell_size: float = 0.2
-    heading_bins: int = 72
-    heuristic_cell: float = 0.1
+    cell_size: float = field(
+        default=0.2, metadata={"help": "side of the (x, y) cells in metres; the start is a cell centre"}
+    )
+    heading_bins: int = field(
+        default=72, metadata={"help": "heading cells per full turn; bin 0 is centred on the start heading"}
+    )
+    heuristic_cell: float = field(
+        default=0.1, metadata={"help": "cell size of the obstacle-aware cost-to-go lower bound"}
+    )
     name: str = "lattice"
-    kernels: ClassVar[str] = "lattice"
 
     def __post_init__(self) -> None:
         if finite_float(self.cell_size, "cell size") <= 0:
@@ -94,6 +98,7 @@ class HybridAStar(Planner):
 
     def _search(self, problem: Problem, run: Run) -> PlanResult:
         from .._core import kernels
+        from .._core.structs import Heap, LatticeNodes, LatticeSettings
 
         pset = problem.primitives
         s = setup_search(problem, self.heuristic_cell, run.stats)
@@ -118,28 +123,24 @@ class HybridAStar(Planner):
         nodes = NodeArrays({"poses": ((3,), np.float64, 0.0), "parents": ((), np.int64, -1),
                             "prims": ((), np.int64, -1), "g": ((), np.float64, np.inf),
                             "closed": ((), np.bool_, False)}, cap)  # fmt: skip
-        heap = NodeArrays({"hk": ((), np.float64, 0.0), "ht": ((), np.float64, 0.0),
-                           "hv": ((), np.int64, -1)}, cap)  # fmt: skip
+        heap = NodeArrays({"keys": ((), np.float64, 0.0), "ties": ((), np.float64, 0.0),
+                           "values": ((), np.int64, -1)}, cap)  # fmt: skip
         nodes.poses[0] = start
         nodes.g[0] = 0.0
         cells[kernels.lattice_cell(start[0], start[1], start[2], lmeta)] = 0
         counters = np.zeros(kernels.N_COUNTERS, dtype=np.int64)
         counters[kernels.C_NODES] = 1
         counters[kernels.C_BEST] = -1
-        size = kernels.heap_push(
-            heap.hk, heap.ht, heap.hv, 0, float(s.heuristic.at(start[None, :2])[0]), 0.0, 0
-        )
+        size = kernels.heap_push(heap.struct(Heap), 0, float(s.heuristic.at(start[None, :2])[0]), 0.0, 0)
         counters[kernels.C_HEAP] = size
-        goal = goal_array(problem.goal)
+        settings = LatticeSettings(goal_array(problem.goal), lmeta)
 
         def step(target: int) -> None:
             room = (target - int(counters[kernels.C_ITER])) * n_prims
             nodes.reserve(int(counters[kernels.C_NODES]) + room)
             heap.reserve(int(counters[kernels.C_HEAP]) + room)
-            kernels.lattice_expand(
-                target, goal, *s.kernel_args(), lmeta, cells,
-                counters, nodes.poses, nodes.parents, nodes.prims, nodes.g, nodes.closed, heap.hk, heap.ht, heap.hv,
-            )  # fmt: skip
+            kernels.lattice_expand(target, settings, s.prims, s.grid, s.cost_to_go, nodes.struct(LatticeNodes, cells=cells),
+                                   heap.struct(Heap), counters)  # fmt: skip
 
         termination = run.loop(step, counters, stop_at_goal=True)
         n = int(counters[kernels.C_NODES])

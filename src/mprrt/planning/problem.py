@@ -1,8 +1,9 @@
-"""A planning problem: world, primitives, start pose, goal region and robot size."""
+"""A planning problem: world, primitives, start pose, goal region and robot."""
 
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -10,11 +11,16 @@ import numpy as np
 from .._checks import finite_array, finite_float, positive_float
 from ..errors import InvalidInputError
 from ..primitives import PrimitiveSet
+from ..robot import DEFAULT_ROBOT_RADIUS, Robot
 from ..se2 import wrap_angle
 from ..world import World
 from ..world.world import COORDINATE_LIMIT, REACH_FACTOR
+from .validity import ValidityChecker
 
 __all__ = ["DEFAULT_HEADING_TOLERANCE", "Goal", "Problem"]
+
+#: Cell size of the cost-to-go bound that :meth:`Problem.prepare` builds: the planners' default.
+DEFAULT_HEURISTIC_CELL = 0.1
 
 #: Heading tolerance used when a goal heading is given without one, radians (15 degrees).
 DEFAULT_HEADING_TOLERANCE = math.radians(15.0)
@@ -132,15 +138,17 @@ class Problem:
     start : array_like, shape (3,)
         Start pose ``[x, y, yaw]``.
     goal : Goal or array_like, shape (2,) or (3,)
-    robot_radius : float
-        Radius of the robot's disc, > 0 and at most 1e3 times the map's extent (its larger
-        side), as for a wall's half-width; the goal's tolerance too.
+    robot : Robot, optional
+        The robot's body (:meth:`Robot.disc`); by default the paper's disc of radius 0.5. Its
+        reach must be at most 1e3 times the map's extent (its larger side), as for a wall's
+        half-width; the goal's tolerance too. Every result of the problem carries it, so that
+        figures, path files and :func:`mprrt.validate` use the same robot.
 
     Raises
     ------
     InvalidInputError
-        For a NaN or infinite number, a radius or tolerance that is not positive, or one too
-        large (see above). A start or goal in collision or outside the bounds is not an error:
+        For a NaN or infinite number, a robot that is not a :class:`Robot`, a tolerance that is
+        not positive, or a robot or tolerance too large (see above). A start or goal in collision or outside the bounds is not an error:
         planners report it as a status.
 
     Examples
@@ -158,7 +166,7 @@ class Problem:
         primitives: PrimitiveSet,
         start: object,
         goal: Goal | object,
-        robot_radius: float = 0.5,
+        robot: Robot | None = None,
     ) -> None:
         if not isinstance(world, World):
             raise InvalidInputError(f"world must be a World, got {type(world).__name__}")
@@ -170,25 +178,60 @@ class Problem:
         start_arr[2] = wrap_angle(start_arr[2])
         self.start = start_arr
         self.goal = goal if isinstance(goal, Goal) else Goal.from_array(goal)
-        self.robot_radius = size_on_map(robot_radius, "robot radius", world)
+        if robot is None:
+            robot = Robot.disc(DEFAULT_ROBOT_RADIUS)
+        if not isinstance(robot, Robot):
+            raise InvalidInputError(
+                f"robot must be a mprrt.Robot (for a disc: Robot.disc(radius)), got {robot!r}"
+            )
+        size_on_map(robot.reach, "robot radius" if robot.shape == "disc" else "robot reach", world)
+        self.robot = robot
+        self.checker = ValidityChecker(world, robot, primitives.max_step)
         size_on_map(self.goal.tolerance, "goal tolerance", world)
 
     @property
     def margin(self) -> float:
-        """Clearance required at every sample: ``r + s/2`` certifies the motion between samples.
+        """The clearance every sample of a motion needs: the validity checker's margin
+        (:attr:`ValidityChecker.margin`, the robot's reach plus half the sample spacing)."""
+        return self.checker.margin
 
-        Clearance is 1-Lipschitz, and every point of a motion lies within ``s/2`` (along the
-        motion) of a sample when samples are at most ``s`` apart, so a clearance of ``r + s/2`` at
-        the samples keeps the disc of radius ``r`` clear everywhere in between.
+    def prepare(self, heuristic_cell: float | None = DEFAULT_HEURISTIC_CELL) -> dict[str, float]:
+        """Build what planning reuses across runs now, rather than in the first run's time.
+
+        That is the collision index at the checker's margin and, unless ``heuristic_cell`` is
+        None, the cost-to-go bound on cells of that size (the one ``sst``, ``ao-rrt`` and
+        ``lattice`` use with their default ``heuristic_cell``). Both are kept in the world's
+        bounded caches (:attr:`World.indexes`, :attr:`World.heuristics`), so later runs on the
+        same world, robot and goal find them ready. Planners call this themselves and report
+        the seconds it took in ``stats.details["prepare_s"]``.
+
+        Returns
+        -------
+        dict
+            ``{"index_s": seconds, "heuristic_s": seconds}``: near 0 for what was built before.
+
+        Examples
+        --------
+        >>> from mprrt.world import load_map
+        >>> from mprrt.primitives import builtin_set
+        >>> p = Problem(load_map("maze_small"), builtin_set("CAR1"), [-8, -8, 0], [8, -8])
+        >>> sorted(p.prepare())
+        ['heuristic_s', 'index_s']
         """
-        return self.robot_radius + 0.5 * self.primitives.max_step
+        t0 = time.perf_counter()
+        self.checker.index  # noqa: B018  (built and cached on first access)
+        t1 = time.perf_counter()
+        if heuristic_cell is not None:
+            from .heuristic import DistanceHeuristic
+
+            DistanceHeuristic.of(self, heuristic_cell)
+        return {"index_s": t1 - t0, "heuristic_s": time.perf_counter() - t1}
 
     def check(self) -> tuple[str | None, str]:
         """Return ``(status, message)`` if the start or goal is unusable, else ``(None, "")``.
 
         The status is ``"invalid_start"`` or ``"invalid_goal"``.
         """
-        r = self.robot_radius
         xmin, xmax, ymin, ymax = self.world.bounds
         for status, what, xy in (
             ("invalid_start", "start", self.start[:2]),
@@ -200,10 +243,10 @@ class Problem:
                     status,
                     f"{what} ({x:g}, {y:g}) is outside the map bounds {self.world.bounds.tolist()}",
                 )
-            c = float(self.world.clearance(np.array([[x, y]]))[0])
-            if not c >= r:  # fails closed: a clearance that is NaN is a collision
+            if not self.checker.poses_clear(np.array([[x, y]]))[0]:  # fails closed on NaN
+                c = float(self.checker.clearance(np.array([[x, y]]))[0])
                 return status, (
                     f"{what} ({x:g}, {y:g}) is in collision: clearance {c:.3f} is less than the "
-                    f"robot radius {r:g}"
+                    f"robot radius {self.robot.inscribed_radius:g}"
                 )
         return None, ""

@@ -8,8 +8,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..primitives import PrimitiveSet
+from ..robot import Robot
 from ..se2 import compose
-from .problem import Goal
+from ..world import World
+from .problem import Goal, Problem
 
 __all__ = ["CostTrace", "Path", "PlanResult", "PlanStats", "Status", "Termination", "Tree"]
 
@@ -235,7 +237,11 @@ class CostTrace:
 
 @dataclass(eq=False)
 class PlanResult:
-    """The outcome of :func:`mprrt.plan`.
+    """The outcome of :func:`mprrt.plan`: a status, the path, the tree, and the problem it solves.
+
+    The result carries its :class:`~mprrt.Problem`, so that everything that reads a result (the
+    path file, :func:`mprrt.validate`, the figures and animations) takes the world, the robot,
+    the start and the goal from it, and none of them can be given a different robot by mistake.
 
     Attributes
     ----------
@@ -244,9 +250,8 @@ class PlanResult:
         The path found (``None`` unless ``status`` is ``FOUND``).
     tree : Tree
     stats : PlanStats
-    goal : Goal
-    primitives : PrimitiveSet or None
-        The set the tree's primitive indices refer to.
+    problem : Problem
+        The problem the planner was given.
     message : str
         Why the start or goal is invalid, or a short summary.
     trace : CostTrace or None
@@ -258,10 +263,34 @@ class PlanResult:
     path: Path | None
     tree: Tree
     stats: PlanStats
-    goal: Goal
-    primitives: PrimitiveSet | None = None
+    problem: Problem
     message: str = ""
     trace: CostTrace | None = None
+
+    @property
+    def world(self) -> World:
+        """The problem's world."""
+        return self.problem.world
+
+    @property
+    def robot(self) -> Robot:
+        """The problem's robot."""
+        return self.problem.robot
+
+    @property
+    def start(self) -> np.ndarray:
+        """The problem's start pose, shape (3,)."""
+        return self.problem.start
+
+    @property
+    def goal(self) -> Goal:
+        """The problem's goal region."""
+        return self.problem.goal
+
+    @property
+    def primitives(self) -> PrimitiveSet:
+        """The set the tree's primitive indices refer to."""
+        return self.problem.primitives
 
     @property
     def found(self) -> bool:

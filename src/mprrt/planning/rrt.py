@@ -13,14 +13,13 @@ the result.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import ClassVar
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from .._checks import finite_float
 from ..errors import InvalidInputError
-from ._common import QUADTREE_NODE_SPEC, NodeArrays, PsetArrays, Quadtree, goal_array, rng_state
+from ._common import QUADTREE_NODE_SPEC, NodeArrays, Quadtree, goal_array, primitive_table, rng_state
 from .base import Planner, Run
 from .problem import Problem
 from .result import PlanResult, Tree
@@ -59,13 +58,26 @@ class MotionPrimitiveRRT(Planner):
     first node inside the goal region unless ``keep_going`` is given to :meth:`solve`.
     """
 
-    goal_bias: float = 0.1
-    no_repeat: bool = True
-    retire_exhausted: bool = True
-    prune_duplicates: bool = True
-    heading_weight: float = 0.5
+    goal_bias: float = field(default=0.1, metadata={"help": "probability, in [0, 1), of sampling the goal"})
+    no_repeat: bool = field(
+        default=True, metadata={"help": "never apply the same primitive twice from one node"}
+    )
+    retire_exhausted: bool = field(
+        default=True,
+        metadata={"help": "stop choosing a node as nearest once all its primitives are used or blocked"},
+    )
+    prune_duplicates: bool = field(
+        default=True,
+        metadata={"help": "skip an end pose already in the tree (within 1e-4) for the next closest one"},
+    )
+    heading_weight: float = field(
+        default=0.5,
+        metadata={
+            "help": "metres per radian of heading error when choosing the end pose closest to a goal "
+            "sample with a heading; 0 ignores the heading"
+        },
+    )
     name: str = "rrt"
-    kernels: ClassVar[str] = "rrt"
 
     def __post_init__(self) -> None:
         bias = finite_float(self.goal_bias, "goal bias")
@@ -88,13 +100,16 @@ class MotionPrimitiveRRT(Planner):
 
     def _search(self, problem: Problem, run: Run) -> PlanResult:
         from .._core import kernels
+        from .._core.structs import RRTSettings
 
-        keep_going = run.keep_going
         pset, goal = problem.primitives, problem.goal
-        index = problem.world.collision_index(problem.margin)
+        run.stats.details["prepare_s"] = problem.prepare(heuristic_cell=None)["index_s"]
+        index = problem.checker.index
         state = _TreeState(problem.start, len(pset), run, index.bounds)
-        arrays = PsetArrays.of(pset)
-        goal_arr = goal_array(goal)
+        prims, grid = primitive_table(pset), index.struct
+        settings = RRTSettings(goal_array(goal), float(self.goal_bias), float(self.heading_weight),
+                               bool(self.no_repeat), bool(self.retire_exhausted), bool(self.prune_duplicates),
+                               bool(run.keep_going))  # fmt: skip
         counters = np.zeros(kernels.N_COUNTERS, dtype=np.int64)
         counters[kernels.C_NODES] = 1
         counters[kernels.C_BEST] = 0 if goal.contains(problem.start[None])[0] else -1
@@ -103,16 +118,10 @@ class MotionPrimitiveRRT(Planner):
         def step(target: int) -> None:
             n_nodes = int(counters[kernels.C_NODES])
             state.reserve(n_nodes + target - int(counters[kernels.C_ITER]), n_nodes)
-            kernels.rrt_iterate(
-                target, keep_going,
-                goal_arr, float(self.goal_bias), float(self.heading_weight),
-                self.no_repeat, self.retire_exhausted, self.prune_duplicates,
-                arrays.ends, arrays.samples, arrays.counts, arrays.costs, pset.reach, index.margin,
-                *index.packed(),
-                rng, counters, *state.arrays(),
-            )  # fmt: skip
+            kernels.rrt_iterate(target, settings, prims, grid, state.tree(), state.quad.struct(state.nodes), rng,
+                                counters)  # fmt: skip
 
-        termination = run.loop(step, counters, stop_at_goal=not keep_going)
+        termination = run.loop(step, counters, stop_at_goal=not run.keep_going)
         frozen = state.freeze(int(counters[kernels.C_NODES]))
         why = (
             "every chain of primitives from the start is blocked before the goal (tree exhausted; "
@@ -160,19 +169,11 @@ class _TreeState:
             kernels.hash_rebuild(self.table, self.nodes.poses, n_nodes)
         self.quad = self.quad.deepened(self.nodes, n_nodes, self.bounds)
 
-    def arrays(self) -> tuple:
-        n = self.nodes
-        return (
-            n.poses,
-            n.parents,
-            n.prims,
-            n.costs,
-            n.used,
-            n.free,
-            n.checked,
-            *self.quad.arrays(n),
-            self.table,
-        )
+    def tree(self):
+        """The tree as the kernel takes it (:class:`mprrt._core.structs.RRTTree`)."""
+        from .._core.structs import RRTTree
+
+        return self.nodes.struct(RRTTree, table=self.table)
 
     def freeze(self, n: int) -> Tree:
         nodes = self.nodes

@@ -15,8 +15,7 @@ The loop runs compiled (:func:`mprrt._core.kernels.sst_iterate`).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from typing import ClassVar
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -74,22 +73,43 @@ class StableSparseRRT(Planner):
     The anytime trace records (time, iteration, cost) at every improvement.
     """
 
-    delta_bn: float = 1.0
-    delta_s: float = 0.2
-    heading_weight: float = 0.2
-    goal_bias: float = 0.05
-    heuristic_cell: float = 0.1
-    shrink: float = 0.5
-    min_delta_s: float = 0.01
+    delta_bn: float = field(
+        default=1.0,
+        metadata={"help": "best-near radius: expand the cheapest active node this close to the sample"},
+    )
+    delta_s: float = field(
+        default=0.2,
+        metadata={
+            "help": "witness radius: of the nodes this close to a witness only the cheapest survives; "
+            "smaller is closer to the optimum, and slower"
+        },
+    )
+    heading_weight: float = field(
+        default=0.2,
+        metadata={"help": "metres per radian of heading difference in the state distance |dxy| + w |dtheta|"},
+    )
+    goal_bias: float = field(default=0.05, metadata={"help": "probability, in [0, 1), of sampling the goal"})
+    heuristic_cell: float = field(
+        default=0.1, metadata={"help": "cell size of the obstacle-aware cost-to-go lower bound"}
+    )
+    shrink: float = field(
+        default=0.5,
+        metadata={
+            "help": "factor, in (0, 1), the radii shrink by when nothing is left to try at the current ones"
+        },
+    )
+    min_delta_s: float = field(
+        default=0.01,
+        metadata={"help": "smallest witness radius: the radii stop shrinking there and the run ends"},
+    )
     name: str = "sst"
-    kernels: ClassVar[str] = "sst"
 
     def __post_init__(self) -> None:
-        for field, what in (("delta_bn", "best-near radius"), ("delta_s", "witness radius"),
+        for attr, what in (("delta_bn", "best-near radius"), ("delta_s", "witness radius"),
                             ("heuristic_cell", "heuristic cell")):  # fmt: skip
-            if finite_float(getattr(self, field), what) <= 0:
+            if finite_float(getattr(self, attr), what) <= 0:
                 raise InvalidInputError(
-                    f"{what} ({field}) must be greater than 0, got {getattr(self, field)!r}"
+                    f"{what} ({attr}) must be greater than 0, got {getattr(self, attr)!r}"
                 )
         if finite_float(self.heading_weight, "heading weight") < 0:
             raise InvalidInputError(f"heading weight must be >= 0, got {self.heading_weight!r}")
@@ -103,6 +123,7 @@ class StableSparseRRT(Planner):
 
     def _search(self, problem: Problem, run: Run) -> PlanResult:
         from .._core import kernels
+        from .._core.structs import SSTSettings, SSTTree, Witnesses
 
         stats = run.stats
         pset = problem.primitives
@@ -135,7 +156,7 @@ class StableSparseRRT(Planner):
         start = problem.start
         nodes.poses[0] = start
         nodes.alive[0] = 1
-        nodes.free_node[0] = kernels.surely_clear_within(start[0], start[1], pset.reach, s.margin, s.cf, s.ci)
+        nodes.free_node[0] = kernels.surely_clear_within(start[0], start[1], s.prims.reach, s.grid)
         quad.insert(0, start[0], start[1], nodes)
         witnesses.wpos[0] = start
         witnesses.wrep[0] = 0
@@ -154,14 +175,14 @@ class StableSparseRRT(Planner):
             room = target - int(counters[kernels.C_ITER])
             nodes.reserve(int(counters[kernels.C_NODES]) + room)
             witnesses.reserve(int(counters[kernels.C_WITNESSES]) + room)
-            kernels.sst_iterate(
-                target, goal, float(self.goal_bias), float(self.heading_weight), radii[0], radii[1],
-                *s.kernel_args(), rng, counters,
-                nodes.poses, nodes.parents, nodes.prims, nodes.costs, nodes.children, nodes.alive, nodes.pinned,
-                nodes.tried, nodes.free_node, nodes.free_rows,
-                *quad.arrays(nodes),
-                wmeta, grid[0], witnesses.wnext, witnesses.wpos, witnesses.wrep,
-            )  # fmt: skip
+            settings = SSTSettings(
+                goal, float(self.goal_bias), float(self.heading_weight), radii[0], radii[1]
+            )
+            kernels.sst_iterate(target, settings, s.prims, s.grid, s.cost_to_go, nodes.struct(SSTTree),
+                                quad.struct(nodes), witness_set(), rng, counters)  # fmt: skip
+
+        def witness_set() -> Witnesses:
+            return Witnesses(wmeta, grid[0], witnesses.wnext, witnesses.wpos, witnesses.wrep)
 
         stats.details["epochs"] = 1
         radii = [float(self.delta_bn), float(self.delta_s)]  # the current epoch's delta_BN and delta_s
@@ -174,9 +195,8 @@ class StableSparseRRT(Planner):
             radii[0] *= self.shrink
             radii[1] *= self.shrink
             wmeta[:], grid[0] = _witness_grid(bounds, radii[1])
-            kernels.sst_refine(int(counters[kernels.C_NODES]), int(counters[kernels.C_WITNESSES]), wmeta, grid[0],
-                               witnesses.wnext, witnesses.wpos, nodes.alive, nodes.tried, nodes.poses,
-                               *quad.arrays(nodes)[:6])  # fmt: skip
+            kernels.sst_refine(int(counters[kernels.C_NODES]), int(counters[kernels.C_WITNESSES]), witness_set(),
+                               nodes.struct(SSTTree), quad.struct(nodes))  # fmt: skip
             stats.details["epochs"] += 1
             return True
 

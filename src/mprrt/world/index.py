@@ -9,7 +9,7 @@ no, so each cell lists exactly those, found once with a shapely STRtree. The che
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import shapely
@@ -52,6 +52,9 @@ class CollisionIndex:
     cell_clearance : numpy.ndarray
         A lower bound of the clearance anywhere in each cell: a node whose cell's bound exceeds
         the margin by the primitives' reach needs no per-sample check at all.
+    cf, ci : numpy.ndarray
+        All of the above packed into one float64 and one int64 array, as the kernels take it
+        (see the layout notes in :mod:`mprrt._core.kernels`); built with the index.
     """
 
     margin: float
@@ -68,45 +71,52 @@ class CollisionIndex:
     poly_edges: np.ndarray
     cell_clearance: np.ndarray
 
-    def packed(self) -> tuple[np.ndarray, np.ndarray]:
-        """The index as the kernels take it: one float64 and one int64 array (built once).
+    cf: np.ndarray = field(init=False, repr=False)
+    ci: np.ndarray = field(init=False, repr=False)
 
-        See the layout notes in :mod:`mprrt._core.kernels`.
-        """
-        cached = self.__dict__.get("_packed")
-        if cached is None:
-            cf = np.concatenate(
-                [
-                    self.bounds,
-                    self.grid,
-                    self.edges.ravel(),
-                    self.offsets,
-                    self.poly_edges.ravel(),
-                    self.cell_clearance,
-                ]
-            ).astype(np.float64)
-            sections = [
-                self.cell_start,
-                self.cell_edges,
-                self.cell_state.astype(np.int64),
-                self.cell_poly_start,
-                self.cell_polys,
-                self.poly_start,
+    def __post_init__(self) -> None:
+        cf = np.concatenate(
+            [
+                self.bounds,
+                self.grid,
+                self.edges.ravel(),
+                self.offsets,
+                self.poly_edges.ravel(),
+                self.cell_clearance,
             ]
-            header = 8  # kernels.I_HEADER: E, the start of each section, the clearances' start in cf
-            starts = header + np.cumsum([0] + [len(a) for a in sections[:-1]])
-            clearance_at = len(cf) - len(self.cell_clearance)
-            ci = np.concatenate([[len(self.edges)], starts, [clearance_at], *sections]).astype(np.int64)
-            cached = (np.ascontiguousarray(cf), np.ascontiguousarray(ci))
-            self.__dict__["_packed"] = cached
-        return cached
+        ).astype(np.float64)
+        sections = [
+            self.cell_start,
+            self.cell_edges,
+            self.cell_state.astype(np.int64),
+            self.cell_poly_start,
+            self.cell_polys,
+            self.poly_start,
+        ]
+        header = 8  # kernels.I_HEADER: E, the start of each section, the clearances' start in cf
+        starts = header + np.cumsum([0] + [len(a) for a in sections[:-1]])
+        clearance_at = len(cf) - len(self.cell_clearance)
+        ci = np.concatenate([[len(self.edges)], starts, [clearance_at], *sections]).astype(np.int64)
+        object.__setattr__(self, "cf", np.ascontiguousarray(cf))
+        object.__setattr__(self, "ci", np.ascontiguousarray(ci))
+
+    def packed(self) -> tuple[np.ndarray, np.ndarray]:
+        """The packed arrays ``(cf, ci)``."""
+        return self.cf, self.ci
+
+    @property
+    def struct(self):
+        """The index as the kernels take it: a :class:`mprrt._core.structs.CollisionGrid`."""
+        from .._core.structs import CollisionGrid
+
+        return CollisionGrid(self.cf, self.ci, self.margin)
 
     def is_clear(self, points: np.ndarray) -> np.ndarray:
         """Compiled check of ``points`` (M, 2): True where the clearance is at least ``margin``."""
         from .._core.kernels import clear_points
 
         pts = np.ascontiguousarray(points, dtype=np.float64).reshape(-1, 2)
-        return clear_points(pts, self.margin, *self.packed())
+        return clear_points(pts, self.struct)
 
 
 def _csr(rows: np.ndarray, cols: np.ndarray, n_rows: int) -> tuple[np.ndarray, np.ndarray]:

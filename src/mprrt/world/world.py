@@ -9,6 +9,7 @@ import numpy as np
 import shapely
 
 from .._checks import finite_array, positive_float
+from .._lru import LRUCache
 from ..errors import MapFormatError
 from .geometry import point_segment_distance, points_in_polygons
 
@@ -21,6 +22,9 @@ BOUNDS_LIMIT = 1e9
 REACH_FACTOR = 1e3
 #: Largest absolute value of any wall coordinate or half-width, whatever the map.
 COORDINATE_LIMIT = 1e16
+#: How many collision indexes (and cost-to-go bounds) a world keeps: one per robot and
+#: primitive spacing in use, and a few more for sweeps.
+INDEX_CACHE_SIZE = 8
 
 # Why these limits make every distance finite: |bounds| <= 1e9 gives an extent E <= 2e9, so
 # every coordinate is within 1e9 + 1e3 E <= 2.001e12 of 0 (and under 1e16 in any case) and
@@ -166,6 +170,11 @@ class World:
             self._check_reach(g[None, :2], "goal position")
             self.goal = g
         self._build_arrays()
+        #: What planning builds from this world and reuses across runs, a few of each (by
+        #: margin; by robot, goal and primitive costs), the least recently used dropped first:
+        #: the collision indexes and the cost-to-go bounds. ``Problem.prepare`` fills them.
+        self.indexes: LRUCache = LRUCache(INDEX_CACHE_SIZE)
+        self.heuristics: LRUCache = LRUCache(INDEX_CACHE_SIZE)
 
     @property
     def _reach(self) -> float:
@@ -270,7 +279,8 @@ class World:
         return np.where(np.isnan(clear), -np.inf, clear)
 
     def collision_index(self, margin: float):
-        """The planner's edge grid for clearance queries at ``margin`` (built once, then cached).
+        """The planner's edge grid for clearance queries at ``margin`` (built once, then kept in
+        :attr:`indexes`, a cache of the few most recently used).
 
         Returns
         -------
@@ -279,10 +289,7 @@ class World:
         from .index import build_index
 
         key = float(margin)
-        cache = self.__dict__.setdefault("_indexes", {})
-        if key not in cache:
-            cache[key] = build_index(self, key)
-        return cache[key]
+        return self.indexes.get_or_build(key, lambda: build_index(self, key))
 
     def to_dict(self) -> dict:
         """The world in the map-file field names (see :func:`mprrt.world.load_map`)."""

@@ -1,0 +1,209 @@
+"""The kernels' arguments, grouped by meaning: named tuples of arrays (and a few numbers).
+
+numba passes a named tuple to a compiled function as one flat struct and reads a field by name
+at no cost, so a kernel takes a handful of these instead of dozens of positional arrays, and a
+new field (a footprint, a per-heading primitive table) touches the struct and the code that
+reads it, not every call site. The arrays are shared, not copied: a kernel that writes
+``tree.poses[n]`` writes the caller's array. Numbers in a struct are read-only in a kernel;
+whatever a kernel must change lives in an array (the counters, the random state).
+
+Field types must stay the same from call to call (float64 arrays stay float64, Python floats
+stay floats), or numba compiles the kernel again for the new types.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+__all__ = [
+    "AORRTSettings",
+    "AORRTTree",
+    "CollisionGrid",
+    "CostToGo",
+    "Heap",
+    "LatticeNodes",
+    "LatticeSettings",
+    "Octree",
+    "PrimitiveTable",
+    "Quadtree",
+    "RRTSettings",
+    "RRTTree",
+    "SSTSettings",
+    "SSTTree",
+    "Witnesses",
+]
+
+
+class PrimitiveTable(NamedTuple):
+    """The primitive set in the robot's frame: (P, 3) end poses, (P, S, 3) samples with their
+    (P,) int64 counts, (P,) costs, and the reach (farthest sample from the start pose)."""
+
+    ends: np.ndarray
+    samples: np.ndarray
+    counts: np.ndarray
+    costs: np.ndarray
+    reach: float
+
+
+class CollisionGrid(NamedTuple):
+    """The world's collision index packed into one float64 (``cf``) and one int64 (``ci``)
+    array (layout in :mod:`mprrt._core.kernels`), answering "clear by ``margin``?"."""
+
+    cf: np.ndarray
+    ci: np.ndarray
+    margin: float
+
+
+class CostToGo(NamedTuple):
+    """A lower bound of the cost to the goal per grid cell: ``values`` (ny, nx) and ``meta``
+    ``[x0, y0, cell, nx, ny]``."""
+
+    values: np.ndarray
+    meta: np.ndarray
+
+
+class Quadtree(NamedTuple):
+    """The counting quadtree over (x, y) that finds the nearest node.
+
+    ``params`` is ``[x0, y0, width, height, depth, widths per level..., heights per level...]``;
+    ``counts`` holds the nodes per cell at every level, ``head`` the first node of each leaf's
+    list; ``next``, ``prev`` and ``leaf`` are per node (the doubly linked leaf lists, and the
+    node's leaf, -1 when it is not in the tree); ``stack`` and ``stack_d`` are scratch space.
+    """
+
+    params: np.ndarray
+    counts: np.ndarray
+    head: np.ndarray
+    next: np.ndarray
+    prev: np.ndarray
+    leaf: np.ndarray
+    stack: np.ndarray
+    stack_d: np.ndarray
+
+
+class Octree(NamedTuple):
+    """AO-RRT's counting octree over (x, y, cost); the per-node links are the quadtree's.
+
+    ``params`` is ``[x0, y0, c0, width, height, cost_extent, depth, 2^-level per level...]``.
+    """
+
+    params: np.ndarray
+    counts: np.ndarray
+    head: np.ndarray
+    next: np.ndarray
+    prev: np.ndarray
+    leaf: np.ndarray
+    stack: np.ndarray
+    stack_d: np.ndarray
+
+
+class RRTSettings(NamedTuple):
+    """Motion-Primitives-RRT's options; ``goal`` is ``[x, y, tolerance, has_yaw, yaw, yaw_tol]``."""
+
+    goal: np.ndarray
+    goal_bias: float
+    heading_weight: float
+    no_repeat: bool
+    retire: bool
+    prune: bool
+    keep_going: bool
+
+
+class RRTTree(NamedTuple):
+    """The RRT's per-node arrays: pose, parent, primitive, cost, which primitives were used and
+    are free, whether the node's primitives were checked; ``table`` is the duplicate-pose hash."""
+
+    poses: np.ndarray
+    parents: np.ndarray
+    prims: np.ndarray
+    costs: np.ndarray
+    used: np.ndarray
+    free: np.ndarray
+    checked: np.ndarray
+    table: np.ndarray
+
+
+class SSTSettings(NamedTuple):
+    """SST's options at the current epoch: the goal array, goal bias, heading weight and radii."""
+
+    goal: np.ndarray
+    goal_bias: float
+    heading_weight: float
+    delta_bn: float
+    delta_s: float
+
+
+class SSTTree(NamedTuple):
+    """SST's per-node arrays; ``alive`` is 0 (free row), 1 (active) or 2 (inactive), and
+    ``free_rows`` is the stack of rows freed by pruning."""
+
+    poses: np.ndarray
+    parents: np.ndarray
+    prims: np.ndarray
+    costs: np.ndarray
+    children: np.ndarray
+    alive: np.ndarray
+    pinned: np.ndarray
+    tried: np.ndarray
+    free_node: np.ndarray
+    free_rows: np.ndarray
+
+
+class Witnesses(NamedTuple):
+    """SST's witness set in a uniform grid: ``meta`` ``[x0, y0, cell, nx, ny]``, the list head of
+    each cell, and per witness the next in its cell, its pose and its representative node."""
+
+    meta: np.ndarray
+    head: np.ndarray
+    next: np.ndarray
+    pos: np.ndarray
+    rep: np.ndarray
+
+
+class AORRTSettings(NamedTuple):
+    """AO-RRT's options: the goal array, goal bias, and the metric's heading and cost weights."""
+
+    goal: np.ndarray
+    goal_bias: float
+    heading_weight: float
+    cost_weight: float
+
+
+class AORRTTree(NamedTuple):
+    """AO-RRT's per-node arrays."""
+
+    poses: np.ndarray
+    parents: np.ndarray
+    prims: np.ndarray
+    costs: np.ndarray
+    tried: np.ndarray
+    free_node: np.ndarray
+
+
+class LatticeSettings(NamedTuple):
+    """The lattice search's goal array and grid ``lmeta`` ``[x0, y0, cell, nx, ny, bins, yaw0]``."""
+
+    goal: np.ndarray
+    lmeta: np.ndarray
+
+
+class LatticeNodes(NamedTuple):
+    """The lattice search's nodes (pose, parent, primitive, cost so far ``g``, expanded or not)
+    and ``cells``, the node held by each (x, y, heading) cell (-1 for none)."""
+
+    poses: np.ndarray
+    parents: np.ndarray
+    prims: np.ndarray
+    g: np.ndarray
+    closed: np.ndarray
+    cells: np.ndarray
+
+
+class Heap(NamedTuple):
+    """A binary heap of (key, tie, value) entries, least first: three arrays of one length."""
+
+    keys: np.ndarray
+    ties: np.ndarray
+    values: np.ndarray
