@@ -9,9 +9,11 @@ import numpy as np
 import pytest
 import shapely
 
+import mprrt
 from mprrt.errors import InvalidInputError
-from mprrt.planning import Goal, Path
+from mprrt.planning import Goal, Path, Problem
 from mprrt.primitives import MotionPrimitive, PrimitiveSet, car_set, turtle_set
+from mprrt.robot import Robot
 from mprrt.se2 import compose
 from mprrt.validate import FORMAT, ValidationReport, _arc_segment, validate, validate_document
 from mprrt.world import Wall, World
@@ -283,6 +285,70 @@ def test_goal_reached_and_not_reached():
     assert report.ok and report.reached_goal is True
 
 
+# --- validate(): a planning result, and the robot ----------------------------------------------
+
+
+def walled_problem(**kw) -> Problem:
+    world = World([0, 10, 0, 10], walls=[Wall([[5, 0], [5, 6]], 0.1)])
+    return Problem(world, car_set([(45, 1.0)], 1.0), [1.0, 2.0, 0.0], Goal([8.0, 2.0], 0.5), **kw)
+
+
+def test_a_result_validates_as_its_path_in_its_problem():
+    problem = walled_problem(robot=Robot.disc(0.4))
+    result = mprrt.plan(problem, seed=0)
+    assert result.found
+    report = validate(result)
+    assert report.ok, report.problems
+    assert report.reached_goal is True
+    explicit = validate(result.path, problem.world, problem.robot, goal=problem.goal, start=problem.start)
+    assert report == explicit
+    assert report.min_clearance >= 0.4  # the result's own robot, not the default disc
+    assert report == validate(result.path, problem.world, 0.4, goal=problem.goal, start=problem.start)
+
+
+def test_a_result_without_a_path_is_not_ok_and_names_its_status():
+    result = mprrt.plan(walled_problem(), max_iterations=1, seed=0)
+    assert not result.found
+    report = validate(result)
+    assert not report.ok and report.reached_goal is False
+    assert report.problems == (f"the result has no path (status {result.status.value})",)
+    assert "not_found" in report.problems[0]
+    with pytest.raises(InvalidInputError, match="no path"):
+        report.raise_if_invalid()
+
+
+@pytest.mark.parametrize("extra", ["world", "robot", "goal", "start"])
+def test_a_result_refuses_what_it_carries(extra):
+    problem = walled_problem()
+    result = mprrt.plan(problem, seed=0)
+    given = {"world": problem.world, "robot": problem.robot, "goal": problem.goal, "start": problem.start}
+    with pytest.raises(InvalidInputError, match=f"takes no {extra}: a planning result carries"):
+        validate(result, **{extra: given[extra]})
+    with pytest.raises(InvalidInputError, match="world or robot"):
+        validate(result, problem.world, problem.robot)
+
+
+def test_a_path_needs_its_world_and_robot():
+    path = Path.from_indices([1.0, 1.0, 0.0], straight_set(), [0])
+    with pytest.raises(InvalidInputError, match="needs the world"):
+        validate(path)
+    with pytest.raises(InvalidInputError, match="needs the world"):
+        validate(path, robot=R)
+    with pytest.raises(InvalidInputError, match="needs the robot"):
+        validate(path, open_world())
+
+
+def test_a_number_as_robot_is_a_disc_of_that_radius():
+    world = World([0, 10, 0, 10], walls=[Wall([[5, 0], [5, 6]], 0.1)])
+    path = Path.from_indices([1.0, 7.0, 0.0], straight_set(), [0] * 6)  # passes 0.9 above the cap
+    for radius, ok in ((0.5, True), (0.95, False)):
+        as_number = validate(path, world, radius)
+        assert as_number == validate(path, world, Robot.disc(radius))
+        assert as_number == validate(path, world, robot=radius)
+        assert as_number.ok is ok
+    assert "less than the robot radius 0.95" in problems_text(validate(path, world, Robot.disc(0.95)))
+
+
 # --- the arc geometry against shapely -------------------------------------------------------
 
 
@@ -529,13 +595,13 @@ def test_planned_path_on_a_builtin_maze_is_valid(set_name):
     problem = mprrt.Problem(world, mprrt.builtin_set(set_name), world.start, world.goal)
     result = mprrt.plan(problem, seed=0)
     assert result.found
-    report = validate(result.path, world, problem.robot_radius, goal=result.goal, start=problem.start)
+    report = validate(result)
     assert report.ok, report.problems
     assert report.reached_goal is True
     # The continuous clearance can only be below the clearance at the samples.
     sampled = world.clearance(result.path.poses()[:, :2]).min()
     assert report.min_clearance <= sampled + 1e-9
-    doc = path_document(result, map_label="maze_large", robot_radius=0.5, start=problem.start)
+    doc = path_document(result, map_label="maze_large")
     doc_report = validate_document(doc, world)
     assert doc_report.ok, doc_report.problems
     assert doc_report.min_clearance == pytest.approx(report.min_clearance)

@@ -1,0 +1,260 @@
+"""validate_document(): the check of a ``mprrt-path/1`` path-file dict, read as plain data."""
+
+from __future__ import annotations
+
+import math
+import numbers
+from collections.abc import Iterable, Mapping
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from .clearance import _clearance_problems
+from .geometry import _compose, _pose_error
+from .motions import _Motion, _motion, _prim_from_entry
+from .path_check import _goal_problems
+from .report import DOC_TOL, FORMAT, SLACK, SPACING, TERMINATIONS, ValidationReport, _fmt, _short
+
+if TYPE_CHECKING:
+    from ..world import World
+
+
+class _Fields:
+    """Defensive readers for a JSON document; each failure becomes a problem."""
+
+    def __init__(self, problems: list[str]) -> None:
+        self.problems = problems
+
+    def number(self, value: Any, what: str) -> float | None:
+        if not _is_number(value):
+            self.problems.append(f"{what} must be a number, got {value!r}")
+            return None
+        if not math.isfinite(value):
+            self.problems.append(f"{what} must be finite, got {value!r}")
+            return None
+        return float(value)
+
+    def array(self, value: Any, what: str, width: int) -> np.ndarray | None:
+        """One row of ``width`` finite numbers, or a list of such rows."""
+        arr = None
+        if isinstance(value, (list, tuple)):
+            if value and all(isinstance(row, (list, tuple)) for row in value):
+                if all(len(row) == width and all(_is_number(v) for v in row) for row in value):
+                    arr = np.array(value, dtype=np.float64)
+            elif len(value) == width and all(_is_number(v) for v in value):
+                arr = np.array(value, dtype=np.float64)
+        if arr is None:
+            self.problems.append(f"{what} must be {width} numbers per row, got {_short(value)}")
+            return None
+        if not np.all(np.isfinite(arr)):
+            self.problems.append(f"{what} must be finite numbers, got {_short(value)}")
+            return None
+        return arr
+
+    def pose(self, value: Any, what: str) -> np.ndarray | None:
+        arr = self.array(value, what, 3)
+        if arr is not None and arr.ndim != 1:
+            self.problems.append(f"{what} must be one pose [x, y, yaw]")
+            return None
+        return arr
+
+    def poses(self, value: Any, what: str) -> np.ndarray | None:
+        arr = self.array(value, what, 3)
+        if arr is not None and (arr.ndim != 2 or len(arr) == 0):
+            self.problems.append(f"{what} must be a non-empty list of poses [x, y, yaw]")
+            return None
+        return arr
+
+
+def _is_number(value: Any) -> bool:
+    if isinstance(value, numbers.Integral) and not isinstance(value, (bool, np.bool_)):
+        return abs(int(value)) < 2**1024  # a larger int has no float: isfinite() would raise
+    return isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
+
+
+def _check_gaps(poses: np.ndarray, what: str, problems: list[str], spacing: float) -> None:
+    gaps = np.hypot(*np.diff(poses[:, :2], axis=0).T)
+    if len(gaps) and not gaps.max() <= spacing + SLACK:
+        j = int(np.argmax(gaps))
+        problems.append(f"{what}: poses {j} and {j + 1} are {gaps[j]:.6g} apart (more than {spacing:g})")
+
+
+def _close(a: float, b: float) -> bool:
+    return math.isclose(a, b, rel_tol=1e-6, abs_tol=1e-9)
+
+
+def validate_document(doc: dict, world: World, *, check_goal: bool = True) -> ValidationReport:
+    """Check a ``mprrt-path/1`` path-file dict against ``world``.
+
+    Besides what :func:`validate` checks (chain, continuous clearance with the document's
+    ``robot_radius``, goal), the document must be self-consistent: the format tag; every
+    primitive's ``end`` and ``samples`` on its analytic motion (within 1e-6, last sample equal to
+    the end, samples at most ``primitive_set.spacing`` apart, 0.05 when the document gives
+    none, starting within that of the origin); segments chained from ``start``; ``cost`` and
+    ``length`` equal to the sums over the segments (relative tolerance 1e-6); ``poses`` from
+    the start to the last segment's end, at most the spacing apart; ``termination``, when
+    present, one of ``goal``, ``time``, ``iterations``, ``exhausted`` and ``converged``.
+
+    Parameters
+    ----------
+    doc : dict
+        The parsed JSON document. Only the world is taken from mprrt; the document is read as
+        plain data.
+    world : mprrt.world.World
+    check_goal : bool
+        Also require the final pose in ``doc["goal"]`` and ``doc["reached_goal"]`` true.
+
+    Returns
+    -------
+    ValidationReport
+        Malformed documents (missing fields, wrong types) give problems, never exceptions.
+        ``reached_goal`` is ``None`` when ``check_goal`` is false.
+    """
+    problems: list[str] = []
+    fields = _Fields(problems)
+    if not isinstance(doc, Mapping):
+        problems.append(f"path document must be a mapping, got {type(doc).__name__}")
+        return ValidationReport(False, tuple(problems), -math.inf, None if not check_goal else False)
+    if doc.get("format") != FORMAT:
+        problems.append(f"field 'format' must be {FORMAT!r}, got {doc.get('format')!r}")
+    radius = fields.number(doc.get("robot_radius"), "field 'robot_radius'")
+    if radius is not None and radius < 0:
+        problems.append(f"field 'robot_radius' must be >= 0, got {radius}")
+        radius = None
+    start = fields.pose(doc.get("start"), "field 'start'")
+
+    segments = doc.get("segments")
+    if not isinstance(segments, list):
+        problems.append(f"field 'segments' must be a list, got {_short(segments)}")
+        segments = []
+    pset = doc.get("primitive_set")
+    entries: Iterable[Any] = []
+    if isinstance(pset, Mapping) and isinstance(pset.get("primitives"), list):
+        entries = pset["primitives"]
+    elif pset is not None or segments:
+        problems.append("field 'primitive_set' must be a mapping with a list 'primitives'")
+    spacing = SPACING
+    if isinstance(pset, Mapping) and "spacing" in pset:
+        declared = fields.number(pset.get("spacing"), "field 'primitive_set.spacing'")
+        if declared is not None and declared > 0:
+            spacing = declared
+        elif declared is not None:
+            problems.append(f"field 'primitive_set.spacing' must be > 0, got {declared}")
+    prims = [_prim_from_entry(e, i, fields, spacing) for i, e in enumerate(entries)]
+
+    motions: list[_Motion] = []
+    unbuilt = radius is None
+    cost_sum, length_sum, sums_known = 0.0, 0.0, True
+    previous_end = start
+    for k, seg in enumerate(segments):
+        where = f"segment {k}"
+        if not isinstance(seg, Mapping):
+            problems.append(f"{where} must be a mapping, got {_short(seg)}")
+            unbuilt, sums_known = True, False
+            previous_end = None
+            continue
+        index = seg.get("primitive")
+        seg_start = fields.pose(seg.get("start"), f"{where} start")
+        seg_end = fields.pose(seg.get("end"), f"{where} end")
+        if not isinstance(index, numbers.Integral) or isinstance(index, bool) or not 0 <= index < len(prims):
+            problems.append(f"{where}: primitive index {index!r} is outside 0..{len(prims) - 1}")
+            prim = None
+        else:
+            prim = prims[index]
+            where = f"segment {k} (primitive {index} {prim.name if prim else '?'!r})"
+        if seg_start is not None and previous_end is not None:
+            dpos, dyaw = _pose_error(seg_start, previous_end)
+            if dpos > DOC_TOL or dyaw > DOC_TOL:
+                what = "the document start" if k == 0 else f"segment {k - 1} end"
+                problems.append(f"{where}: start {_fmt(seg_start)} is not {what} {_fmt(previous_end)}")
+        previous_end = seg_end
+        if prim is None or prim.cost is None:
+            sums_known = False
+        else:
+            cost_sum += prim.cost
+            length_sum += prim.length
+        if prim is None or seg_start is None:
+            unbuilt = True
+            continue
+        end = _compose(seg_start, prim.local_end())
+        if seg_end is not None:
+            dpos, dyaw = _pose_error(seg_end, end)
+            if dpos > DOC_TOL or dyaw > DOC_TOL:
+                problems.append(
+                    f"{where}: end {_fmt(seg_end)} is not where the primitive ends from its start, "
+                    f"{_fmt(end)} (off by {dpos:.3g} in position, {dyaw:.3g} rad in heading)"
+                )
+        motions.append(_motion(where, seg_start, prim))
+    if not segments and start is not None:
+        motions.append(_Motion("start", lines=[start[None, :2].copy()]))
+    final = previous_end
+
+    if sums_known:
+        for key, total in (("cost", cost_sum), ("length", length_sum)):
+            value = doc.get(key)
+            if value is None and not segments:
+                continue
+            number = fields.number(value, f"field {key!r}")
+            if number is not None and not _close(number, total):
+                problems.append(
+                    f"field {key!r} is {number:.9g} but the segments' primitives sum to {total:.9g}"
+                )
+
+    poses = fields.poses(doc.get("poses"), "field 'poses'")
+    if poses is not None:
+        if start is not None:
+            dpos, dyaw = _pose_error(poses[0], start)
+            if dpos > DOC_TOL or dyaw > DOC_TOL:
+                problems.append(f"field 'poses' starts at {_fmt(poses[0])}, not at the start {_fmt(start)}")
+        if final is not None:
+            dpos, dyaw = _pose_error(poses[-1], final)
+            if dpos > DOC_TOL or dyaw > DOC_TOL:
+                problems.append(
+                    f"field 'poses' ends at {_fmt(poses[-1])}, not at the path's end {_fmt(final)}"
+                )
+        _check_gaps(poses, "field 'poses'", problems, spacing)
+
+    termination = doc.get("termination")
+    if "termination" in doc and termination not in TERMINATIONS:
+        problems.append(
+            f"field 'termination' must be one of {', '.join(TERMINATIONS)}, got {_short(termination)}"
+        )
+
+    min_clear = _clearance_problems(motions, world, 0.0 if radius is None else radius, problems)
+    if unbuilt:
+        min_clear = -math.inf
+
+    reached: bool | None = None
+    if check_goal:
+        reached = _document_goal(doc, final, fields)
+    return ValidationReport(not problems, tuple(problems), min_clear, reached)
+
+
+def _document_goal(doc: Mapping[str, Any], final: np.ndarray | None, fields: _Fields) -> bool:
+    """Check ``doc["goal"]`` against the final pose and the ``reached_goal`` claim."""
+    problems = fields.problems
+    claim = doc.get("reached_goal")
+    if claim is not True:
+        problems.append(f"field 'reached_goal' must be true, got {claim!r}")
+    goal = doc.get("goal")
+    if not isinstance(goal, Mapping):
+        problems.append(f"field 'goal' must be a mapping, got {_short(goal)}")
+        return False
+    before = len(problems)
+    position = fields.array(goal.get("position"), "goal position", 2)
+    if position is not None and position.ndim != 1:
+        problems.append("goal position must be [x, y]")
+    tolerance = fields.number(goal.get("tolerance"), "goal tolerance")
+    if tolerance is not None and tolerance <= 0:
+        problems.append(f"goal tolerance must be > 0, got {tolerance}")
+    yaw = yaw_tol = None
+    if goal.get("yaw") is not None:
+        yaw = fields.number(goal.get("yaw"), "goal yaw")
+        if goal.get("yaw_tolerance") is not None:
+            yaw_tol = fields.number(goal.get("yaw_tolerance"), "goal yaw_tolerance")
+            if yaw_tol is not None and not 0 < yaw_tol <= math.pi:
+                problems.append(f"goal yaw_tolerance must be in (0, pi], got {yaw_tol}")
+    if len(problems) > before or final is None:
+        return False
+    assert position is not None and tolerance is not None
+    return _goal_problems(final, position, tolerance, yaw, yaw_tol, problems)

@@ -1,0 +1,265 @@
+"""validate(): the check of a planned path, or of a planning result."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from ..errors import InvalidInputError
+from ..robot import Robot
+from .clearance import _clearance_problems
+from .geometry import _compose, _pose_error, _wrap
+from .motions import _Motion, _motion, _Prim, _prim_from_object
+from .report import DEFAULT_HEADING_TOLERANCE, SLACK, ValidationReport, _fmt
+
+if TYPE_CHECKING:
+    from ..planning import Goal, Path, PlanResult
+    from ..world import World
+
+
+def _goal_problems(
+    final: np.ndarray,
+    position: np.ndarray,
+    tolerance: float,
+    yaw: float | None,
+    yaw_tolerance: float | None,
+    problems: list[str],
+) -> bool:
+    """Append a problem if ``final`` is outside the goal region; return whether it is inside."""
+    reached = True
+    dist = math.hypot(final[0] - position[0], final[1] - position[1])
+    if not dist <= tolerance + SLACK:
+        problems.append(
+            f"goal not reached: final pose {_fmt(final)} is {dist:.6g} from the goal "
+            f"{_fmt(position)} (tolerance {tolerance:g})"
+        )
+        reached = False
+    if yaw is not None:
+        tol = DEFAULT_HEADING_TOLERANCE if yaw_tolerance is None else yaw_tolerance
+        err = float(abs(_wrap(final[2] - yaw)))
+        if not err <= tol + SLACK:
+            problems.append(
+                f"goal heading not reached: final heading {final[2]:.6g} is {err:.6g} rad from "
+                f"{yaw:.6g} (tolerance {tol:.6g})"
+            )
+            reached = False
+    return reached
+
+
+def _finite_pose(value: Any) -> np.ndarray | None:
+    try:
+        arr = np.array(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        return None
+    if arr.shape != (3,) or not np.all(np.isfinite(arr)):
+        return None
+    return arr
+
+
+def validate(
+    subject: Path | PlanResult,
+    world: World | None = None,
+    robot: Robot | float | None = None,
+    *,
+    goal: Goal | None = None,
+    start: Sequence[float] | np.ndarray | None = None,
+    atol: float = 1e-6,
+) -> ValidationReport:
+    """Check a path's chain, its continuous clearance and, optionally, its goal.
+
+    Parameters
+    ----------
+    subject : mprrt.PlanResult or mprrt.planning.Path
+        A planning result (anything with ``problem`` and ``path``): its path is checked in its
+        problem's world, for its robot, from its start to its goal. Or a path, read through
+        ``start``, ``primitive_set``, ``indices`` and ``nodes`` only, with ``world`` and
+        ``robot`` given.
+    world : mprrt.world.World
+        Required for a path, refused for a result. Read through ``bounds``, ``walls`` and
+        ``polygons`` only.
+    robot : mprrt.Robot or float
+        Required for a path, refused for a result. A number is the radius of a disc (>= 0, as
+        a path file's ``robot_radius``).
+    goal : mprrt.planning.Goal, optional
+        For a path: when given, the final pose must lie in it. Refused for a result.
+    start : array_like, shape (3,), optional
+        For a path: when given, the path must start there. Refused for a result.
+    atol : float
+        Tolerance of the pose comparisons, in map units for positions and radians for headings.
+
+    Returns
+    -------
+    ValidationReport
+        Problems name the segment and what failed; malformed input gives problems, not
+        exceptions. A result without a path gives a report that is not ok and names its status.
+
+    Raises
+    ------
+    mprrt.errors.InvalidInputError
+        For a result given with ``world``, ``robot``, ``goal`` or ``start`` (it carries them),
+        or a path given without ``world`` or ``robot``.
+
+    Examples
+    --------
+    >>> import mprrt
+    >>> from mprrt.planning import Path
+    >>> from mprrt.primitives import car_set
+    >>> from mprrt.world import Wall, World
+    >>> world = World([0, 10, 0, 10], walls=[Wall([[5, 0], [5, 6]], 0.1)])
+    >>> path = Path.from_indices([1.0, 8.0, 0.0], car_set([(45, 1.0)], 1.0), [0, 0, 0])
+    >>> report = validate(path, world, mprrt.Robot.disc(0.5))  # or validate(path, world, 0.5)
+    >>> report.ok, round(report.min_clearance, 6)
+    (True, 1.0)
+
+    A planning result carries its world, robot, start and goal:
+
+    >>> problem = mprrt.Problem(world, car_set([(45, 1.0)], 1.0), [1.0, 8.0, 0.0], [8.0, 8.0])
+    >>> result = mprrt.plan(problem, seed=0)
+    >>> report = validate(result)
+    >>> report.ok, report.reached_goal
+    (True, True)
+    """
+    if hasattr(subject, "problem") and hasattr(subject, "path"):
+        given = [
+            name
+            for name, value in (("world", world), ("robot", robot), ("goal", goal), ("start", start))
+            if value is not None
+        ]
+        if given:
+            raise InvalidInputError(
+                f"validate(result) takes no {' or '.join(given)}: a planning result carries its "
+                "world, robot, goal and start"
+            )
+        problem = subject.problem
+        if subject.path is None:
+            status = getattr(subject, "status", None)
+            status = getattr(status, "value", status)
+            return ValidationReport(False, (f"the result has no path (status {status})",), -math.inf, False)
+        return _check_path(subject.path, problem.world, problem.robot, problem.goal, problem.start, atol)
+    if world is None:
+        raise InvalidInputError("validate(path, world, robot) needs the world; none was given")
+    if robot is None:
+        raise InvalidInputError(
+            "validate(path, world, robot) needs the robot (a mprrt.Robot or a disc radius); none was given"
+        )
+    return _check_path(subject, world, robot, goal, start, atol)
+
+
+def _radius(robot: Any, problems: list[str]) -> float:
+    """The disc radius to keep clear by: a :class:`mprrt.Robot`'s, or ``robot`` as a number."""
+    if isinstance(robot, Robot):
+        if robot.shape != "disc":  # fail closed: no footprint is certified as if it were a disc
+            problems.append(f"the validator checks disc robots only, got a {robot.shape!r} robot")
+        return float(robot.reach)  # a disc's reach is its radius
+    try:
+        radius = float(robot)
+    except (TypeError, ValueError):
+        radius = math.nan
+    if not (math.isfinite(radius) and radius >= 0.0):
+        problems.append(f"robot radius must be a finite number >= 0, got {robot!r}")
+        radius = 0.0
+    return radius
+
+
+def _check_path(
+    path: Path,
+    world: World,
+    robot: Robot | float,
+    goal: Goal | None,
+    start: Sequence[float] | np.ndarray | None,
+    atol: float,
+) -> ValidationReport:
+    """:func:`validate` of a path, once the world, robot, goal and start are known."""
+    problems: list[str] = []
+    radius = _radius(robot, problems)
+    pset = getattr(path, "primitive_set", None)
+    try:
+        prims_src = list(pset) if pset is not None else []
+    except TypeError:
+        prims_src = []
+    prims: list[_Prim | None] = []
+    for i, p in enumerate(prims_src):
+        prim, problem = _prim_from_object(p, i)
+        prims.append(prim)
+        if problem:
+            problems.append(problem)
+    try:
+        indices = np.asarray(getattr(path, "indices", [])).reshape(-1)
+        nodes = np.asarray(getattr(path, "nodes", np.zeros((0, 3))), dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        problems.append(f"path indices or nodes are malformed ({exc})")
+        return ValidationReport(False, tuple(problems), -math.inf, None)
+    path_start = _finite_pose(getattr(path, "start", None))
+    if path_start is None:
+        problems.append("path start must be 3 finite numbers [x, y, yaw]")
+    if nodes.ndim != 2 or nodes.shape[1:] != (3,) or len(nodes) != len(indices) + 1:
+        problems.append(
+            f"path nodes must have shape ({len(indices) + 1}, 3) for {len(indices)} segments, got {nodes.shape}"
+        )
+        return ValidationReport(False, tuple(problems), -math.inf, None if goal is None else False)
+    if not np.all(np.isfinite(nodes)):
+        bad = sorted({int(i) for i in np.nonzero(~np.isfinite(nodes))[0]})
+        problems.append(f"path nodes {bad} are not finite")
+    if path_start is not None and np.all(np.isfinite(nodes[0])):
+        dpos, dyaw = _pose_error(nodes[0], path_start)
+        if dpos > atol or dyaw > atol:
+            problems.append(f"path nodes[0] {_fmt(nodes[0])} differs from path.start {_fmt(path_start)}")
+    if start is not None:
+        given = _finite_pose(start)
+        if given is None:
+            problems.append(f"start must be 3 finite numbers [x, y, yaw], got {start!r}")
+        elif np.all(np.isfinite(nodes[0])):
+            dpos, dyaw = _pose_error(nodes[0], given)
+            if dpos > atol or dyaw > atol:
+                problems.append(f"path starts at {_fmt(nodes[0])}, not at the given start {_fmt(given)}")
+
+    motions: list[_Motion] = []
+    unbuilt = False
+    for k, raw in enumerate(indices):
+        try:
+            i = int(raw)
+        except (TypeError, ValueError):
+            i = -1
+        if not (0 <= i < len(prims)) or raw != i:
+            problems.append(f"segment {k}: primitive index {raw!r} is outside 0..{len(prims) - 1}")
+            unbuilt = True
+            continue
+        prim = prims[i]
+        label = f"segment {k} (primitive {i} {prim.name if prim else '?'!r})"
+        if prim is None or not np.all(np.isfinite(nodes[k : k + 2])):
+            unbuilt = True
+            continue
+        end = _compose(nodes[k], prim.local_end())
+        dpos, dyaw = _pose_error(nodes[k + 1], end)
+        if dpos > atol or dyaw > atol:
+            problems.append(
+                f"{label}: chain broken, node {k + 1} is {_fmt(nodes[k + 1])} but the primitive "
+                f"applied at node {k} ends at {_fmt(end)} (off by {dpos:.3g} in position, "
+                f"{dyaw:.3g} rad in heading)"
+            )
+        motions.append(_motion(label, nodes[k], prim))
+    if not len(indices) and np.all(np.isfinite(nodes[0])):
+        motions.append(_Motion("start", lines=[nodes[:1, :2].copy()]))
+    min_clear = _clearance_problems(motions, world, radius, problems)
+    if unbuilt:
+        min_clear = -math.inf
+    reached = None
+    if goal is not None:
+        final = nodes[-1]
+        if not np.all(np.isfinite(final)):
+            reached = False
+        else:
+            try:
+                position = np.asarray(goal.position, dtype=np.float64).reshape(2)
+                tol = float(goal.tolerance)
+                yaw = None if goal.yaw is None else float(goal.yaw)
+                ytol = None if goal.yaw_tolerance is None else float(goal.yaw_tolerance)
+            except (AttributeError, TypeError, ValueError) as exc:
+                problems.append(f"goal is malformed ({exc})")
+                reached = False
+            else:
+                reached = _goal_problems(final, position, tol, yaw, ytol, problems)
+    return ValidationReport(not problems, tuple(problems), min_clear, reached)
