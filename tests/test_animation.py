@@ -15,6 +15,9 @@ from PIL import Image, ImageSequence
 import mprrt
 from mprrt import viz
 from mprrt.viz import animation
+from mprrt.viz.animation import encoders, timing
+from mprrt.viz.animation import growth as growth_animation
+from mprrt.viz.animation import path as path_animation
 
 FPS = 25
 SIZE = (4, 4)  # 400 x 400 frames keep the tests quick
@@ -50,12 +53,13 @@ def _decode(path) -> tuple[list[np.ndarray], list[int]]:
     return frames, delays
 
 
-def _plan(set_name: str, seed: int):
+def _plan(set_name: str, seed: int, radius: float = 0.5):
     world = mprrt.load_map("maze_small")
-    problem = mprrt.Problem(world, mprrt.builtin_set(set_name), world.start, world.goal)
+    robot = mprrt.Robot.disc(radius)
+    problem = mprrt.Problem(world, mprrt.builtin_set(set_name), world.start, world.goal, robot=robot)
     result = mprrt.plan(problem, seed=seed)
     assert result.found
-    assert mprrt.validate(result.path, world, 0.5, goal=problem.goal).ok
+    assert mprrt.validate(result.path, world, radius, goal=problem.goal).ok
     return world, problem, result
 
 
@@ -76,11 +80,11 @@ def turtle3():
 @pytest.fixture(scope="module")
 def car1_gif(car1, tmp_path_factory):
     """The same CAR1 animation rendered in memory and written as a GIF."""
-    world, problem, result = car1
-    kwargs = dict(goal=problem.goal, tree=result.tree, fps=FPS, size=SIZE, dpi=DPI, max_frames=150)
-    anim = viz.render_path_animation(world, result.path, **kwargs)
+    _, _, result = car1
+    kwargs = dict(tree=result.tree, fps=FPS, size=SIZE, dpi=DPI, max_frames=150)
+    anim = viz.render_path_animation(result, **kwargs)
     out = tmp_path_factory.mktemp("anim") / "car1.gif"
-    assert viz.animate_path(world, result.path, out, **kwargs) == out
+    assert viz.animate_path(result, out, **kwargs) == out
     frames, delays = _decode(out)
     return anim, frames, delays, out
 
@@ -136,8 +140,8 @@ def test_frame_poses_speed_up_to_fit_max_frames(turtle3):
     np.testing.assert_allclose(poses[0], path.start)
     np.testing.assert_array_equal(poses[-1], path.end)
     # uniformly faster: every frame is the same time step apart along the motion
-    tl = animation._timeline(path, 2.0, math.radians(180))
-    plan = animation._frame_plan(path, FPS, 2.0, math.radians(180), 60)
+    tl = timing.timeline(path, 2.0, math.radians(180))
+    plan = timing.frame_plan(path, FPS, 2.0, math.radians(180), 60)
     np.testing.assert_allclose(np.diff(plan.times), tl.duration / 59)
     assert plan.speedup == pytest.approx(tl.duration * FPS / 59)
 
@@ -146,7 +150,7 @@ def test_path_without_segments_is_one_frame(car1, tmp_path):
     world, _, result = car1
     still = mprrt.Path.from_indices(result.path.start, result.path.primitive_set, [])
     assert viz.path_frame_poses(still).shape == (1, 3)
-    out = viz.animate_path(world, still, tmp_path / "still.gif", size=SIZE, dpi=DPI)
+    out = viz.animate_path(still, tmp_path / "still.gif", world=world, robot=0.5, size=SIZE, dpi=DPI)
     frames, _ = _decode(out)
     assert len(frames) == 1
 
@@ -204,10 +208,10 @@ def test_path_grows_frame_by_frame(car1_gif):
 
 
 def test_in_place_turns_show_as_turns(turtle3, tmp_path):
-    world, problem, result = turtle3
-    kwargs = dict(goal=problem.goal, fps=8, size=SIZE, dpi=DPI, max_frames=2000)
-    anim = viz.render_path_animation(world, result.path, **kwargs)
-    out = viz.animate_path(world, result.path, tmp_path / "turtle.gif", **kwargs)
+    _, _, result = turtle3
+    kwargs = dict(fps=8, size=SIZE, dpi=DPI, max_frames=2000)
+    anim = viz.render_path_animation(result, **kwargs)
+    out = viz.animate_path(result, tmp_path / "turtle.gif", **kwargs)
     frames, _ = _decode(out)
     assert len(frames) == len(anim.poses)
     poses = anim.poses
@@ -229,17 +233,15 @@ def test_in_place_turns_show_as_turns(turtle3, tmp_path):
 
 
 def test_max_frames_is_respected(turtle3, tmp_path):
-    world, problem, result = turtle3
-    out = viz.animate_path(
-        world, result.path, tmp_path / "short.gif", goal=problem.goal, size=SIZE, max_frames=40
-    )
+    _, _, result = turtle3
+    out = viz.animate_path(result, tmp_path / "short.gif", size=SIZE, max_frames=40)
     frames, _ = _decode(out)
     assert 10 < len(frames) <= 40
 
 
 def test_gif_delays_average_to_fps(car1, tmp_path):
-    world, _, result = car1
-    out = viz.animate_path(world, result.path, tmp_path / "30.gif", fps=30, size=SIZE, max_frames=90, hold=0)
+    _, _, result = car1
+    out = viz.animate_path(result, tmp_path / "30.gif", fps=30, size=SIZE, max_frames=90, hold=0)
     frames, delays = _decode(out)
     assert len(frames) == 90
     assert abs(sum(delays) - 90 * 1000 / 30) <= 10
@@ -249,18 +251,108 @@ def test_gif_delays_average_to_fps(car1, tmp_path):
 def test_goal_heading_and_no_tree(car1, tmp_path):
     world, _, result = car1
     goal = mprrt.Goal(result.goal.position, 0.8, yaw=-math.pi / 2, yaw_tolerance=math.radians(30))
-    anim = viz.render_path_animation(world, result.path, goal=goal, size=SIZE, max_frames=3, full_path=False)
+    anim = viz.render_path_animation(
+        result.path, world=world, robot=result.robot, goal=goal, size=SIZE, max_frames=3, full_path=False
+    )
     assert len(anim.frames) == 3
     wedge = anim.frames[0].astype(float)
     assert np.count_nonzero(_near(wedge, mprrt.viz.figures.GOAL_COLOR, 60)) > 30
+
+
+def _ring_radius(rgb: np.ndarray, color: str, centre, yaw: float, tol: float = 40.0) -> float:
+    """Median distance (pixels) from ``centre`` of the ``color`` pixels behind the heading ``yaw``.
+
+    Behind: away from the heading arrow, which shares the outline's colour.
+    """
+    rows, cols = np.nonzero(_near(rgb, color, tol))
+    dc, dr = cols - centre[0], rows - centre[1]
+    behind = dc * math.cos(yaw) - dr * math.sin(yaw) < -1.0  # rows grow downwards
+    d = np.hypot(dc, dr)[behind]
+    return float(np.median(d[d < 60])) if np.any(d < 60) else math.nan
+
+
+@pytest.fixture(scope="module")
+def small_and_large_robots():
+    return _plan("CAR1", 0, radius=0.3), _plan("CAR1", 0, radius=0.6)
+
+
+def test_the_results_robot_is_drawn(small_and_large_robots):
+    radii = []
+    for _, problem, result in small_and_large_robots:
+        anim = viz.render_path_animation(result, size=(6, 6), dpi=DPI, max_frames=2)
+        scale = anim.to_pixel(1.0, 0.0)[0] - anim.to_pixel(0.0, 0.0)[0]
+        centre = anim.to_pixel(*result.start[:2])
+        drawn = _ring_radius(anim.frames[0], animation.ROBOT_EDGE_COLOR, centre, result.start[2])
+        assert drawn == pytest.approx(problem.robot.radius * scale, abs=1.5)
+        radii.append(drawn)
+        g = viz.render_growth_animation(result, size=(6, 6), dpi=DPI, max_frames=3)
+        start = _ring_radius(g.frames[0], mprrt.viz.figures.START_COLOR, centre, result.start[2])
+        assert start == pytest.approx(problem.robot.radius * scale, abs=1.5)
+    assert radii[1] > 1.7 * radii[0]
+
+
+def test_a_path_is_driven_by_the_robot_given(small_and_large_robots):
+    world, problem, result = small_and_large_robots[1]
+    kwargs = dict(world=world, goal=problem.goal, size=SIZE, dpi=DPI, max_frames=3)
+    by_number = viz.render_path_animation(result.path, robot=0.6, **kwargs)
+    by_robot = viz.render_path_animation(result.path, robot=mprrt.Robot.disc(0.6), **kwargs)
+    from_result = viz.render_path_animation(result, size=SIZE, dpi=DPI, max_frames=3)
+    smaller = viz.render_path_animation(result.path, robot=0.3, **kwargs)
+    for k in range(3):
+        np.testing.assert_array_equal(by_number.frames[k], by_robot.frames[k])
+        np.testing.assert_array_equal(by_number.frames[k], from_result.frames[k])
+    assert np.any(smaller.frames[0] != by_number.frames[0])
+
+
+# --- encoders, through their one protocol -------------------------------------------------------
+
+
+def _frames_through(sink: encoders.FrameSink, frames: list[np.ndarray]) -> None:
+    sink.add(frames[0])
+    sink.add(frames[1], repeat=3)
+    sink.extend_last(0.5)
+    sink.finish()
+    sink.abort()
+
+
+def _test_frames() -> list[np.ndarray]:
+    a = np.full((20, 30, 4), 255, dtype=np.uint8)
+    b = a.copy()
+    b[5:15, 5:15, :3] = _hex_rgb(animation.ROBOT_EDGE_COLOR).astype(np.uint8)
+    return [a, b]
+
+
+def test_gif_sink(tmp_path):
+    frames = _test_frames()
+    out = tmp_path / "sink.gif"
+    sink = encoders.GifSink(out, np.vstack([f[..., :3] for f in frames]), fps=10)
+    _frames_through(sink, frames)
+    decoded, delays = _decode(out)
+    assert len(decoded) == 2 and decoded[0].shape == (20, 30, 3)
+    np.testing.assert_array_equal(decoded[1], frames[1][..., :3])
+    assert delays == [100, 800]  # three frame times, then half a second more
+
+
+def test_mp4_sink(tmp_path):
+    # A stand-in for ffmpeg that stores the raw frames it is sent: what the sink pipes is checked.
+    fake = tmp_path / "ffmpeg"
+    fake.write_text('#!/bin/sh\nfor last; do :; done\ncat > "$last"\n')
+    fake.chmod(0o755)
+    frames = _test_frames()
+    out = tmp_path / "sink.mp4"
+    _frames_through(encoders.Mp4Sink(str(fake), out, 30, 20, fps=10), frames)
+    raw = np.frombuffer(out.read_bytes(), dtype=np.uint8).reshape(-1, 20, 30, 3)
+    assert len(raw) == 1 + 3 + 5  # the hold repeats the last frame: 0.5 s at 10 fps
+    np.testing.assert_array_equal(raw[0], frames[0][..., :3])
+    assert all(np.array_equal(f, frames[1][..., :3]) for f in raw[1:])
 
 
 # --- growth -------------------------------------------------------------------------------------
 
 
 def test_growth_frames(car1):
-    world, _, result = car1
-    g = viz.render_growth_animation(world, result, fps=FPS, size=SIZE, dpi=DPI, max_frames=120)
+    _, _, result = car1
+    g = viz.render_growth_animation(result, fps=FPS, size=SIZE, dpi=DPI, max_frames=120)
     assert len(g.frames) <= 120
     assert g.nodes[0] == 1 and g.nodes[-1] == len(result.tree)
     assert np.all(np.diff(g.nodes) >= 0)
@@ -278,8 +370,8 @@ def test_growth_frames(car1):
 
 
 def test_growth_gif(car1, tmp_path):
-    world, _, result = car1
-    out = viz.animate_growth(world, result, tmp_path / "grow.gif", size=SIZE, dpi=DPI, max_frames=80)
+    _, _, result = car1
+    out = viz.animate_growth(result, tmp_path / "grow.gif", size=SIZE, dpi=DPI, max_frames=80)
     frames, delays = _decode(out)
     assert 10 < len(frames) <= 80
     for a, b in itertools.pairwise(frames):
@@ -292,10 +384,10 @@ def test_growth_gif(car1, tmp_path):
 
 
 def test_growth_fits_tiny_max_frames(car1):
-    world, _, result = car1
-    g = viz.render_growth_animation(world, result, size=SIZE, max_frames=2)
+    _, _, result = car1
+    g = viz.render_growth_animation(result, size=SIZE, max_frames=2)
     assert len(g.frames) == 2 and g.nodes.tolist() == [1, len(result.tree)]
-    full = viz.render_growth_animation(world, result, size=SIZE, max_frames=60, hold_frames=0)
+    full = viz.render_growth_animation(result, size=SIZE, max_frames=60, hold_frames=0)
     assert len(full.frames) <= 60
     # the whole tree is drawn in the end however few frames there are
     tree_small = np.count_nonzero(_near(g.frames[-1], animation.GROWTH_TREE_COLOR, 30))
@@ -304,10 +396,10 @@ def test_growth_fits_tiny_max_frames(car1):
 
 
 def test_growth_without_path(car1, tmp_path):
-    world, problem, _ = car1
+    _, problem, _ = car1
     failed = mprrt.plan(problem, max_iterations=30, seed=0)
     assert failed.path is None
-    out = viz.animate_growth(world, failed, tmp_path / "nopath.gif", size=SIZE, max_frames=30)
+    out = viz.animate_growth(failed, tmp_path / "nopath.gif", size=SIZE, max_frames=30)
     frames, _ = _decode(out)
     assert len(frames) > 2
     assert np.count_nonzero(_near(frames[-1], viz.PATH_COLOR, 25)) == 0
@@ -323,30 +415,30 @@ def test_mp4_without_ffmpeg(car1, tmp_path, monkeypatch):
     def no_rendering(*a, **k):
         raise AssertionError("rendered before checking for ffmpeg")
 
-    monkeypatch.setattr(animation, "_PathScene", no_rendering)
-    monkeypatch.setattr(animation, "_GrowthScene", no_rendering)
+    monkeypatch.setattr(path_animation, "_PathScene", no_rendering)
+    monkeypatch.setattr(growth_animation, "_GrowthScene", no_rendering)
     with pytest.raises(mprrt.InvalidInputError, match=r"ffmpeg is not on the PATH: write a \.gif"):
-        viz.animate_path(world, result.path, tmp_path / "a.mp4")
+        viz.animate_path(result, tmp_path / "a.mp4")
     with pytest.raises(mprrt.InvalidInputError, match="ffmpeg"):
-        viz.animate_growth(world, result, tmp_path / "sub" / "g.mp4")
+        viz.animate_path(result.path, tmp_path / "a.mp4", world=world, robot=0.5)
+    with pytest.raises(mprrt.InvalidInputError, match="ffmpeg"):
+        viz.animate_growth(result, tmp_path / "sub" / "g.mp4")
     assert list(tmp_path.iterdir()) == []
 
 
 @pytest.mark.skipif(shutil.which("ffmpeg") is None, reason="ffmpeg is not installed")
 def test_mp4_with_ffmpeg(car1, tmp_path):
-    world, problem, result = car1
-    out = viz.animate_path(
-        world, result.path, tmp_path / "a.mp4", goal=problem.goal, size=SIZE, max_frames=30
-    )
+    _, _, result = car1
+    out = viz.animate_path(result, tmp_path / "a.mp4", size=SIZE, max_frames=30)
     data = out.read_bytes()
     assert data[4:8] == b"ftyp" and len(data) > 1000
-    grow = viz.animate_growth(world, result, tmp_path / "g.mp4", size=(4.05, 4.05), max_frames=30)
+    grow = viz.animate_growth(result, tmp_path / "g.mp4", size=(4.05, 4.05), max_frames=30)
     assert grow.read_bytes()[4:8] == b"ftyp"  # odd sizes are padded to even ones
     assert sorted(p.name for p in tmp_path.iterdir()) == ["a.mp4", "g.mp4"]
 
 
 def test_failing_ffmpeg_leaves_nothing(car1, tmp_path, monkeypatch):
-    world, _, result = car1
+    _, _, result = car1
     fake = tmp_path / "bin" / "ffmpeg"
     fake.parent.mkdir()
     fake.write_text("#!/bin/sh\necho 'no encoder for you' >&2\nexit 3\n")
@@ -354,9 +446,9 @@ def test_failing_ffmpeg_leaves_nothing(car1, tmp_path, monkeypatch):
     monkeypatch.setattr(shutil, "which", lambda *a, **k: str(fake))
     out = tmp_path / "out" / "a.mp4"
     with pytest.raises(mprrt.MprrtError, match="ffmpeg failed"):
-        viz.animate_path(world, result.path, out, size=SIZE, max_frames=5)
+        viz.animate_path(result, out, size=SIZE, max_frames=5)
     with pytest.raises(mprrt.MprrtError, match="ffmpeg failed"):
-        viz.animate_growth(world, result, out, size=SIZE, max_frames=5)
+        viz.animate_growth(result, out, size=SIZE, max_frames=5)
     assert list((tmp_path / "out").iterdir()) == []
 
 
@@ -365,9 +457,11 @@ def test_unknown_suffix(car1, tmp_path, name):
     world, _, result = car1
     suffix = name.rpartition(".")[2] if "." in name else "no suffix"
     with pytest.raises(mprrt.InvalidInputError, match=suffix):
-        viz.animate_path(world, result.path, tmp_path / name)
+        viz.animate_path(result, tmp_path / name)
     with pytest.raises(mprrt.InvalidInputError, match=suffix):
-        viz.animate_growth(world, result, tmp_path / name)
+        viz.animate_path(result.path, tmp_path / name, world=world, robot=0.5)
+    with pytest.raises(mprrt.InvalidInputError, match=suffix):
+        viz.animate_growth(result, tmp_path / name)
     assert list(tmp_path.iterdir()) == []
 
 
@@ -387,17 +481,28 @@ def test_unknown_suffix(car1, tmp_path, name):
         ("max_frames", 0),
         ("max_frames", 2.5),
         ("max_frames", True),
-        ("robot_radius", 0.0),
+        ("robot", 0.0),
+        ("robot", -1.0),
+        ("robot", "big"),
+        ("robot", True),
+        ("robot", math.nan),
+        ("robot", 1e300),  # more than 1e3 times the map's extent: it would hang the drawing
+        ("world", "maze_small"),
+        ("goal", (8.0, -8.0)),
         ("hold", -1.0),
     ],
 )
 def test_bad_path_parameters(car1, tmp_path, param, value):
     world, _, result = car1
+    kwargs = {"world": world, "robot": 0.5, param: value}
     with pytest.raises(mprrt.InvalidInputError, match=param):
-        viz.animate_path(world, result.path, tmp_path / "a.gif", **{param: value})
+        viz.animate_path(result.path, tmp_path / "a.gif", **kwargs)
     if param != "hold":
         with pytest.raises(mprrt.InvalidInputError, match=param):
-            viz.render_path_animation(world, result.path, **{param: value})
+            viz.render_path_animation(result.path, **kwargs)
+    if param not in ("robot", "world", "goal"):
+        with pytest.raises(mprrt.InvalidInputError, match=param):
+            viz.animate_path(result, tmp_path / "a.gif", **{param: value})
     assert list(tmp_path.iterdir()) == []
 
 
@@ -413,65 +518,102 @@ def test_bad_path_parameters(car1, tmp_path, param, value):
     ],
 )
 def test_bad_growth_parameters(car1, tmp_path, param, value):
-    world, _, result = car1
+    _, _, result = car1
     kwargs = {"max_frames": 50, param: value}
     with pytest.raises(mprrt.InvalidInputError, match=param):
-        viz.animate_growth(world, result, tmp_path / "g.gif", **kwargs)
+        viz.animate_growth(result, tmp_path / "g.gif", **kwargs)
     assert list(tmp_path.iterdir()) == []
 
 
 def test_not_a_path(car1, tmp_path):
     world, _, result = car1
-    with pytest.raises(mprrt.InvalidInputError, match="path"):
-        viz.animate_path(world, result, tmp_path / "a.gif")
-    with pytest.raises(mprrt.InvalidInputError, match="result"):
-        viz.animate_growth(world, result.path, tmp_path / "g.gif")
+    with pytest.raises(mprrt.InvalidInputError, match="PlanResult or an mprrt Path, got Tree"):
+        viz.animate_path(result.tree, tmp_path / "a.gif", world=world, robot=0.5)
+    with pytest.raises(mprrt.InvalidInputError, match="path must be an mprrt Path"):
+        viz.path_frame_poses(result)
+    with pytest.raises(mprrt.InvalidInputError, match="result must be an mprrt PlanResult, got Path"):
+        viz.animate_growth(result.path, tmp_path / "g.gif")
+    with pytest.raises(mprrt.InvalidInputError, match="result must be an mprrt PlanResult"):
+        viz.render_growth_animation(world)
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("missing", ["world", "robot"])
+def test_a_path_needs_its_world_and_robot(car1, tmp_path, missing):
+    world, _, result = car1
+    kwargs = {"world": world, "robot": 0.5}
+    del kwargs[missing]
+    with pytest.raises(mprrt.InvalidInputError, match=f"needs {missing}="):
+        viz.animate_path(result.path, tmp_path / "a.gif", **kwargs)
+    with pytest.raises(mprrt.InvalidInputError, match=f"needs {missing}="):
+        viz.render_path_animation(result.path, **kwargs)
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("given", ["world", "robot", "goal"])
+def test_a_result_carries_its_world_robot_and_goal(car1, tmp_path, given):
+    world, problem, result = car1
+    value = {"world": world, "robot": problem.robot, "goal": problem.goal}[given]
+    with pytest.raises(mprrt.InvalidInputError, match=f"^{given} given with a PlanResult: a result carries"):
+        viz.animate_path(result, tmp_path / "a.gif", **{given: value})
+    with pytest.raises(mprrt.InvalidInputError, match="a result carries its world, robot and goal"):
+        viz.render_path_animation(result, **{given: value})
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_result_without_a_path_is_refused(car1, tmp_path):
+    _, problem, _ = car1
+    failed = mprrt.plan(problem, max_iterations=5, seed=0)
+    assert failed.path is None
+    with pytest.raises(mprrt.InvalidInputError, match="no path to animate \\(status not_found\\)"):
+        viz.animate_path(failed, tmp_path / "a.gif")
+    assert list(tmp_path.iterdir()) == []
 
 
 def test_directory_that_is_a_file(car1, tmp_path):
-    world, _, result = car1
+    _, _, result = car1
     blocker = tmp_path / "blocker"
     blocker.write_text("not a directory")
     for out in (blocker / "a.gif", blocker / "deeper" / "a.gif"):
         with pytest.raises(mprrt.InvalidInputError, match="not a directory"):
-            viz.animate_path(world, result.path, out, size=SIZE, max_frames=5)
+            viz.animate_path(result, out, size=SIZE, max_frames=5)
         with pytest.raises(mprrt.InvalidInputError, match="not a directory"):
-            viz.animate_growth(world, result, out, size=SIZE, max_frames=5)
+            viz.animate_growth(result, out, size=SIZE, max_frames=5)
     (tmp_path / "dir.gif").mkdir()
     with pytest.raises(mprrt.InvalidInputError, match="directory"):
-        viz.animate_path(world, result.path, tmp_path / "dir.gif", size=SIZE, max_frames=5)
+        viz.animate_path(result, tmp_path / "dir.gif", size=SIZE, max_frames=5)
     assert sorted(p.name for p in tmp_path.rglob("*")) == ["blocker", "dir.gif"]
 
 
 def test_failed_encoding_leaves_nothing(car1, tmp_path, monkeypatch):
-    world, _, result = car1
+    _, _, result = car1
     target = tmp_path / "out" / "a.gif"
-    viz.animate_path(world, result.path, target, size=SIZE, max_frames=5)
+    viz.animate_path(result, target, size=SIZE, max_frames=5)
     before = target.read_bytes()
 
     def broken(self, *a, **k):
         raise OSError("disk full")
 
-    monkeypatch.setattr(animation._GifSink, "save", broken)
+    monkeypatch.setattr(encoders.GifSink, "finish", broken)
     with pytest.raises(OSError, match="disk full"):
-        viz.animate_path(world, result.path, target, size=SIZE, max_frames=8)
+        viz.animate_path(result, target, size=SIZE, max_frames=8)
     with pytest.raises(OSError, match="disk full"):
-        viz.animate_growth(world, result, tmp_path / "out" / "g.gif", size=SIZE, max_frames=8)
+        viz.animate_growth(result, tmp_path / "out" / "g.gif", size=SIZE, max_frames=8)
     assert [p.name for p in (tmp_path / "out").iterdir()] == ["a.gif"]
     assert target.read_bytes() == before  # the old file is untouched
 
 
 def test_progress_bars(car1, tmp_path, capsys):
-    world, _, result = car1
-    viz.animate_path(world, result.path, tmp_path / "quiet.gif", size=SIZE, max_frames=6)
-    viz.animate_growth(world, result, tmp_path / "quietg.gif", size=SIZE, max_frames=6)
+    _, _, result = car1
+    viz.animate_path(result, tmp_path / "quiet.gif", size=SIZE, max_frames=6)
+    viz.animate_growth(result, tmp_path / "quietg.gif", size=SIZE, max_frames=6)
     quiet = capsys.readouterr()
     assert quiet.out == "" and quiet.err == ""
-    viz.animate_path(world, result.path, tmp_path / "loud.gif", size=SIZE, max_frames=6, progress=True)
+    viz.animate_path(result, tmp_path / "loud.gif", size=SIZE, max_frames=6, progress=True)
     loud = capsys.readouterr()
     assert loud.out == ""
     assert "rendering" in loud.err and "encoding GIF" in loud.err and "6/6" in loud.err
-    viz.animate_growth(world, result, tmp_path / "loudg.gif", size=SIZE, max_frames=6, progress=True)
+    viz.animate_growth(result, tmp_path / "loudg.gif", size=SIZE, max_frames=6, progress=True)
     assert "rendering" in capsys.readouterr().err
 
 

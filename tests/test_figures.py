@@ -58,9 +58,9 @@ def test_plan_is_valid(solved):
 
 
 def test_plot_plan_png(solved, tmp_path):
-    world, _, res = solved
+    _, _, res = solved
     out = tmp_path / "deep" / "er" / "plan.png"
-    got = viz.plot_plan(world, res, out, size=(5, 4), dpi=100)
+    got = viz.plot_plan(res, out, size=(5, 4), dpi=100)
     assert got == out and out.is_file()
     with Image.open(out) as img:
         assert img.format == "PNG"
@@ -73,15 +73,15 @@ def test_plot_plan_png(solved, tmp_path):
 
 
 def test_plot_plan_default_size(solved, tmp_path):
-    world, _, res = solved
-    out = viz.plot_plan(world, res, tmp_path / "plan.png")
+    _, _, res = solved
+    out = viz.plot_plan(res, tmp_path / "plan.png")
     with Image.open(out) as img:
         assert img.size == (7 * 120, 7 * 120)
 
 
 def test_render_plan_title_and_content(solved):
-    world, _, res = solved
-    fig = viz.render_plan(world, res)
+    _, _, res = solved
+    fig = viz.render_plan(res)
     ax = fig.axes[0]
     title = ax.get_title()
     for part in ("maze_small", "CAR1", res.stats.planner, f"cost {res.path.cost:.2f}"):
@@ -89,29 +89,29 @@ def test_render_plan_title_and_content(solved):
     assert len(fig.axes) == 1 and len(ax.child_axes) == 1  # the map and its primitive-set inset
     assert len(ax.collections) == 1  # the whole tree is one LineCollection
     assert len(ax.collections[0].get_segments()) == len(res.tree) - 1
-    xmin, xmax, ymin, ymax = world.bounds
+    xmin, xmax, ymin, ymax = res.world.bounds
     x0, x1 = ax.get_xlim()
     y0, y1 = ax.get_ylim()
     assert x0 < xmin < xmax < x1 and y0 < ymin < ymax < y1
     assert x1 - x0 < 1.1 * (xmax - xmin)
-    assert viz.render_plan(world, res, title="mine").axes[0].get_title() == "mine"
-    bare = viz.render_plan(world, res, show_tree=False, inset=False)
+    assert viz.render_plan(res, title="mine").axes[0].get_title() == "mine"
+    bare = viz.render_plan(res, show_tree=False, inset=False)
     assert bare.axes[0].child_axes == [] and len(bare.axes[0].collections) == 0
     with pytest.raises(ValueError, match="inset"):
-        viz.render_plan(world, res, inset="middle")
+        viz.render_plan(res, inset="middle")
 
 
 def test_failed_plan_still_drawn(failed, tmp_path):
-    world, prob, res = failed
+    _, prob, res = failed
     assert res.status is mprrt.Status.NOT_FOUND and res.path is None
-    fig = viz.render_plan(world, res, primitives=prob.primitives)
+    fig = viz.render_plan(res, primitives=prob.primitives)
     title = fig.axes[0].get_title()
     assert "no path (not_found)" in title and "cost" not in title
     assert "CAR1" in title
-    # Without the set, the tree is drawn as chords and the title omits the set.
-    fig = viz.render_plan(world, res)
-    assert "no path (not_found)" in fig.axes[0].get_title()
-    out = viz.plot_plan(world, res, tmp_path / "fail.png", size=(4, 4), dpi=80)
+    # By default the set is the result's own.
+    fig = viz.render_plan(res)
+    assert "no path (not_found)" in fig.axes[0].get_title() and "CAR1" in fig.axes[0].get_title()
+    out = viz.plot_plan(res, tmp_path / "fail.png", size=(4, 4), dpi=80)
     with Image.open(out) as img:
         assert img.size == (320, 320)
     rgb = _pixels(out)
@@ -123,19 +123,59 @@ def test_failed_plan_still_drawn(failed, tmp_path):
 def test_goal_heading_drawn(solved):
     world, prob, res = solved
     goal = mprrt.Goal(prob.goal.position, 0.5, yaw=np.pi / 2)
-    res2 = mprrt.PlanResult(res.status, res.path, res.tree, res.stats, goal, res.primitives)
-    fig = viz.render_plan(world, res2)
+    other = mprrt.Problem(world, prob.primitives, prob.start, goal, robot=prob.robot)
+    res2 = mprrt.PlanResult(res.status, res.path, res.tree, res.stats, other)
+    fig = viz.render_plan(res2)
     from matplotlib.patches import Wedge
 
     assert any(isinstance(p, Wedge) for p in fig.axes[0].patches)
 
 
+def _start_ring(fig, start: np.ndarray) -> float:
+    """Median distance (pixels) from the start of the green pixels behind its heading arrow."""
+    ax = fig.axes[0]
+    fig.canvas.draw()
+    rgb = np.asarray(fig.canvas.buffer_rgba())[..., :3].astype(float)
+    h = rgb.shape[0]
+    cx, cy = ax.transData.transform(start[:2])
+    rows, cols = np.nonzero(np.linalg.norm(rgb - _hex_rgb("#2e9e3f"), axis=-1) < 40)
+    dc, dr = cols + 0.5 - cx, rows + 0.5 - (h - cy)
+    behind = dc * np.cos(start[2]) - dr * np.sin(start[2]) < -1.0  # rows grow downwards
+    d = np.hypot(dc, dr)[behind]
+    return float(np.median(d[(d > 6) & (d < 80)]))
+
+
+def test_the_results_robot_is_drawn():
+    world = mprrt.load_map("maze_small")
+    drawn = []
+    for radius in (0.3, 0.6):
+        robot = mprrt.Robot.disc(radius)
+        prob = mprrt.Problem(world, mprrt.builtin_set("CAR1"), world.start, world.goal, robot=robot)
+        res = mprrt.plan(prob, seed=0)
+        fig = viz.render_plan(res, size=(6, 6), dpi=100, inset=False)
+        ax = fig.axes[0]
+        scale = ax.transData.transform((1.0, 0.0))[0] - ax.transData.transform((0.0, 0.0))[0]
+        ring = _start_ring(fig, res.start)
+        assert ring == pytest.approx(radius * scale, abs=1.5)
+        drawn.append(ring)
+    assert drawn[1] > 1.7 * drawn[0]
+
+
+def test_plot_plan_needs_a_result(solved, tmp_path):
+    _, _, res = solved
+    with pytest.raises(mprrt.InvalidInputError, match="result must be an mprrt PlanResult, got World"):
+        viz.plot_plan(res.world, tmp_path / "plan.png")
+    with pytest.raises(mprrt.InvalidInputError, match="result must be an mprrt PlanResult, got Path"):
+        viz.render_plan(res.path)
+    assert list(tmp_path.iterdir()) == []
+
+
 def test_output_dir_is_a_file(solved, tmp_path):
-    world, _, res = solved
+    _, _, res = solved
     blocker = tmp_path / "blocker"
     blocker.write_text("not a directory")
     with pytest.raises(OSError):
-        viz.plot_plan(world, res, blocker / "plan.png")
+        viz.plot_plan(res, blocker / "plan.png")
     with pytest.raises(OSError):
         viz.plot_primitive_set(mprrt.builtin_set("CAR1"), blocker / "set.png")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["blocker"]
@@ -145,7 +185,7 @@ def test_output_dir_is_a_file(solved, tmp_path):
 def test_failed_save_leaves_nothing(solved, tmp_path, monkeypatch):
     from matplotlib.figure import Figure
 
-    world, _, res = solved
+    _, _, res = solved
     out = tmp_path / "plan.png"
     out.write_bytes(b"old")
 
@@ -156,7 +196,7 @@ def test_failed_save_leaves_nothing(solved, tmp_path, monkeypatch):
 
     monkeypatch.setattr(Figure, "savefig", broken_savefig)
     with pytest.raises(RuntimeError, match="disk full"):
-        viz.plot_plan(world, res, out)
+        viz.plot_plan(res, out)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["plan.png"]
     assert out.read_bytes() == b"old"
 

@@ -131,7 +131,7 @@ def test_a_write_error_names_the_users_file(tmp_path, capsys, monkeypatch, earli
     shutil.copytree(earlier_run, out)
     before = snapshot(out)
 
-    def full_disk(world, result, path, **kwargs):
+    def full_disk(result, path, **kwargs):
         if named:
             raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(path))
         raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))  # as write() raises it

@@ -1,4 +1,8 @@
-"""Figures of worlds, plans and primitive sets (matplotlib is imported only when drawing)."""
+"""Figures and animations of worlds, plans and primitive sets (matplotlib is imported only when drawing).
+
+Everything that draws a planning result takes the world, the robot, the start and the goal from
+the result itself (``result.problem``); only a bare path read from a file is given them.
+"""
 
 from .animation import (
     GrowthAnimation,

@@ -23,8 +23,9 @@ if TYPE_CHECKING:  # pragma: no cover - typing only
     from matplotlib.figure import Figure
 
     from ..planning.problem import Goal
-    from ..planning.result import PlanResult
+    from ..planning.result import PlanResult, Tree
     from ..primitives import PrimitiveSet
+    from ..robot import Robot
     from ..world import World
 
 __all__ = [
@@ -66,8 +67,9 @@ _INSET_CORNERS = {
 # --- helpers ----------------------------------------------------------------------------------
 
 
-def _quietest_corner(ax, result: PlanResult, world: World) -> str:
+def _quietest_corner(ax, result: PlanResult) -> str:
     """The inset corner that hides the least: path poses count far more than tree nodes."""
+    world = result.world
     x0, x1 = ax.get_xlim()
     y0, y1 = ax.get_ylim()
     pts = [(result.tree.poses[:, :2], 1.0)]
@@ -154,6 +156,51 @@ def _arrow(ax: Axes, pose: Sequence[float], length: float, color: str, *, zorder
         },
         zorder=zorder,
     )
+
+
+def _arrow_length(world: World, robot: Robot) -> float:
+    """Length of the start and goal heading arrows: a fixed share of the map, past the robot's body."""
+    return max(0.045 * max(world.extent), 2.2 * robot.reach)
+
+
+def _tree_segments(tree: Tree, pset: PrimitiveSet | None) -> list[np.ndarray]:
+    """Each non-root node's edge from its parent as an (S, 2) polyline, in insertion order.
+
+    Along the primitive's samples with ``pset``; as a straight chord without.
+    """
+    if len(tree) <= 1:
+        return []
+    if pset is not None:
+        return [edge[:, :2] for edge in tree.edge_samples(pset)]
+    child = tree.poses[1:, :2]
+    parent = tree.poses[tree.parents[1:], :2]
+    return list(np.stack([parent, child], axis=1))
+
+
+def _robot_outline(ax: Axes, robot: Robot, pose: np.ndarray, color: str, *, zorder: float, **style):
+    """The robot's body at ``pose``, outlined dashed in ``color`` (drawn from ``robot.outline``)."""
+    from matplotlib.patches import Polygon
+
+    patch = Polygon(
+        robot.outline(pose),
+        closed=True,
+        fill=False,
+        edgecolor=color,
+        linewidth=1.0,
+        linestyle="--",
+        zorder=zorder,
+        **style,
+    )
+    return ax.add_patch(patch)
+
+
+def _check_result(result: object) -> PlanResult:
+    from ..errors import InvalidInputError
+    from ..planning.result import PlanResult
+
+    if not isinstance(result, PlanResult):
+        raise InvalidInputError(f"result must be an mprrt PlanResult, got {type(result).__name__}")
+    return result
 
 
 def _primitive_polylines(pset: PrimitiveSet, reach: float) -> list[tuple[np.ndarray, np.ndarray | None]]:
@@ -361,33 +408,23 @@ def _draw_goal(ax: Axes, goal: Goal, arrow_len: float) -> list:
     return marks
 
 
-def _draw_start(ax: Axes, start: np.ndarray, robot_radius: float, arrow_len: float) -> list:
-    """The start: the robot's disc outlined (when ``robot_radius``), its heading and a dot.
-
-    Returns the artists drawn.
-    """
-    from matplotlib.patches import Circle
-
+def _draw_start(ax: Axes, start: np.ndarray, robot: Robot, arrow_len: float) -> list:
+    """The start: the robot's body outlined, its heading and a dot; return the artists drawn."""
     sx, sy = float(start[0]), float(start[1])
-    artists = []
-    if robot_radius:
-        circle = Circle(
-            (sx, sy), robot_radius, fill=False, edgecolor=START_COLOR, linewidth=1.0, linestyle="--", zorder=5
-        )
-        artists.append(ax.add_patch(circle))
+    outline = _robot_outline(ax, robot, start, START_COLOR, zorder=5)
     _arrow(ax, start, arrow_len, START_COLOR, zorder=6)
     arrow = ax.texts[-1]
     (dot,) = ax.plot(
         [sx], [sy], marker="o", markersize=5, color=START_COLOR, markeredgecolor="white", zorder=6
     )
-    return [*artists, arrow, dot]
+    return [outline, arrow, dot]
 
 
 # --- whole figures ----------------------------------------------------------------------------
 
 
-def _plan_title(world: World, result: PlanResult, pset: PrimitiveSet | None) -> str:
-    parts = [world.name]
+def _plan_title(result: PlanResult, pset: PrimitiveSet | None) -> str:
+    parts = [result.world.name]
     if pset is not None:
         parts.append(pset.name)
     parts.append(str(result.stats.planner))
@@ -399,11 +436,9 @@ def _plan_title(world: World, result: PlanResult, pset: PrimitiveSet | None) -> 
 
 
 def render_plan(
-    world: World,
     result: PlanResult,
     *,
     primitives: PrimitiveSet | None = None,
-    robot_radius: float | None = 0.5,
     title: str | None = None,
     show_tree: bool = True,
     inset: bool | str = True,
@@ -412,15 +447,13 @@ def render_plan(
 ) -> Figure:
     """Build the figure of a planning result, without saving it (see :func:`plot_plan`).
 
+    The world, the robot, the start and the goal are the result's own (``result.problem``).
+
     Parameters
     ----------
-    world : World
     result : PlanResult
     primitives : PrimitiveSet, optional
-        The set the plan used; defaults to ``result.primitives``. Without a set, tree edges are
-        drawn as straight chords and there is no inset.
-    robot_radius : float or None
-        Radius of the robot's disc outlined at the start and the path's end; None for none.
+        The set the tree's primitive indices refer to; defaults to ``result.primitives``.
     title : str, optional
         Defaults to ``"map · set · planner · cost C"`` or ``"... · no path (status)"``.
     show_tree : bool
@@ -437,31 +470,42 @@ def render_plan(
     -------
     matplotlib.figure.Figure
         A figure with an Agg canvas; ``fig.axes[0]`` is the map.
+
+    Raises
+    ------
+    InvalidInputError
+        If ``result`` is not a :class:`~mprrt.PlanResult`.
+    ValueError
+        For an unknown ``inset`` corner.
+
+    Examples
+    --------
+    >>> import mprrt
+    >>> world = mprrt.load_map("maze_small")
+    >>> robot = mprrt.Robot.disc(0.3)
+    >>> problem = mprrt.Problem(world, mprrt.builtin_set("CAR1"), world.start, world.goal, robot=robot)
+    >>> fig = render_plan(mprrt.plan(problem, seed=0), size=(4, 4), dpi=50)
+    >>> fig.axes[0].get_title().split(" · ")[:3]
+    ['maze_small', 'CAR1', 'rrt']
     """
     from matplotlib.collections import LineCollection
-    from matplotlib.patches import Circle
 
+    result = _check_result(result)
+    world, robot = result.world, result.robot
     pset = primitives if primitives is not None else result.primitives
     fig = _new_figure(size, dpi)
     ax = fig.add_axes((0.08, 0.06, 0.88, 0.86))
     draw_world(ax, world)
     ax.tick_params(labelsize=8)
-    scale = max(world.extent)
-    arrow_len = max(0.045 * scale, 2.2 * (robot_radius or 0.0))
+    arrow_len = _arrow_length(world, robot)
 
     tree = result.tree
     if show_tree and len(tree) > 1:
-        if pset is not None:
-            segments = [edge[:, :2] for edge in tree.edge_samples(pset)]
-        else:
-            child = tree.poses[1:, :2]
-            parent = tree.poses[tree.parents[1:], :2]
-            segments = list(np.stack([parent, child], axis=1))
+        segments = _tree_segments(tree, pset)
         ax.add_collection(LineCollection(segments, colors=TREE_COLOR, linewidths=0.6, zorder=1))
 
     _draw_goal(ax, result.goal, arrow_len)
 
-    start = tree.poses[0] if len(tree) else (result.path.start if result.path is not None else None)
     path = result.path
     if path is not None:
         poses = path.poses()
@@ -474,25 +518,12 @@ def render_plan(
             solid_joinstyle="round",
             zorder=4,
         )
-        if robot_radius:
-            end = path.end
-            ax.add_patch(
-                Circle(
-                    (float(end[0]), float(end[1])),
-                    robot_radius,
-                    fill=False,
-                    edgecolor=PATH_COLOR,
-                    linewidth=1.0,
-                    linestyle="--",
-                    zorder=5,
-                )
-            )
-            _arrow(ax, end, arrow_len, PATH_COLOR, zorder=6, lw=1.2)
-    if start is not None:
-        _draw_start(ax, np.asarray(start, dtype=np.float64), robot_radius or 0.0, arrow_len)
+        _robot_outline(ax, robot, path.end, PATH_COLOR, zorder=5)
+        _arrow(ax, path.end, arrow_len, PATH_COLOR, zorder=6, lw=1.2)
+    _draw_start(ax, result.start, robot, arrow_len)
 
     if inset and pset is not None:
-        where = _quietest_corner(ax, result, world) if inset is True else str(inset)
+        where = _quietest_corner(ax, result) if inset is True else str(inset)
         if where not in _INSET_CORNERS:
             raise ValueError(f"inset must be a bool or one of {sorted(_INSET_CORNERS)}, got {inset!r}")
         sub = ax.inset_axes((*_INSET_CORNERS[where], _INSET_SIZE, _INSET_SIZE), zorder=10)
@@ -516,17 +547,15 @@ def render_plan(
             zorder=6,
         )
 
-    ax.set_title(title if title is not None else _plan_title(world, result, pset), fontsize=10)
+    ax.set_title(title if title is not None else _plan_title(result, pset), fontsize=10)
     return fig
 
 
 def plot_plan(
-    world: World,
     result: PlanResult,
     out: str | os.PathLike,
     *,
     primitives: PrimitiveSet | None = None,
-    robot_radius: float | None = 0.5,
     title: str | None = None,
     show_tree: bool = True,
     inset: bool | str = True,
@@ -535,31 +564,43 @@ def plot_plan(
 ) -> FilePath:
     """Draw a planning result like the paper's figures and write it as a PNG.
 
-    Walls filled, the tree in a light colour behind, the path in blue, the robot's disc at the
-    start and end, the start (green, with its heading) and the goal region (red, with the
+    Walls filled, the tree in a light colour behind, the path in blue, the robot's body outlined
+    at the start and end, the start (green, with its heading) and the goal region (red, with the
     heading window if the goal has one), and the primitive set in an inset in the corner that
     hides the least of the path and tree. A failed plan still shows the tree, start and goal,
-    titled ``"no path (status)"``.
+    titled ``"no path (status)"``. The world, robot, start and goal are the result's own.
 
     Parameters
     ----------
-    world : World
     result : PlanResult
     out : str or os.PathLike
         PNG file to write; parent directories are created. Written atomically.
-    primitives, robot_radius, title, show_tree, inset, size, dpi
+    primitives, title, show_tree, inset, size, dpi
         See :func:`render_plan`. The image is ``size * dpi`` pixels.
 
     Returns
     -------
     pathlib.Path
         ``out``.
+
+    Raises
+    ------
+    InvalidInputError
+        If ``result`` is not a :class:`~mprrt.PlanResult`.
+
+    Examples
+    --------
+    >>> import mprrt, tempfile, pathlib
+    >>> world = mprrt.load_map("maze_small")
+    >>> problem = mprrt.Problem(world, mprrt.builtin_set("CAR1"), world.start, world.goal)
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     out = plot_plan(mprrt.plan(problem, seed=0), pathlib.Path(tmp) / "plan.png", dpi=40)
+    ...     out.name, out.stat().st_size > 0
+    ('plan.png', True)
     """
     fig = render_plan(
-        world,
         result,
         primitives=primitives,
-        robot_radius=robot_radius,
         title=title,
         show_tree=show_tree,
         inset=inset,

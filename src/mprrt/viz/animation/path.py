@@ -1,0 +1,330 @@
+"""The robot driving a path, drawn over its world, as frames in memory or a GIF or MP4."""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path as FilePath
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ..figures import PATH_COLOR, TREE_COLOR, _arrow_length, _draw_goal, _draw_start, _tree_segments
+from .canvas import map_axes, pixel_mapper, rgb
+from .checks import Subject, check_output, check_size, integer, non_negative, positive, resolve_subject
+from .encoders import progress_bar, write_frames
+from .robot import RobotSprite
+from .timing import FramePlan, frame_plan
+
+if TYPE_CHECKING:  # pragma: no cover - typing only
+    from ...planning.problem import Goal
+    from ...planning.result import Path, PlanResult, Tree
+    from ...primitives import PrimitiveSet
+    from ...robot import Robot
+    from ...world import World
+
+__all__ = ["PathAnimation", "animate_path", "render_path_animation"]
+
+
+@dataclass(frozen=True, eq=False)
+class PathAnimation:
+    """Frames of a path animation (see :func:`render_path_animation`).
+
+    Attributes
+    ----------
+    frames : list of numpy.ndarray
+        One (H, W, 3) uint8 RGB image per frame.
+    poses : numpy.ndarray, shape (N, 3)
+        The robot's pose drawn in each frame (:func:`~mprrt.viz.path_frame_poses`).
+    times : numpy.ndarray, shape (N,)
+        The motion's time shown in each frame, seconds at ``speed`` and ``turn_speed``.
+    fps : float
+    speedup : float
+        Motion seconds per playback second: about 1, more when ``max_frames`` forced a faster
+        playback.
+    to_pixel : callable
+        ``to_pixel(x, y) -> (col, row)``: world coordinates to image coordinates (column from
+        the left, row from the top, pixel ``(c, r)`` centred at ``(c, r)``); takes scalars or
+        arrays.
+    """
+
+    frames: list[np.ndarray]
+    poses: np.ndarray
+    times: np.ndarray
+    fps: float
+    speedup: float
+    to_pixel: Callable
+
+
+class _PathScene:
+    """One Agg canvas with the static picture drawn once and the moving artists blitted."""
+
+    def __init__(
+        self,
+        shown: Subject,
+        plan: FramePlan,
+        *,
+        tree: Tree | None,
+        primitives: PrimitiveSet | None,
+        size: tuple[float, float],
+        dpi: float,
+        title: str | None,
+        full_path: bool,
+    ) -> None:
+        from matplotlib.collections import LineCollection
+
+        world, path, robot = shown.world, shown.path, shown.robot
+        self.plan = plan
+        dense = path.poses()
+        fig, ax = map_axes(world, size, dpi)
+        arrow_len = _arrow_length(world, robot)
+        if tree is not None and len(tree) > 1:
+            segs = _tree_segments(tree, primitives if primitives is not None else path.primitive_set)
+            ax.add_collection(LineCollection(segs, colors=TREE_COLOR, linewidths=0.5, zorder=1))
+        if full_path:
+            ax.plot(
+                dense[:, 0],
+                dense[:, 1],
+                color=PATH_COLOR,
+                alpha=0.22,
+                linewidth=2.0,
+                solid_capstyle="round",
+                solid_joinstyle="round",
+                zorder=3.8,
+            )
+        if shown.goal is not None:
+            _draw_goal(ax, shown.goal, arrow_len)
+        _draw_start(ax, path.start, robot, arrow_len)
+        if title is None:
+            title = f"{world.name} · {path.primitive_set.name} · cost {path.cost:.2f}"
+        ax.set_title(title, loc="left", fontsize=9)
+        (self.trail,) = ax.plot(
+            [],
+            [],
+            color=PATH_COLOR,
+            linewidth=2.4,
+            solid_capstyle="round",
+            solid_joinstyle="round",
+            zorder=4,
+            animated=True,
+        )
+        self.robot = RobotSprite(ax, robot, animated=True)
+        self.clock = ax.set_title("", loc="right", fontsize=9, color="#333333")
+        self.clock.set_animated(True)
+        self.clock_suffix = f"  (\u00d7{plan.speedup:.1f} speed)" if plan.speedup > 1.05 else ""
+        self.fig, self.ax, self.canvas = fig, ax, fig.canvas
+        self.canvas.draw()
+        self.background = self.canvas.copy_from_bbox(fig.bbox)
+        self.height, self.width = np.asarray(self.canvas.buffer_rgba()).shape[:2]
+        self.to_pixel = pixel_mapper(ax, self.height)
+        self._dynamic = [self.trail, *self.robot.artists, self.clock]
+
+    def render(self, k: int) -> np.ndarray:
+        """Draw frame ``k``; return the canvas's RGBA buffer (valid until the next call)."""
+        pose = self.plan.poses[k]
+        n = int(self.plan.trail[k])
+        trail = np.vstack([self.plan.xy[:n], pose[None, :2]])
+        self.trail.set_data(trail[:, 0], trail[:, 1])
+        self.robot.place(pose)
+        self.clock.set_text(f"t = {self.plan.times[k]:.1f} s{self.clock_suffix}")
+        self.canvas.restore_region(self.background)
+        for artist in self._dynamic:
+            self.ax.draw_artist(artist)
+        return np.asarray(self.canvas.buffer_rgba())
+
+
+def _checked_plan(
+    path, fps, speed, turn_speed, size, dpi, max_frames
+) -> tuple[FramePlan, float, tuple, float]:
+    """Check the timing and size options; return the frame plan and the checked fps, size and dpi."""
+    fps = positive(fps, "fps")
+    speed = positive(speed, "speed")
+    turn_speed = positive(turn_speed, "turn_speed")
+    dpi = positive(dpi, "dpi")
+    size = check_size(size, dpi)
+    max_frames = integer(max_frames, "max_frames", 2)
+    return frame_plan(path, fps, speed, turn_speed, max_frames), fps, size, dpi
+
+
+def render_path_animation(
+    subject: PlanResult | Path,
+    *,
+    world: World | None = None,
+    robot: Robot | float | None = None,
+    goal: Goal | None = None,
+    tree: Tree | None = None,
+    primitives: PrimitiveSet | None = None,
+    fps: float = 25,
+    speed: float = 2.0,
+    turn_speed: float = math.radians(180),
+    size: tuple[float, float] = (6, 6),
+    dpi: float = 100,
+    max_frames: int = 600,
+    progress: bool = False,
+    title: str | None = None,
+    full_path: bool = True,
+) -> PathAnimation:
+    """Render the frames of :func:`animate_path` into memory, without encoding them.
+
+    Parameters are those of :func:`animate_path`. Every frame is kept as an RGB array
+    (``size * dpi`` pixels: 600 frames of 600 x 600 take 650 MB), so prefer
+    :func:`animate_path` for long animations: it streams frames into the encoder.
+
+    Returns
+    -------
+    PathAnimation
+        The frames, the robot's pose and time in each, and the world-to-pixel mapping.
+
+    Raises
+    ------
+    InvalidInputError
+        As :func:`animate_path`.
+
+    Examples
+    --------
+    >>> import mprrt
+    >>> world = mprrt.load_map("maze_small")
+    >>> problem = mprrt.Problem(world, mprrt.builtin_set("CAR1"), world.start, world.goal)
+    >>> result = mprrt.plan(problem, seed=0)
+    >>> anim = render_path_animation(result, size=(2, 2), dpi=40, max_frames=3)
+    >>> len(anim.frames), anim.frames[0].shape
+    (3, (80, 80, 3))
+    >>> still = render_path_animation(result.path, world=world, robot=0.3, size=(2, 2), dpi=40, max_frames=2)
+    >>> len(still.frames)
+    2
+    """
+    shown = resolve_subject(subject, world, robot, goal)
+    plan, fps, size, dpi = _checked_plan(shown.path, fps, speed, turn_speed, size, dpi, max_frames)
+    scene = _PathScene(
+        shown, plan, tree=tree, primitives=primitives, size=size, dpi=dpi, title=title, full_path=full_path
+    )
+    bar = progress_bar(len(plan.poses), "rendering", progress)
+    frames = []
+    try:
+        for k in range(len(plan.poses)):
+            frames.append(rgb(scene.render(k)))
+            bar.update(1)
+    finally:
+        bar.close()
+    return PathAnimation(frames, plan.poses, plan.times, fps, plan.speedup, scene.to_pixel)
+
+
+def animate_path(
+    subject: PlanResult | Path,
+    out: str | os.PathLike,
+    *,
+    world: World | None = None,
+    robot: Robot | float | None = None,
+    goal: Goal | None = None,
+    tree: Tree | None = None,
+    primitives: PrimitiveSet | None = None,
+    fps: float = 25,
+    speed: float = 2.0,
+    turn_speed: float = math.radians(180),
+    size: tuple[float, float] = (6, 6),
+    dpi: float = 100,
+    max_frames: int = 600,
+    progress: bool = False,
+    title: str | None = None,
+    full_path: bool = True,
+    hold: float = 1.0,
+) -> FilePath:
+    """Animate the robot driving a path and write it as a GIF or an MP4.
+
+    The robot is drawn as its real body (:meth:`mprrt.Robot.outline`; orange, filled
+    semi-transparent, with an outline), with an arrow along its heading. It drives the path at
+    a steady pace, ``speed`` along translations and ``turn_speed`` through in-place turns, so
+    a turtle's turns show as turns that take time (see :func:`~mprrt.viz.path_frame_poses` for
+    the timing, and how ``max_frames`` speeds the playback up uniformly when the motion would
+    need more frames; the clock then shows the factor). Behind it: the walls, the full path
+    faint, the path driven so far in blue, the start (green) and the goal region (red, with its
+    heading window), and the tree, faint, when given.
+
+    Parameters
+    ----------
+    subject : PlanResult or Path
+        A result that found a path: the world, robot and goal are its own. Or a bare
+        :class:`~mprrt.Path` (as read from a path file), which needs ``world`` and ``robot``.
+    out : str or os.PathLike
+        ``.gif`` (Pillow) or ``.mp4`` (ffmpeg, which must be on the ``PATH``). Written
+        atomically; parent directories are created.
+    world : World, optional
+        The map a bare path is drawn on; required with a Path, refused with a result.
+    robot : Robot or float, optional
+        The robot a bare path is driven by, or a number > 0 for a disc of that radius; at most
+        1e3 times the map's extent. Required with a Path, refused with a result.
+    goal : Goal, optional
+        The goal region to draw with a bare path (none by default); refused with a result.
+    tree : Tree, optional
+        A search tree to draw faintly behind (``result.tree``).
+    primitives : PrimitiveSet, optional
+        The set ``tree``'s primitive indices refer to; defaults to the path's set.
+    fps : float
+        Frames per second, > 0.
+    speed : float
+        Translation speed, map units per second, > 0.
+    turn_speed : float
+        In-place rotation speed, radians per second, > 0.
+    size : (float, float)
+        Frame size in inches; frames are ``size * dpi`` pixels.
+    dpi : float
+    max_frames : int
+        Largest number of frames rendered, >= 2 (the final hold adds display time, not frames,
+        to a GIF; an MP4 repeats the last frame).
+    progress : bool
+        Show tqdm progress bars on stderr while rendering and encoding.
+    title : str, optional
+        Defaults to ``"map · set · cost C"``.
+    full_path : bool
+        Draw the whole path faintly under the growing one.
+    hold : float
+        Seconds the last frame stays on before the animation loops, >= 0.
+
+    Returns
+    -------
+    pathlib.Path
+        ``out``.
+
+    Raises
+    ------
+    InvalidInputError
+        For an unsupported suffix, ``.mp4`` without ffmpeg, an output whose directory is a file,
+        a result without a path, a result given with ``world``, ``robot`` or ``goal``, a Path
+        without ``world`` or ``robot``, or a parameter out of range; all before anything is
+        rendered or written.
+
+    Examples
+    --------
+    >>> import mprrt, tempfile, pathlib
+    >>> world = mprrt.load_map("maze_small")
+    >>> problem = mprrt.Problem(world, mprrt.builtin_set("CAR1"), world.start, world.goal)
+    >>> result = mprrt.plan(problem, seed=0)
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     out = animate_path(result, pathlib.Path(tmp) / "robot.gif", size=(2, 2), dpi=40, max_frames=4)
+    ...     out.name, out.stat().st_size > 0
+    ('robot.gif', True)
+    """
+    target, ffmpeg = check_output(out)
+    hold = non_negative(hold, "hold")
+    shown = resolve_subject(subject, world, robot, goal)
+    plan, fps, size, dpi = _checked_plan(shown.path, fps, speed, turn_speed, size, dpi, max_frames)
+    scene = _PathScene(
+        shown, plan, tree=tree, primitives=primitives, size=size, dpi=dpi, title=title, full_path=full_path
+    )
+    n = len(plan.poses)
+    write_frames(
+        target,
+        ffmpeg,
+        ((scene.render(k), 1) for k in range(n)),
+        n,
+        fps=fps,
+        width=scene.width,
+        height=scene.height,
+        # The first and last frames hold every colour the animation shows.
+        palette=lambda: np.vstack([rgb(scene.render(0)), rgb(scene.render(n - 1))]),
+        hold=hold,
+        progress=progress,
+    )
+    return target
