@@ -352,6 +352,10 @@ def test_plan_with_the_other_optimising_planners(tmp_path, capsys, maze_small, p
         (["--planner", "sst", "--delta-s", "0"], "witness radius"),
         (["--planner", "lattice", "--heading-bins", "0"], "heading bins"),
         (["--planner", "astar"], "invalid choice: 'astar'"),
+        (["--planner", "sst", "--no-no-repeat"], "planner 'sst' has no option 'no_repeat'"),
+        (["--planner", "rrt-faithful", "--goal-bias", "0.2"], "planner 'rrt-faithful' takes no options"),
+        (["--planner", "lattice", "--heading-bins", "1.5"], "invalid int value: '1.5'"),
+        (["--planner", "rrt", "--no-repeat", "yes"], "unrecognized arguments: yes"),
     ],
 )
 def test_optimising_planner_bad_options_write_nothing(tmp_path, capsys, extra, match):
@@ -361,3 +365,87 @@ def test_optimising_planner_bad_options_write_nothing(tmp_path, capsys, extra, m
     )
     assert code == 2 and match in err and err.count("\n") == 1
     assert not out_dir.exists()
+
+
+def planner_flags() -> dict[str, list[tuple[str, object]]]:
+    """Every planner option's flag -> the (planner, default) pairs of the planners taking it."""
+    from mprrt.planning import REGISTRY
+
+    flags: dict[str, list[tuple[str, object]]] = {}
+    for name, entry in REGISTRY.items():
+        for f in entry.fields():
+            flags.setdefault("--" + f.name.replace("_", "-"), []).append((name, f.default))
+    return flags
+
+
+def test_plan_help_lists_every_planner_option_with_its_defaults(capsys, monkeypatch):
+    import dataclasses
+
+    from mprrt.cli import _shown
+    from mprrt.planning import REGISTRY
+
+    monkeypatch.setenv("COLUMNS", "2000")  # one line per option
+    with pytest.raises(SystemExit) as exit_info:
+        main(["plan", "--help"])
+    assert exit_info.value.code == 0
+    lines: list[str] = []  # one per option: its flags, then its help (argparse may start a new line)
+    for line in capsys.readouterr().out.splitlines():
+        if line.strip().startswith("-") or not lines:
+            lines.append(line.strip())
+        elif line.strip():
+            lines[-1] += " " + line.strip()
+    flags = planner_flags()
+    fields = {f.name for e in REGISTRY.values() for f in dataclasses.fields(e.cls)} - {"name"}
+    assert {"--" + f.replace("_", "-") for f in fields} == set(flags)  # every field has its flag
+    for flag, uses in flags.items():
+        line = next(line for line in lines if line.split(" ")[0].rstrip(",") == flag)
+        for planner, default in uses:
+            assert planner in line and _shown(default) in line, (flag, line)
+    goal_bias = next(line for line in lines if line.startswith("--goal-bias"))
+    assert goal_bias.endswith("(rrt 0.1; sst, ao-rrt 0.05)")
+    assert any(line.startswith("--no-repeat, --no-no-repeat") for line in lines)
+    assert any(line.startswith("--cell-size") and line.endswith("(lattice; default 0.2)") for line in lines)
+
+
+def test_readme_lists_every_planner_flag():
+    from pathlib import Path
+
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    for flag in planner_flags():
+        assert f"`{flag} " in readme or f"`{flag}`" in readme, flag
+
+
+def test_planner_options_are_passed_only_when_given(tmp_path, monkeypatch):
+    passed = []
+
+    class Planned(Exception):
+        pass
+
+    def fake_plan(problem, planner, *, max_iterations, time_limit, seed, keep_going, **options):
+        passed.append((planner, options))
+        raise Planned
+
+    monkeypatch.setattr(mprrt, "plan", fake_plan)
+    monkeypatch.setattr(mprrt, "warmup", lambda *planners: 0.0)
+    base = ["plan", "--map", "maze_small", "--primitives", "CAR1", "--out", str(tmp_path), "--no-figure"]
+    for extra in (
+        [],
+        ["--goal-bias", "0.2", "--no-no-repeat", "--retire-exhausted"],
+        ["--planner", "lattice", "--heading-bins", "36", "--heuristic-cell", "0.2"],
+        ["--planner", "sst", "--shrink", "0.25", "--min-delta-s", "0.05"],
+    ):
+        with pytest.raises(Planned):
+            main(base + extra)
+    assert passed == [
+        ("rrt", {}),
+        ("rrt", {"goal_bias": 0.2, "no_repeat": False, "retire_exhausted": True}),
+        ("lattice", {"heading_bins": 36, "heuristic_cell": 0.2}),
+        ("sst", {"shrink": 0.25, "min_delta_s": 0.05}),
+    ]
+
+
+def test_plan_with_an_improvement_turned_off(tmp_path, capsys, maze_small):
+    argv = ["plan", "--map", "maze_small", "--primitives", "CAR1", "--no-figure", "--out", str(tmp_path)]
+    code, out, _ = run(capsys, *argv, "--no-no-repeat", "--no-prune-duplicates", "--seed", "2")
+    assert code == 0, out
+    assert validate_document(json.loads((tmp_path / "path.json").read_text()), maze_small).ok

@@ -8,6 +8,7 @@ stdout closed by its reader (as if killed by SIGPIPE; nothing printed), 130 inte
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import math
 import os
 import shlex
@@ -56,8 +57,72 @@ def _floats(text: str, what: str, sizes: tuple[int, ...]) -> list[float]:
     return values
 
 
+def _shown(value: object) -> str:
+    """A default as a help text shows it."""
+    if isinstance(value, bool):
+        return "on" if value else "off"
+    return repr(value) if isinstance(value, float) else str(value)
+
+
+def _field_default(f: dataclasses.Field) -> object:
+    return f.default_factory() if f.default is dataclasses.MISSING else f.default  # type: ignore[misc]
+
+
+def _option_help(uses: list[tuple[str, dataclasses.Field]]) -> str:
+    """One option's help: its text from the field's metadata, then the planners that take it
+    with their defaults, e.g. ``... (rrt 0.1; sst, ao-rrt 0.05)`` or ``... (sst; default 1.0)``."""
+    by_text: dict[str, dict[str, list[str]]] = {}
+    for planner, f in uses:
+        text = by_text.setdefault(f.metadata["help"], {})
+        text.setdefault(_shown(_field_default(f)), []).append(planner)
+    parts = []
+    for text, by_default in by_text.items():
+        if len(by_default) == 1:
+            ((default, planners),) = by_default.items()
+            where = f"{', '.join(planners)}; default {default}"
+        else:
+            where = "; ".join(f"{', '.join(planners)} {default}" for default, planners in by_default.items())
+        parts.append(f"{text} ({where})")
+    return "; ".join(parts).replace("%", "%%")  # argparse formats help with %
+
+
+def _planner_options(parser: argparse.ArgumentParser) -> tuple[str, ...]:
+    """Add a flag for every planner option, from the registry's planner classes: one flag per
+    dataclass field (``goal_bias`` -> ``--goal-bias``, or the field's ``metadata["flag"]``), typed
+    as the field, ``--X/--no-X`` for a bool. No flag has a default of its own: an option is
+    passed only when given, so the planner's default applies. Returns the option names."""
+    import typing
+
+    from .planning.registry import REGISTRY
+
+    uses: dict[str, list[tuple[str, dataclasses.Field]]] = {}
+    kinds: dict[str, set[type]] = {}
+    for entry in REGISTRY.values():
+        hints = typing.get_type_hints(entry.cls)
+        for f in entry.fields():
+            uses.setdefault(f.name, []).append((entry.name, f))
+            kinds.setdefault(f.name, set()).add(hints[f.name])
+    group = parser.add_argument_group(
+        "planner options", "each for the planners named; without the flag, the planner's default applies"
+    )
+    for name, taken in uses.items():
+        flags = {f.metadata.get("flag", "--" + name.replace("_", "-")) for _, f in taken}
+        if len(flags) != 1 or len(kinds[name]) != 1:
+            raise TypeError(f"planner option {name!r} is declared differently by {[p for p, _ in taken]}")
+        flag, kind = flags.pop(), kinds[name].pop()
+        if kind is bool:
+            action = argparse.BooleanOptionalAction
+            group.add_argument(flag, dest=name, action=action, default=None, help=_option_help(taken))
+        elif kind in (int, float):
+            group.add_argument(flag, dest=name, type=kind, help=_option_help(taken))
+        else:
+            raise TypeError(f"planner option {name!r}: the command line takes int, float or bool, not {kind}")
+    return tuple(uses)
+
+
 def _build_parser() -> _ArgumentParser:
-    from .planning.api import DEFAULT_BUDGETS, DEFAULT_TIME_LIMIT, KEEP_GOING_ITERATIONS, PLANNERS
+    from .planning.api import ANYTIME_PLANNERS, DEFAULT_BUDGETS, DEFAULT_TIME_LIMIT, KEEP_GOING_ITERATIONS
+    from .planning.registry import REGISTRY
 
     parser = _ArgumentParser(
         prog="mprrt",
@@ -78,9 +143,8 @@ def _build_parser() -> _ArgumentParser:
     p.add_argument(
         "--planner",
         default="rrt",
-        choices=list(PLANNERS),
-        help="rrt (first path, default), rrt-faithful (the paper's), sst and ao-rrt (keep improving "
-        "until the budget is spent), lattice (Hybrid A*, deterministic)",
+        choices=list(REGISTRY),
+        help=", ".join(f"{name} ({entry.summary})" for name, entry in REGISTRY.items()) + "; default rrt",
     )
     capped = ", ".join(f"{k} {n:,}" for k, (n, _) in DEFAULT_BUDGETS.items() if n is not None)
     timed = " and ".join(k for k, (n, _) in DEFAULT_BUDGETS.items() if n is None)
@@ -97,18 +161,9 @@ def _build_parser() -> _ArgumentParser:
         f"(without either budget: {timed} {DEFAULT_TIME_LIMIT:g} s, the others none)",
     )
     p.add_argument(
-        "--goal-bias", type=float, help="probability of sampling the goal (rrt 0.1, sst/ao-rrt 0.05)"
-    )
-    p.add_argument(
-        "--heading-weight", type=float, help="metres per radian in distances (rrt 0.5, sst and ao-rrt 0.2)"
-    )
-    p.add_argument("--delta-bn", type=float, help="sst best-near radius (default 1.0)")
-    p.add_argument("--delta-s", type=float, help="sst witness radius (default 0.2)")
-    p.add_argument("--cost-weight", type=float, help="ao-rrt weight of cost in its metric (default 1)")
-    p.add_argument("--cell-size", type=float, help="lattice cell size in metres (default 0.2)")
-    p.add_argument("--heading-bins", type=int, help="lattice heading cells per turn (default 72)")
-    p.add_argument(
-        "--plot-cost", action="store_true", help="also write cost.png: the best cost over time (sst, ao-rrt)"
+        "--plot-cost",
+        action="store_true",
+        help=f"also write cost.png: the best cost over time ({', '.join(ANYTIME_PLANNERS)})",
     )
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument("--keep-going", action="store_true", help="use the whole budget, return the cheapest path")
@@ -120,6 +175,7 @@ def _build_parser() -> _ArgumentParser:
     p.add_argument(
         "--mp4", action="store_true", help="write the animations as .mp4 (needs ffmpeg on the PATH)"
     )
+    p.set_defaults(planner_options=_planner_options(p))
 
     an = sub.add_parser("animate", help="animate the robot driving a path file")
     an.add_argument("path_file", metavar="PATH.json")
@@ -216,7 +272,7 @@ def _join_vector_values(argv: list[str]) -> list[str]:
 
 
 def _plan(args: argparse.Namespace) -> int:
-    from . import Goal, Problem, load_map, plan, resolve_primitive_set, warmup
+    from . import Goal, Problem, Robot, load_map, plan, resolve_primitive_set, warmup
     from .pathfile import path_document, write_path_file
     from .planning import ANYTIME_PLANNERS, make_planner
 
@@ -231,20 +287,8 @@ def _plan(args: argparse.Namespace) -> int:
         raise InvalidInputError(f"map {args.map!r} has no default goal: give --goal X,Y[,YAW]")
     heading_tol = None if args.heading_tolerance is None else math.radians(args.heading_tolerance)
     goal = Goal.from_array(goal_xy, tolerance=args.goal_tolerance, yaw_tolerance=heading_tol)
-    problem = Problem(world, pset, start, goal, robot_radius=args.robot_radius)
-    options = {
-        name: getattr(args, name)
-        for name in (
-            "goal_bias",
-            "heading_weight",
-            "delta_bn",
-            "delta_s",
-            "cost_weight",
-            "cell_size",
-            "heading_bins",
-        )
-        if getattr(args, name) is not None
-    }
+    problem = Problem(world, pset, start, goal, robot=Robot.disc(args.robot_radius))
+    options = {name: getattr(args, name) for name in args.planner_options if getattr(args, name) is not None}
     make_planner(args.planner, **options)  # a bad option fails here, before anything runs
     if args.plot_cost and args.planner not in ANYTIME_PLANNERS:
         raise InvalidInputError(
@@ -279,9 +323,7 @@ def _plan(args: argparse.Namespace) -> int:
     if result.status.value in ("invalid_start", "invalid_goal"):
         raise InvalidInputError(result.message)
 
-    doc = path_document(
-        result, map_label=str(args.map), robot_radius=problem.robot_radius, start=problem.start
-    )
+    doc = path_document(result, map_label=str(args.map))
     progress = sys.stderr.isatty()
     # The writers pick the format by suffix, which a staged temporary file keeps.
     with outputs:
@@ -289,7 +331,7 @@ def _plan(args: argparse.Namespace) -> int:
             from .viz import plot_plan
 
             with outputs.stage(figure_file) as tmp:
-                plot_plan(world, result, tmp, robot_radius=problem.robot_radius)
+                plot_plan(result, tmp)
         if cost_file is not None:
             from .viz import plot_cost_traces
 
@@ -302,21 +344,12 @@ def _plan(args: argparse.Namespace) -> int:
 
             tree = result.tree if args.show_tree else None
             with outputs.stage(robot_file) as tmp:
-                animate_path(
-                    world,
-                    result.path,
-                    tmp,
-                    goal=goal,
-                    robot_radius=problem.robot_radius,
-                    tree=tree,
-                    primitives=pset,
-                    progress=progress,
-                )
+                animate_path(result, tmp, tree=tree, progress=progress)
         if growth_file is not None:
             from .viz import animate_growth
 
             with outputs.stage(growth_file) as tmp:
-                animate_growth(world, result, tmp, robot_radius=problem.robot_radius, progress=progress)
+                animate_growth(result, tmp, progress=progress)
         with outputs.stage(path_file) as tmp:
             write_path_file(doc, tmp)
     written = [path_file, *(f for f in outputs.written if f != path_file)]  # the path file first
@@ -403,9 +436,11 @@ def _animate(args: argparse.Namespace) -> int:
     except (KeyError, TypeError) as exc:
         raise InvalidInputError(f"{args.path_file}: malformed field 'goal' ({exc})") from None
     # Checked as a Problem checks its own: a disc of 1e300 from a file would hang the drawing.
-    radius = size_on_map(doc.get("robot_radius", 0.5), f"{args.path_file}: field 'robot_radius'", world)
+    if "robot_radius" not in doc:  # no default: a wrong robot would be drawn without a word
+        raise InvalidInputError(f"{args.path_file}: no 'robot_radius' field: the robot's size is needed")
+    radius = size_on_map(doc["robot_radius"], f"{args.path_file}: field 'robot_radius'", world)
     size_on_map(goal.tolerance, f"{args.path_file}: field 'goal.tolerance'", world)
-    written = animate_path(world, path, args.out, goal=goal, robot_radius=radius, **_animation_kwargs(args))
+    written = animate_path(path, args.out, world=world, robot=radius, goal=goal, **_animation_kwargs(args))
     print(f"animated {len(path)} primitives -> {written}")
     return 0
 

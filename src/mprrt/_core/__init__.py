@@ -1,23 +1,25 @@
-"""The compiled planning core (numba). Import it only when planning: it loads numba.
+"""The compiled planning core (numba), a leaf: nothing here imports the rest of mprrt but
+:mod:`mprrt.errors`. Import it only when planning: it loads numba.
 
-:func:`warmup` compiles every kernel ahead of time, so that planners and benchmarks report
-compile time apart from planning time. Compiled code is cached on disk; when the package's own
-folder cannot take the cache, a user cache folder (or a temporary one) is used instead.
+Compiled code is cached on disk (``@njit(cache=True)``). Numba's own rules pick the folder: the
+folder ``NUMBA_CACHE_DIR`` names when it is set, otherwise the ``__pycache__`` folder beside
+``kernels.py``. When that folder cannot be written (a read-only install) and the user chose no
+folder, importing this package points numba at ``~/.cache/mprrt/numba`` (or a temporary folder)
+through ``numba.config.CACHE_DIR``, before any kernel is defined; the environment is left
+alone. :func:`mprrt.warmup` (in :mod:`mprrt.planning.warmup`) compiles the kernels ahead of
+time and uses :func:`is_cache_error` and :func:`clear_cache` to recover from a damaged cache.
 """
 
 from __future__ import annotations
 
 import os
+import pickle
 import tempfile
-import time
-import warnings
+import traceback
+from collections.abc import Iterable
 from pathlib import Path
 
-__all__ = ["CacheWarning", "warmup"]
-
-
-class CacheWarning(UserWarning):
-    """The compiled-code cache could not be used; the kernels were compiled afresh."""
+__all__ = ["CACHE_ERRORS", "cache_folders", "choose_cache_dir", "clear_cache", "is_cache_error"]
 
 
 def _writable(folder: Path) -> bool:
@@ -31,117 +33,116 @@ def _writable(folder: Path) -> bool:
         return False
 
 
-def _choose_cache_dir() -> None:
-    """Point numba at a cache folder it can write, unless the user chose one."""
-    if os.environ.get("NUMBA_CACHE_DIR"):
-        if _writable(Path(os.environ["NUMBA_CACHE_DIR"])):
-            return
-    elif _writable(Path(__file__).parent / "__pycache__"):
-        return
-    for candidate in (
-        Path.home() / ".cache" / "mprrt" / "numba",
-        Path(tempfile.gettempdir()) / "mprrt-numba",
-    ):
-        if _writable(candidate):
-            os.environ["NUMBA_CACHE_DIR"] = str(candidate)
-            return
+def _user_folders() -> list[Path]:
+    folders = []
+    try:
+        folders.append(Path.home() / ".cache" / "mprrt" / "numba")
+    except RuntimeError:  # no home folder to be found
+        pass
+    folders.append(Path(tempfile.gettempdir()) / "mprrt-numba")
+    return folders
 
 
-_choose_cache_dir()
+def choose_cache_dir(configured: str, package_cache: Path, fallbacks: Iterable[Path]) -> str | None:
+    """The cache folder to give numba, or ``None`` to leave numba's choice alone.
 
-from . import kernels  # noqa: E402  (after the cache folder is chosen)
-
-
-def _dispatchers() -> list:
-    from numba.core.registry import CPUDispatcher
-
-    return [obj for obj in vars(kernels).values() if isinstance(obj, CPUDispatcher)]
-
-
-#: The kernel groups :func:`warmup` compiles, by the planner whose kernels they are.
-GROUPS = ("rrt", "sst", "ao-rrt", "lattice")
-
-
-def _run_kernels(groups: set[str]) -> None:
-    """Plan a tiny problem with every kind of obstacle with each planner in ``groups``, with
-    the argument types planning uses."""
-    import numpy as np
-
-    from ..planning.aorrt import AORRT
-    from ..planning.lattice import HybridAStar
-    from ..planning.problem import Problem
-    from ..planning.rrt import MotionPrimitiveRRT
-    from ..planning.sst import StableSparseRRT
-    from ..primitives import MotionPrimitive, PrimitiveSet
-    from ..world import Wall, World
-
-    world = World([0, 4, 0, 4], [Wall([[2, 0.5], [2, 1.5]], 0.05)], [[[3, 3], [3.5, 3], [3.5, 3.5]]])
-    pset = PrimitiveSet([MotionPrimitive.arc("s", 0.0, 0.3), MotionPrimitive.arc("l", 2.0, 0.3)], "warmup")
-    problem = Problem(world, pset, [1, 1, 0], [3, 1], robot_radius=0.2)
-    if "rrt" in groups:
-        for planner in (MotionPrimitiveRRT(), MotionPrimitiveRRT.faithful()):
-            planner.solve(problem, max_iterations=3000, seed=0, keep_going=True)
-        problem.world.collision_index(problem.margin).is_clear([[1.0, 1.0]])
-        kernels.hash_rebuild(np.full(8, -1, dtype=np.int64), np.zeros((2, 3)), 2)
-    if groups & {"rrt", "ao-rrt"}:  # a run without an iteration cap deepens its quadtree
-        from ..planning._common import QUADTREE_NODE_SPEC, NodeArrays, Quadtree
-
-        links = NodeArrays({"poses": ((3,), np.float64, 0.0), **QUADTREE_NODE_SPEC}, 1 << 7)
-        Quadtree(world.bounds, 2).deepened(links, len(links.poses), world.bounds)
-    others = {"sst": StableSparseRRT(), "ao-rrt": AORRT(), "lattice": HybridAStar()}
-    for name in sorted(groups & set(others)):
-        others[name].solve(problem, max_iterations=3000, seed=0)
-
-
-_ready: set[str] = set()
-
-
-def warmup(*planners: str) -> float:
-    """Compile (or load from the cache) the kernels of ``planners`` (default: every planner);
-    returns the seconds it took.
-
-    Later calls for the same planners return at once. Each planner calls it for itself before
-    starting its clock. A cache that cannot be read (damaged, or left by another numba) is
-    emptied and the kernels compiled again, with a :class:`CacheWarning`; if even that fails,
-    they compile without a cache.
+    Parameters
+    ----------
+    configured : str
+        ``numba.config.CACHE_DIR`` as numba read it (``NUMBA_CACHE_DIR`` or numba's config
+        file); the user's choice wins, even one numba then cannot write (numba falls back to
+        its own defaults then).
+    package_cache : pathlib.Path
+        The ``__pycache__`` folder beside ``kernels.py``, numba's default.
+    fallbacks : iterable of pathlib.Path
+        Folders to try, in order, when the default cannot be written.
 
     Examples
     --------
-    >>> seconds = warmup("rrt")
-    >>> warmup("rrt") == 0.0
+    >>> choose_cache_dir("/my/cache", Path("/nowhere"), []) is None
     True
     """
-    unknown = set(planners) - set(GROUPS) - {"rrt-faithful"}
-    if unknown:
-        from ..errors import InvalidInputError
+    if configured:
+        return None
+    if _writable(package_cache):
+        return None
+    for folder in fallbacks:
+        if _writable(folder):
+            return str(folder)
+    return None  # nowhere to write: numba's own fallbacks decide
 
-        raise InvalidInputError(f"no kernels for planner {sorted(unknown)}; planners are {', '.join(GROUPS)}")
-    wanted = {"rrt" if p == "rrt-faithful" else p for p in (planners or GROUPS)} - _ready
-    if not wanted:
-        return 0.0
-    t0 = time.perf_counter()
-    _ready.update(wanted)  # the planners call warmup() themselves: do not recurse
-    try:
-        try:
-            _run_kernels(wanted)
-        except Exception as exc:
-            warnings.warn(
-                f"mprrt: the compiled-code cache could not be read ({type(exc).__name__}: {exc}); "
-                "compiling afresh",
-                CacheWarning,
-                stacklevel=2,
-            )
-            for dispatcher in _dispatchers():
-                dispatcher._cache.flush()  # an empty index: every kernel is compiled and saved anew
-            try:
-                _run_kernels(wanted)
-            except Exception:
-                from numba.core.caching import NullCache
 
-                for dispatcher in _dispatchers():
-                    dispatcher._cache = NullCache()
-                _run_kernels(wanted)
-    except BaseException:
-        _ready.difference_update(wanted)
-        raise
-    return time.perf_counter() - t0
+def _configure_cache() -> None:
+    from numba import config
+
+    chosen = choose_cache_dir(config.CACHE_DIR, Path(__file__).parent / "__pycache__", _user_folders())
+    if chosen is not None:
+        # Read when each @njit(cache=True) function is defined, so before kernels.py loads;
+        # numba keeps a value set here across its config reloads unless NUMBA_* variables change.
+        config.CACHE_DIR = chosen
+
+
+_configure_cache()
+
+#: What numba raises when it reads a damaged cache file. Its index (``.nbi``) and data (``.nbc``)
+#: files are pickles (``numba/core/caching.py``, ``IndexDataCacheFile._load_index`` and
+#: ``_load_data``), and unpickling garbage raises any of these: ``UnpicklingError`` (a bad or
+#: truncated stream), ``EOFError`` (an empty file), ``ValueError`` (text that reads as a
+#: malformed opcode), ``TypeError`` (a pickle of the wrong thing, as numba rebuilds it),
+#: ``AttributeError`` / ``ImportError`` (a class or module that is gone), ``IndexError`` /
+#: ``KeyError`` (a bad memo); ``OSError``: a file it cannot read. An index left by another numba
+#: version is not an error: numba checks the version first and recompiles.
+CACHE_ERRORS: tuple[type[BaseException], ...] = (
+    pickle.UnpicklingError,
+    EOFError,
+    ValueError,
+    TypeError,
+    AttributeError,
+    ImportError,
+    IndexError,
+    KeyError,
+    OSError,
+)
+
+
+def is_cache_error(exc: BaseException) -> bool:
+    """Whether ``exc`` was raised while numba read its compiled-code cache.
+
+    Both must hold: the exception is one of :data:`CACHE_ERRORS`, and it was raised inside
+    numba's cache module (its traceback passes through ``numba/core/caching.py``), so that the
+    same exception raised by a planner or a kernel is never taken for a damaged cache.
+    """
+    if not isinstance(exc, CACHE_ERRORS):
+        return False
+    from numba.core import caching
+
+    cache_module = os.path.normcase(os.path.abspath(caching.__file__))
+    return any(
+        os.path.normcase(os.path.abspath(frame.f_code.co_filename)) == cache_module
+        for frame, _ in traceback.walk_tb(exc.__traceback__)
+    )
+
+
+def cache_folders() -> list[Path]:
+    """The folders numba keeps the kernels' compiled code in (empty when nothing is cached, as
+    with ``NUMBA_DISABLE_JIT=1``)."""
+    from numba.extending import is_jitted
+
+    from . import kernels
+
+    folders = {
+        obj.stats.cache_path for obj in vars(kernels).values() if is_jitted(obj) and obj.stats.cache_path
+    }
+    return sorted(Path(f) for f in folders)
+
+
+def clear_cache() -> list[Path]:
+    """Delete the kernels' cache files (``kernels.*.nbi``, ``kernels.*.nbc``), numba's documented
+    way to clear a cache; the kernels are compiled and saved again when next needed. Returns the
+    files deleted."""
+    removed = []
+    for folder in cache_folders():
+        for path in sorted(folder.glob("kernels.*.nb[ic]")):
+            path.unlink(missing_ok=True)
+            removed.append(path)
+    return removed

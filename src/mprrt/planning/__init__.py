@@ -5,6 +5,7 @@ from .api import (
     ANYTIME_PLANNERS,
     DEFAULT_BUDGETS,
     DEFAULT_TIME_LIMIT,
+    KEEP_GOING_ITERATIONS,
     PLANNERS,
     default_budget,
     make_planner,
@@ -13,6 +14,7 @@ from .api import (
 from .heuristic import DistanceHeuristic
 from .lattice import HybridAStar
 from .problem import Goal, Problem
+from .registry import REGISTRY, PlannerEntry
 from .result import CostTrace, Path, PlanResult, PlanStats, Status, Termination, Tree
 from .rrt import MotionPrimitiveRRT
 from .sst import StableSparseRRT
@@ -22,7 +24,9 @@ __all__ = [
     "AORRT",
     "DEFAULT_BUDGETS",
     "DEFAULT_TIME_LIMIT",
+    "KEEP_GOING_ITERATIONS",
     "PLANNERS",
+    "REGISTRY",
     "CostTrace",
     "DistanceHeuristic",
     "Goal",
@@ -31,6 +35,7 @@ __all__ = [
     "Path",
     "PlanResult",
     "PlanStats",
+    "PlannerEntry",
     "Problem",
     "StableSparseRRT",
     "Status",

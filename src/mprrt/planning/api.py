@@ -1,17 +1,13 @@
-"""The one-call planning API and the registry of planners by name."""
+"""The one-call planning API, and views of the planner registry (:mod:`.registry`) by name."""
 
 from __future__ import annotations
 
-import dataclasses
-from collections.abc import Callable
+from collections.abc import Mapping
+from types import MappingProxyType
 
-from ..errors import InvalidInputError
-from .aorrt import AORRT
-from .lattice import HybridAStar
 from .problem import Problem
+from .registry import DEFAULT_TIME_LIMIT, REGISTRY, PlannerEntry, planner_entry
 from .result import PlanResult
-from .rrt import MotionPrimitiveRRT
-from .sst import StableSparseRRT
 
 __all__ = [
     "ANYTIME_PLANNERS",
@@ -24,45 +20,25 @@ __all__ = [
     "plan",
 ]
 
-#: Planner name -> factory taking the planner's options as keywords.
-PLANNERS: dict[str, Callable[..., object]] = {
-    "rrt": MotionPrimitiveRRT,
-    "rrt-faithful": lambda **kw: MotionPrimitiveRRT.faithful() if not kw else _no_options("rrt-faithful", kw),
-    "sst": StableSparseRRT,
-    "ao-rrt": AORRT,
-    "lattice": HybridAStar,
-}
-
-#: Seconds a planner that stops at its first path (``rrt``, ``lattice``) may run when the caller
-#: gives no budget at all: long enough for building-sized maps, short enough that an impossible
-#: problem in a large open world does not seem to hang.
-DEFAULT_TIME_LIMIT = 10.0
+#: Planner name -> its :class:`~mprrt.planning.registry.PlannerEntry` (the registry itself);
+#: ``PLANNERS[name].make(**options)`` builds one.
+PLANNERS: Mapping[str, PlannerEntry] = REGISTRY
 
 #: The budget ``(max_iterations, time_limit)`` each planner runs with when the caller gives
-#: neither. ``rrt`` and ``lattice`` stop at their first path, so they have no iteration cap and
-#: the default time limit; ``rrt-faithful`` runs the paper's K = 6000 iterations; the anytime
-#: planners keep a deterministic iteration budget (about a second of refinement on the
-#: paper's mazes), so that the same seed gives the same path.
-DEFAULT_BUDGETS: dict[str, tuple[int | None, float | None]] = {
-    "rrt": (None, DEFAULT_TIME_LIMIT),
-    "rrt-faithful": (6000, None),
-    "sst": (300_000, None),
-    "ao-rrt": (100_000, None),
-    "lattice": (None, DEFAULT_TIME_LIMIT),
-}
+#: neither (from the registry). ``rrt`` and ``lattice`` stop at their first path, so they have no
+#: iteration cap and the default time limit; ``rrt-faithful`` runs the paper's K = 6000
+#: iterations; the anytime planners keep a deterministic iteration budget, so that the same
+#: seed gives the same path.
+DEFAULT_BUDGETS: Mapping[str, tuple[int | None, float | None]] = MappingProxyType(
+    {name: entry.budget for name, entry in REGISTRY.items()}
+)
 
 #: ``rrt`` with ``keep_going`` uses its whole budget, like the anytime planners: without a
 #: budget from the caller it runs this many iterations, deterministically.
-KEEP_GOING_ITERATIONS = 50_000
+KEEP_GOING_ITERATIONS: int = REGISTRY["rrt"].keep_going_budget[0]
 
 #: The planners that keep improving until the budget is spent, with a cost trace.
-ANYTIME_PLANNERS = ("sst", "ao-rrt")
-
-
-def _no_options(name: str, options: dict):
-    raise InvalidInputError(
-        f"planner {name!r} takes no options (it is the paper's algorithm), got {sorted(options)}"
-    )
+ANYTIME_PLANNERS: tuple[str, ...] = tuple(name for name, entry in REGISTRY.items() if entry.anytime)
 
 
 def make_planner(name: str, **options):
@@ -71,22 +47,18 @@ def make_planner(name: str, **options):
     Raises
     ------
     InvalidInputError
-        For an unknown name (the message lists the known ones) or option.
+        For an unknown name (the message lists the known ones) or option (the message lists
+        the planner's options), or a bad value.
+
+    Examples
+    --------
+    >>> make_planner("sst", delta_s=0.1).delta_s
+    0.1
+    >>> from mprrt.planning import MotionPrimitiveRRT
+    >>> make_planner("rrt-faithful") == MotionPrimitiveRRT.faithful()
+    True
     """
-    if name not in PLANNERS:
-        raise InvalidInputError(f"unknown planner {name!r}; planners are {', '.join(PLANNERS)}")
-    factory = PLANNERS[name]
-    if dataclasses.is_dataclass(factory):
-        known = [f.name for f in dataclasses.fields(factory) if f.name != "name"]
-        unknown = sorted(set(options) - set(known))
-        if unknown:
-            raise InvalidInputError(
-                f"planner {name!r} has no option {', '.join(map(repr, unknown))}; its options are {', '.join(known)}"
-            )
-    try:
-        return factory(**options)
-    except TypeError as exc:
-        raise InvalidInputError(f"planner {name!r}: {exc}") from None
+    return planner_entry(name).make(**options)
 
 
 def default_budget(
@@ -100,16 +72,22 @@ def default_budget(
     A caller who gives a time limit and no iteration cap gets exactly that: only the clock
     binds. One who gives an iteration cap gets no time limit unless they give one too.
 
+    Raises
+    ------
+    InvalidInputError
+        For an unknown planner.
+
     Examples
     --------
     >>> default_budget("rrt"), default_budget("sst"), default_budget("sst", time_limit=2.0)
     ((None, 10.0), (300000, None), (None, 2.0))
     """
+    entry = planner_entry(planner)
     if max_iterations is not None or time_limit is not None:
         return max_iterations, time_limit
-    if planner == "rrt" and keep_going:
-        return KEEP_GOING_ITERATIONS, None
-    return DEFAULT_BUDGETS.get(planner, (None, DEFAULT_TIME_LIMIT))
+    if keep_going and entry.keep_going_budget is not None:
+        return entry.keep_going_budget
+    return entry.budget
 
 
 def plan(

@@ -7,7 +7,6 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import ClassVar
 
 import numpy as np
 
@@ -147,7 +146,7 @@ class Run:
         if termination is Termination.EXHAUSTED and converges and best >= 0:
             termination = Termination.CONVERGED
         stats.termination = termination
-        pset, goal = problem.primitives, problem.goal
+        pset = problem.primitives
         if best < 0:
             if termination is Termination.TIME:
                 why = f"no node reached the goal region within the time limit of {self.time_limit:g} s"
@@ -155,18 +154,17 @@ class Run:
                 why = f"no node reached the goal region within {self.max_iterations:,} iterations"
             else:
                 why = exhausted_why or "the search ran out of states to expand before the goal"
-            return PlanResult(Status.NOT_FOUND, None, tree, stats, goal, pset, why, trace)
+            return PlanResult(Status.NOT_FOUND, None, tree, stats, problem, why, trace)
         chain = tree.branch(best)
         path = Path(problem.start.copy(), pset, tree.primitives[chain[1:]], tree.poses[chain])
-        return PlanResult(Status.FOUND, path, tree, stats, goal, pset, "", trace)
+        return PlanResult(Status.FOUND, path, tree, stats, problem, "", trace)
 
 
 class Planner:
-    """Base of the planners. Subclasses set ``name`` and ``kernels`` (the :func:`mprrt.warmup`
-    group to compile) and implement ``_search(problem, run)``."""
+    """Base of the planners. Subclasses set ``name`` and implement ``_search(problem, run)``;
+    the planner registry (:mod:`mprrt.planning.registry`) says which kernels each compiles."""
 
     name: str
-    kernels: ClassVar[str]
 
     def solve(
         self,
@@ -202,9 +200,9 @@ class Planner:
         if not isinstance(problem, Problem):
             raise InvalidInputError(f"problem must be a mprrt.Problem, got {type(problem).__name__}")
         max_iterations, time_limit, seed = check_run(max_iterations, time_limit, seed)
-        from .._core import warmup
+        from .warmup import warmup_for
 
-        warmup(self.kernels)  # compile before the clock starts: planning time never includes it
+        warmup_for(self)  # compile before the clock starts: planning time never includes it
         t0 = time.perf_counter()
         stats = PlanStats(planner=self.name, seed=seed, max_iterations=max_iterations, time_limit=time_limit)
         status, message = problem.check()
@@ -212,7 +210,7 @@ class Planner:
             stats.nodes = 1
             stats.time_s = time.perf_counter() - t0
             root = Tree(problem.start[None].copy(), np.array([-1]), np.array([-1]), np.zeros(1))
-            return PlanResult(Status(status), None, root, stats, problem.goal, problem.primitives, message)
+            return PlanResult(Status(status), None, root, stats, problem, message)
         return self._search(problem, Run(max_iterations, time_limit, keep_going, seed, t0, stats))
 
     def _search(self, problem: Problem, run: Run) -> PlanResult:

@@ -1,0 +1,120 @@
+"""Compiling the planning core ahead of time, planner by planner.
+
+:func:`warmup` compiles (or loads from numba's on-disk cache) the kernels a planner runs, by
+planning a tiny problem with it, so that planners and benchmarks report compile time apart from
+planning time. Which kernels a planner runs is its registry entry's ``kernels`` group. Importing
+this module loads nothing heavy; calling :func:`warmup` loads numba.
+"""
+
+from __future__ import annotations
+
+import time
+import warnings
+
+from ..errors import InvalidInputError
+from .registry import REGISTRY, entry_for
+
+__all__ = ["CacheWarning", "warmup", "warmup_for"]
+
+
+class CacheWarning(UserWarning):
+    """The compiled-code cache could not be read; its files were deleted and the kernels
+    compiled afresh."""
+
+
+#: The kernel groups, in registry order ("rrt" serves both rrt and rrt-faithful).
+GROUPS: tuple[str, ...] = tuple(dict.fromkeys(e.kernels for e in REGISTRY.values()))
+
+_ready: set[str] = set()
+
+
+def _run_kernels(groups: set[str]) -> None:
+    """Plan a tiny problem with every kind of obstacle with each planner in ``groups``, with
+    the argument types planning uses."""
+    import numpy as np
+
+    from .._core import kernels
+    from ..primitives import MotionPrimitive, PrimitiveSet
+    from ..robot import Robot
+    from ..world import Wall, World
+    from .problem import Problem
+
+    world = World([0, 4, 0, 4], [Wall([[2, 0.5], [2, 1.5]], 0.05)], [[[3, 3], [3.5, 3], [3.5, 3.5]]])
+    pset = PrimitiveSet([MotionPrimitive.arc("s", 0.0, 0.3), MotionPrimitive.arc("l", 2.0, 0.3)], "warmup")
+    problem = Problem(world, pset, [1, 1, 0], [3, 1], robot=Robot.disc(0.2))
+    for entry in REGISTRY.values():
+        if entry.kernels in groups:  # rrt with keep_going: its kernel runs past the first path too
+            entry.make().solve(problem, max_iterations=3000, seed=0, keep_going=entry.kernels == "rrt")
+    if "rrt" in groups:
+        problem.world.collision_index(problem.margin).is_clear([[1.0, 1.0]])
+        kernels.hash_rebuild(np.full(8, -1, dtype=np.int64), np.zeros((2, 3)), 2)
+    if groups & {"rrt", "ao-rrt"}:  # a run without an iteration cap deepens its quadtree
+        from ._common import QUADTREE_NODE_SPEC, NodeArrays, Quadtree
+
+        links = NodeArrays({"poses": ((3,), np.float64, 0.0), **QUADTREE_NODE_SPEC}, 1 << 7)
+        Quadtree(world.bounds, 2).deepened(links, len(links.poses), world.bounds)
+
+
+def warmup(*planners: str) -> float:
+    """Compile (or load from the cache) the kernels of ``planners`` (default: every planner);
+    returns the seconds it took.
+
+    Later calls for the same planners return at once. Each planner calls it for itself before
+    starting its clock. A cache that cannot be read (a damaged file) has the kernels' cache files
+    deleted and the kernels compiled again, with a :class:`CacheWarning`; any other error, or
+    the cache failing again, is raised.
+
+    Raises
+    ------
+    InvalidInputError
+        For a name that is not a planner's.
+
+    Examples
+    --------
+    >>> seconds = warmup("rrt")
+    >>> warmup("rrt", "rrt-faithful") == 0.0
+    True
+    """
+    unknown = sorted(set(planners) - set(REGISTRY))
+    if unknown:
+        raise InvalidInputError(
+            f"no kernels for planner {', '.join(map(repr, unknown))}; planners are {', '.join(REGISTRY)}"
+        )
+    wanted = {REGISTRY[p].kernels for p in planners} if planners else set(GROUPS)
+    return _compile(wanted - _ready)
+
+
+def warmup_for(planner) -> float:
+    """:func:`warmup` for a planner object, by its registry entry (nothing for a planner class
+    the registry does not know)."""
+    entry = entry_for(planner)
+    return 0.0 if entry is None or entry.kernels in _ready else _compile({entry.kernels})
+
+
+def _compile(groups: set[str]) -> float:
+    if not groups:
+        return 0.0
+    from .._core import clear_cache, is_cache_error
+
+    t0 = time.perf_counter()
+    _ready.update(groups)  # the planners call warmup() themselves: do not recurse
+    try:
+        try:
+            _run_kernels(groups)
+        except Exception as exc:
+            if not is_cache_error(exc):
+                raise  # a bug, not the cache: it must surface
+            removed = clear_cache()
+            folders = sorted({str(p.parent) for p in removed})
+            warnings.warn(
+                f"mprrt: the compiled-code cache could not be read ({type(exc).__name__}: {exc}); "
+                f"deleted its {len(removed)} files in {', '.join(folders) or 'the cache folder'} "
+                "and compiling afresh",
+                CacheWarning,
+                stacklevel=3,
+            )
+            _run_kernels(groups)
+    except BaseException:
+        _ready.difference_update(groups)
+        raise
+    return time.perf_counter() - t0
