@@ -299,6 +299,13 @@ def test_animate_a_planned_path(tmp_path, capsys, maze_small):
     assert len(frames) > 10 and frames[0].tobytes() != frames[-1].tobytes()
     code, _, err = run(capsys, "animate", str(tmp_path / "path.json"), "--out", str(tmp_path / "r.avi"))
     assert code == 2 and ".avi" in err and not (tmp_path / "r.avi").exists()
+    # No robot size in the file: refused, never drawn with an assumed radius.
+    doc = json.loads((tmp_path / "path.json").read_text())
+    del doc["robot_radius"]
+    (tmp_path / "no_robot.json").write_text(json.dumps(doc))
+    code, _, err = run(capsys, "animate", str(tmp_path / "no_robot.json"), "--out", str(tmp_path / "n.gif"))
+    assert code == 2 and "no 'robot_radius' field" in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "n.gif").exists()
 
 
 def test_plan_animate_writes_gifs(tmp_path, capsys):
