@@ -126,3 +126,14 @@ def test_ompl_geometric_dubins_solves_maze_small(maze_small, car1):
     assert np.hypot(*(dense[-1, :2] - maze_small.goal)) <= TOLERANCE
     turtle = mprrt.builtin_set("TURTLE2")
     assert ompl_rrt.ompl_geometric_dubins(maze_small, turtle, maze_small.start, maze_small.goal) is None
+
+
+def test_ompl_validity_check_is_mprrts_clearance_without_ompl(maze_small):
+    # The check handed to OMPL runs without OMPL installed, so CI (which has no OMPL) catches a
+    # change in the kernels' arguments here rather than `make bench`.
+    clear = ompl_rrt._fast_clear(maze_small, ROBOT_RADIUS)
+    rng = np.random.default_rng(0)
+    points = rng.uniform(-10, 10, (500, 2))
+    want = maze_small.clearance(points) >= ROBOT_RADIUS
+    got = np.array([bool(clear(p[None])[0]) for p in points])
+    assert np.array_equal(got, want) and 0 < want.sum() < len(want)

@@ -119,9 +119,8 @@ def _fast_clear(world, robot_radius: float):
     """
     from mprrt._core.kernels import clear_points
 
-    cf, ci = world.collision_index(float(robot_radius)).packed()
-    r = float(robot_radius)
-    return lambda points: clear_points(points, r, cf, ci)
+    grid = world.collision_index(float(robot_radius)).struct
+    return lambda points: clear_points(points, grid)
 
 
 def _validity_checker(world, robot_radius: float, counter: list[int]):
