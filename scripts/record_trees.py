@@ -70,14 +70,24 @@ def digest(*arrays: np.ndarray) -> str:
     return h.hexdigest()
 
 
-def record(name: str) -> dict:
+def plan_case(name: str) -> mprrt.PlanResult:
+    """Plan the case called ``name``."""
     map_name, set_name, planner, seed, iterations, options = CASES[name]
     options = dict(options)
     keep_going = options.pop("keep_going", False)
     problem = problem_for(map_name, set_name)
-    result = mprrt.plan(
+    return mprrt.plan(
         problem, planner, max_iterations=iterations, seed=seed, keep_going=keep_going, **options
     )
+
+
+def record(name: str) -> dict:
+    """The fixture entry of the case called ``name``."""
+    return entry_of(plan_case(name))
+
+
+def entry_of(result: mprrt.PlanResult) -> dict:
+    """The fixture entry of a result: counts, and digests of its tree and path."""
     tree = result.tree
     entry = {
         "status": str(result.status),

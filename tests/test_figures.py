@@ -152,6 +152,7 @@ def test_the_results_robot_is_drawn():
         robot = mprrt.Robot.disc(radius)
         prob = mprrt.Problem(world, mprrt.builtin_set("CAR1"), world.start, world.goal, robot=robot)
         res = mprrt.plan(prob, seed=0)
+        assert res.found and mprrt.validate(res).ok
         fig = viz.render_plan(res, size=(6, 6), dpi=100, inset=False)
         ax = fig.axes[0]
         scale = ax.transData.transform((1.0, 0.0))[0] - ax.transData.transform((0.0, 0.0))[0]

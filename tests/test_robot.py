@@ -63,20 +63,31 @@ def test_the_checker_owns_the_margin():
     assert checker.cells_free(np.array([[5.45, 3.0], [5.35, 3.0]]), 0.1).tolist() == [True, False]
 
 
-def test_prepare_builds_the_index_and_bound_once_and_reports_seconds():
+def test_prepare_builds_the_index_and_bound_once_and_reports_seconds(monkeypatch):
+    from mprrt.planning.heuristic import DistanceHeuristic
+    from mprrt.world import index as index_module
+
+    mprrt.warmup("sst")  # its tiny warm-up problem builds an index and a bound of its own
     world = mprrt.load_map("maze_small")
     problem = mprrt.Problem(world, mprrt.builtin_set("CAR2"), world.start, world.goal)
     world.indexes.clear()
     world.heuristics.clear()
+    built = []  # what is built, counted rather than timed
+    real_index, real_bound = index_module.build_index, DistanceHeuristic._build
+    monkeypatch.setattr(index_module, "build_index", lambda *a: built.append("index") or real_index(*a))
+    monkeypatch.setattr(
+        DistanceHeuristic, "_build", classmethod(lambda cls, *a: built.append("bound") or real_bound(*a))
+    )
     first = problem.prepare()
-    assert set(first) == {"index_s", "heuristic_s"} and first["index_s"] > 0 and first["heuristic_s"] > 0
+    assert set(first) == {"index_s", "heuristic_s"} and min(first.values()) >= 0
     # Two indexes: the checker's, and the bound's (clearance of the radius less half a cell's diagonal).
+    assert sorted(built) == ["bound", "index", "index"]
     assert len(world.indexes) == 2 and len(world.heuristics) == 1
-    again = problem.prepare()
-    assert again["index_s"] < first["index_s"] and again["heuristic_s"] < first["heuristic_s"]
+    index = problem.checker.index
+    problem.prepare()
     result = mprrt.plan(problem, "sst", max_iterations=2000, seed=0)
-    assert 0 <= result.stats.details["prepare_s"] < first["index_s"] + first["heuristic_s"]
-    assert len(world.heuristics) == 1  # the run found the bound ready
+    assert len(built) == 3 and problem.checker.index is index  # the second call and the run built nothing
+    assert result.stats.details["prepare_s"] >= 0
 
 
 def test_world_caches_are_bounded():

@@ -34,16 +34,9 @@ def test_the_fixture_covers_every_planner_and_both_outcomes():
 
 @pytest.mark.parametrize("name", sorted(record_trees.CASES))
 def test_same_tree_as_recorded(name):
-    entry = record_trees.record(name)
-    assert entry == FIXTURE[name]
-
-
-def test_recorded_paths_validate():
-    for name in ("rrt-mixed-car1", "sst-mixed-car1", "lattice-mixed-fig1"):
-        map_name, set_name, planner, seed, iterations, options = record_trees.CASES[name]
-        problem = record_trees.problem_for(map_name, set_name)
-        result = mprrt.plan(problem, planner, max_iterations=iterations, seed=seed, **options)
-        assert result.found
+    result = record_trees.plan_case(name)
+    assert record_trees.entry_of(result) == FIXTURE[name]
+    if result.found:  # every path planned here is checked independently too
         report = mprrt.validate(result)
         assert report.ok, report.problems
-        assert report.min_clearance >= 0.2
+        assert report.min_clearance >= result.robot.radius

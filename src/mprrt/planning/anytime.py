@@ -36,23 +36,25 @@ class SearchSetup:
     bounds: np.ndarray
     grid: CollisionGrid
     prims: PrimitiveTable
-    cost_to_go: CostToGo
     heuristic: DistanceHeuristic
     start_unreachable: bool
+
+    @property
+    def cost_to_go(self) -> CostToGo:
+        """The cost-to-go bound as the kernels take it."""
+        return self.heuristic.struct
 
 
 def setup_search(problem, heuristic_cell: float, stats: PlanStats) -> SearchSetup:
     """The collision index, primitive table and cost-to-go bound for ``problem``, through
     :meth:`Problem.prepare`; the seconds that took go in ``stats.details["prepare_s"]`` (near 0
     when they were prepared before), those of the bound alone in ``"heuristic_s"``."""
-    seconds = problem.prepare(heuristic_cell)
+    index, heuristic, seconds = problem._prepare(heuristic_cell)
     stats.details["prepare_s"] = seconds["index_s"] + seconds["heuristic_s"]
     stats.details["heuristic_s"] = seconds["heuristic_s"]
-    heuristic = DistanceHeuristic.of(problem, heuristic_cell)
-    index = problem.checker.index
     unreachable = not np.isfinite(heuristic.at(problem.start[None, :2])[0])
-    return SearchSetup(index.bounds, index.struct, primitive_table(problem.primitives), heuristic.struct,
-                       heuristic, bool(unreachable))  # fmt: skip
+    return SearchSetup(index.bounds, index.struct, primitive_table(problem.primitives), heuristic,
+                       bool(unreachable))  # fmt: skip
 
 
 def run_anytime(

@@ -148,8 +148,8 @@ class Problem:
     ------
     InvalidInputError
         For a NaN or infinite number, a robot that is not a :class:`Robot`, a tolerance that is
-        not positive, or a robot or tolerance too large (see above). A start or goal in collision or outside the bounds is not an error:
-        planners report it as a status.
+        not positive, or a robot or tolerance too large (see above). A start or goal in
+        collision or outside the bounds is not an error: planners report it as a status.
 
     Examples
     --------
@@ -184,7 +184,7 @@ class Problem:
             raise InvalidInputError(
                 f"robot must be a mprrt.Robot (for a disc: Robot.disc(radius)), got {robot!r}"
             )
-        size_on_map(robot.reach, "robot radius" if robot.shape == "disc" else "robot reach", world)
+        size_on_map(robot.reach, "robot radius", world)
         self.robot = robot
         self.checker = ValidityChecker(world, robot, primitives.max_step)
         size_on_map(self.goal.tolerance, "goal tolerance", world)
@@ -218,14 +218,20 @@ class Problem:
         >>> sorted(p.prepare())
         ['heuristic_s', 'index_s']
         """
+        return self._prepare(heuristic_cell)[2]
+
+    def _prepare(self, heuristic_cell: float | None):
+        """:meth:`prepare`, returning also what it built: ``(index, heuristic or None, seconds)``,
+        so that a planner fetches each once."""
         t0 = time.perf_counter()
-        self.checker.index  # noqa: B018  (built and cached on first access)
+        index = self.checker.index
         t1 = time.perf_counter()
+        heuristic = None
         if heuristic_cell is not None:
             from .heuristic import DistanceHeuristic
 
-            DistanceHeuristic.of(self, heuristic_cell)
-        return {"index_s": t1 - t0, "heuristic_s": time.perf_counter() - t1}
+            heuristic = DistanceHeuristic.of(self, heuristic_cell)
+        return index, heuristic, {"index_s": t1 - t0, "heuristic_s": time.perf_counter() - t1}
 
     def check(self) -> tuple[str | None, str]:
         """Return ``(status, message)`` if the start or goal is unusable, else ``(None, "")``.

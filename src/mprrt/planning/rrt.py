@@ -103,8 +103,8 @@ class MotionPrimitiveRRT(Planner):
         from .._core.structs import RRTSettings
 
         pset, goal = problem.primitives, problem.goal
-        run.stats.details["prepare_s"] = problem.prepare(heuristic_cell=None)["index_s"]
-        index = problem.checker.index
+        index, _, seconds = problem._prepare(heuristic_cell=None)
+        run.stats.details["prepare_s"] = seconds["index_s"]
         state = _TreeState(problem.start, len(pset), run, index.bounds)
         prims, grid = primitive_table(pset), index.struct
         settings = RRTSettings(goal_array(goal), float(self.goal_bias), float(self.heading_weight),

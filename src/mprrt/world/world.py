@@ -22,9 +22,6 @@ BOUNDS_LIMIT = 1e9
 REACH_FACTOR = 1e3
 #: Largest absolute value of any wall coordinate or half-width, whatever the map.
 COORDINATE_LIMIT = 1e16
-#: How many collision indexes (and cost-to-go bounds) a world keeps: one per robot and
-#: primitive spacing in use, and a few more for sweeps.
-INDEX_CACHE_SIZE = 8
 
 # Why these limits make every distance finite: |bounds| <= 1e9 gives an extent E <= 2e9, so
 # every coordinate is within 1e9 + 1e3 E <= 2.001e12 of 0 (and under 1e16 in any case) and
@@ -36,6 +33,10 @@ INDEX_CACHE_SIZE = 8
 # coordinates: a distance measured to an edge whose ends are 1e3 E away is off by a few
 # 1e-13 E at most, far below the 1e-9 slack of the checks for any map up to kilometres across
 # (at 1e6 E it would be a few 1e-10 E, as much as that slack on a small map).
+
+#: How many collision indexes (and cost-to-go bounds) a world keeps: one per robot and
+#: primitive spacing in use, and a few more for sweeps.
+INDEX_CACHE_SIZE = 8
 
 
 @dataclass(frozen=True, eq=False)
