@@ -283,7 +283,9 @@ class MotionPrimitive:
             Defaults to the translation length.
         direction : {1, -1}
         spacing : float
-            Gaps wider than this are filled by linear interpolation.
+            Gaps wider than this, or turning by more than 5 degrees, are filled by linear
+            interpolation of the position and of the heading (the shorter way round): the
+            motion between two samples is a straight move while turning at a constant rate.
         """
         pts = finite_array(samples, f"primitive {name!r} samples", (None, 3), error=PrimitiveError)
         if len(pts) == 0:
@@ -312,6 +314,24 @@ class MotionPrimitive:
     def end(self) -> np.ndarray:
         """Local end pose, shape (3,)."""
         return self.samples[-1]
+
+    def motion_bound(self, reach: float) -> float:
+        """Longest way any point of a body within ``reach`` of the reference point travels
+        between consecutive samples (the origin included): ``max (ds + reach * |dtheta|)``.
+
+        Between two samples the reference point travels ``ds`` (an arc length along an arc, the
+        chord elsewhere: the motion is straight between samples) while the heading turns by
+        ``|dtheta|`` at most; a body point at distance ``rho <= reach`` from the reference point
+        moves with it plus ``rho`` times the rotation, so its path is at most
+        ``ds + reach * |dtheta|`` long. With ``reach = 0`` this is :attr:`step`.
+        """
+        reach = float(reach)
+        if self.kind == "arc":
+            return self.step * (1.0 + reach * abs(float(self.curvature)))
+        full = np.vstack([np.zeros((1, 3)), self.samples])
+        gaps = np.diff(full, axis=0)
+        moves = np.hypot(gaps[:, 0], gaps[:, 1]) + reach * np.abs(wrap_angle(gaps[:, 2]))
+        return float(moves.max())
 
     def describe(self) -> dict:
         """The primitive as a plain dict, in the path-file and primitive-file field names."""
@@ -363,9 +383,12 @@ def _densify(samples: np.ndarray, spacing: float, name: str) -> np.ndarray:
     """Insert linearly interpolated poses wherever consecutive positions are too far apart."""
     full = np.vstack([np.zeros((1, 3)), samples])
     a, b = full[:-1], full[1:]
+    dyaw = wrap_angle(b[:, 2] - a[:, 2])
     with np.errstate(over="ignore"):  # positions 1e308 apart: an infinite gap, refused below
         gaps = np.hypot(b[:, 0] - a[:, 0], b[:, 1] - a[:, 1])
-        per_gap = gaps / spacing
+        # A heading step wider than 5 degrees is filled too: a footprint's corners sweep
+        # reach * |dtheta| between samples, and the collision margin grows with it.
+        per_gap = np.maximum(gaps / spacing, np.abs(dyaw) / DEFAULT_TURN_SPACING)
         per_gap = np.where(per_gap <= MAX_SAMPLES_PER_PRIMITIVE, per_gap, np.inf)  # no ceil of 1e300
         n = np.maximum(1.0, np.ceil(per_gap - 1e-9))
         count = float(n.sum()) if np.isfinite(n.sum()) else float(gaps.sum() / spacing)
@@ -373,7 +396,6 @@ def _densify(samples: np.ndarray, spacing: float, name: str) -> np.ndarray:
     n = n.astype(np.int64)
     seg = np.repeat(np.arange(len(a)), n)  # the gap each output pose fills
     t = (np.arange(len(seg)) - np.repeat(np.cumsum(n) - n, n) + 1) / n[seg]
-    dyaw = wrap_angle(b[:, 2] - a[:, 2])
     a, b = a[seg], b[seg]
     return np.stack(
         [a[:, 0] + t * (b[:, 0] - a[:, 0]), a[:, 1] + t * (b[:, 1] - a[:, 1]), a[:, 2] + t * dyaw[seg]],
