@@ -47,5 +47,6 @@ def plan_and_validate(problem: mprrt.Problem, planner: str = "rrt", **kw) -> mpr
     if result.found:
         report = mprrt.validate(result)
         assert report.ok, report.problems
-        assert report.min_clearance >= problem.robot.radius
+        # A disc's clearance is its centre's; a footprint's, the body's own distance.
+        assert report.min_clearance >= (problem.robot.radius if problem.robot.shape == "disc" else 0.0)
     return result

@@ -136,21 +136,37 @@ def naive_rrt(problem, rng_words, max_iterations, *, goal_bias, no_repeat, retir
 
 
 def naive_cheapest_chain(problem, max_states=200_000):
-    """Uniform-cost search over exact states (poses keyed to 1e-4): the cheapest chain of the
-    problem's primitives into the goal, or inf. Only finite when the states are few, as on a
-    lattice-aligned set."""
+    """Uniform-cost search over exact states (poses keyed to 1e-4, and the direction of the
+    primitive that reached them, which the gear-change penalty makes part of the state): the
+    cheapest chain of the problem's primitives into the goal, or inf. Only finite when the
+    states are few, as on a lattice-aligned set.
+
+    The primitives tried at a pose are those of its heading bin, found by a linear scan of the
+    bins' headings; a disc's samples are checked with :meth:`World.is_clear` at the margin, a
+    footprint's with the checker's interpreted test (the search, not the collision rule, is
+    what this twin checks)."""
     import heapq
 
-    from mprrt.se2 import compose
+    from mprrt._core import kernels
+    from mprrt.se2 import compose, wrap_angle
 
     world, pset, goal = problem.world, problem.primitives, problem.goal
+    polygon = problem.robot.shape == "polygon"
+    body = problem.checker.body if polygon else None
+    costs, gear = problem.costs, problem.gear_change_penalty
+
+    def rows(yaw):
+        gaps = [abs(float(wrap_angle(yaw - h))) for h in pset.bin_headings]
+        b = gaps.index(min(gaps))
+        return range(int(pset.bin_starts[b]), int(pset.bin_starts[b + 1]))
+
     start = tuple(float(v) for v in problem.start)
-    best = {pose_key(*start): 0.0}
-    heap = [(0.0, start)]
+    best = {(pose_key(*start), 0): 0.0}
+    heap = [(0.0, start, 0)]
     done = set()
     while heap:
-        cost, pose = heapq.heappop(heap)
-        key = pose_key(*pose)
+        cost, pose, direction = heapq.heappop(heap)
+        key = (pose_key(*pose), direction)
         if key in done:
             continue
         done.add(key)
@@ -159,17 +175,21 @@ def naive_cheapest_chain(problem, max_states=200_000):
         if goal.contains(np.array([pose]))[0]:
             return cost
         samples = compose(np.array(pose), pset.samples)
-        for p in range(len(pset)):
-            pts = samples[p, : pset.counts[p], :2]
-            if not world.is_clear(pts, problem.margin).all():
+        for p in rows(pose[2]):
+            if polygon:
+                placed = np.ascontiguousarray(samples[p, : pset.counts[p]])
+                if not kernels.clear_poses.py_func(placed, body).all():
+                    continue
+            elif not world.is_clear(samples[p, : pset.counts[p], :2], problem.margin).all():
                 continue
             end = compose(np.array(pose), pset.ends[p])
             nxt = (float(end[0]), float(end[1]), float(end[2]))
-            k = pose_key(*nxt)
-            c = cost + float(pset.costs[p])
+            d = int(pset.directions[p])
+            k = (pose_key(*nxt), d)
+            c = cost + float(costs[p]) + (gear if direction and d != direction else 0.0)
             if k not in done and c < best.get(k, math.inf) - 1e-12:
                 best[k] = c
-                heapq.heappush(heap, (c, nxt))
+                heapq.heappush(heap, (c, nxt, d))
     return math.inf
 
 

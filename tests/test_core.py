@@ -127,7 +127,7 @@ def test_collision_check_of_primitives_matches_naive_loop(maze_small):
     for _ in range(200):
         x, y, th = *rng.uniform(-9.5, 9.5, 2), rng.uniform(-np.pi, np.pi)
         for p, prim in enumerate(pset):
-            fast = kernels.primitive_free(x, y, th, p, primitive_table(pset), index.struct)
+            fast = kernels.primitive_free(x, y, th, p, primitive_table(problem), problem.checker.body)
             pts = mprrt.se2.compose([x, y, th], prim.samples)[:, :2]
             naive = bool(np.all(maze_small.clearance(pts) >= problem.margin))
             assert fast == naive

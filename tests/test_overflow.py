@@ -15,7 +15,7 @@ import pytest
 
 import mprrt
 from mprrt._core import kernels
-from mprrt._core.structs import CollisionGrid
+from mprrt._core.structs import Body, CollisionGrid
 from mprrt.cli import main
 from mprrt.errors import InvalidInputError, MapFormatError
 from mprrt.planning import Goal, Path, Problem
@@ -210,10 +210,11 @@ def test_polygon_and_reach_kernels_fail_closed(compiled):
     assert not surely(5.0, 5.0, 1.0, CollisionGrid(cf, ci, math.nan))
     cf[ci[kernels.I_CELL_CLEARANCE] :] = math.nan
     assert not surely(5.0, 5.0, 1.0, grid)
-    prims = primitive_table(builtin_set("CAR1"))
+    prims = primitive_table(Problem(world, builtin_set("CAR1"), [5, 5, 0], [6, 6]))
     free = k(kernels.primitive_free)
-    assert free(5.0, 5.0, 0.0, 0, prims, grid)
-    assert not free(5.0, 5.0, math.nan, 0, prims, grid)
+    body = Body(grid, grid, grid, np.zeros((0, 2)), False)
+    assert free(5.0, 5.0, 0.0, 0, prims, body)
+    assert not free(5.0, 5.0, math.nan, 0, prims, body)
 
 
 def test_index_lists_edges_whose_distance_overflows(monkeypatch):

@@ -21,7 +21,8 @@ from pathlib import Path as FilePath
 import numpy as np
 
 from ._atomic import atomic_write_text
-from ._yamlfile import MAX_DEPTH, check_depth, input_path, read_text, short_repr
+from ._jsonfile import parse_json
+from ._yamlfile import input_path, read_text
 from .errors import InvalidInputError
 from .planning import Path, PlanResult
 from .primitives import PrimitiveSet
@@ -43,12 +44,21 @@ def primitive_set_document(pset: PrimitiveSet) -> dict:
     it gives the same samples.
     """
     entries = []
-    for p in pset:
+    for i, p in enumerate(pset):
         d = p.describe()
+        if pset.heading_dependent:
+            d["start_bin"] = int(pset.start_bins[i])
         d["end"] = p.end.tolist()
         d["samples"] = p.samples.tolist()
         entries.append(d)
-    return {"name": pset.name, "spacing": max(DEFAULT_SPACING, float(pset.max_step)), "primitives": entries}
+    doc: dict = {"name": pset.name, "spacing": max(DEFAULT_SPACING, float(pset.max_step))}
+    if pset.heading_dependent:
+        # The bins' start headings; each primitive's start_bin indexes them.
+        doc["headings"] = pset.bin_headings.tolist()
+    if pset.resolution is not None:
+        doc["resolution"] = pset.resolution
+    doc["primitives"] = entries
+    return doc
 
 
 #: The options of :func:`mprrt.load_map` a path file may record, so that the same map file read
@@ -94,7 +104,9 @@ def path_document(
         "format": FORMAT,
         "map": result.world.name if map_label is None else str(map_label),
         **_map_options(map_options),
-        "robot_radius": float(robot.radius),
+        "robot_radius": float(robot.reach),
+        "robot": robot.to_dict(),
+        "cost_model": result.problem.cost_model,
         "start": np.asarray(start, dtype=float).tolist(),
         "start_heading": "free" if result.problem.start_heading_free else "given",
         "goal": result.goal.to_dict(),
@@ -133,54 +145,11 @@ def read_path_file(path: str | os.PathLike) -> dict:
     """
     p = input_path(path, "path file", InvalidInputError)
     text = read_text(p, "path file", InvalidInputError)
-    try:
-        doc = json.loads(
-            text,
-            parse_constant=_refuse_constant,
-            parse_float=_finite_float,
-            parse_int=_int,
-            object_pairs_hook=_unique_keys,
-        )
-    except json.JSONDecodeError as exc:
-        raise InvalidInputError(f"{p}: not valid JSON ({exc.msg} at line {exc.lineno})") from None
-    except ValueError as exc:  # from the number hooks, or an integer of over 4300 digits
-        raise InvalidInputError(f"{p}: not valid JSON ({exc})") from None
-    except RecursionError:
-        raise InvalidInputError(f"{p}: nested deeper than {MAX_DEPTH} levels") from None
-    check_depth(doc, str(p), InvalidInputError)
+    doc = parse_json(text, str(p), InvalidInputError)
     if not isinstance(doc, dict) or doc.get("format") != FORMAT:
         got = doc.get("format") if isinstance(doc, dict) else type(doc).__name__
         raise InvalidInputError(f"{p}: field 'format' must be {FORMAT!r}, got {got!r}")
     return doc
-
-
-def _unique_keys(pairs: list[tuple[str, object]]) -> dict:
-    doc = dict(pairs)
-    if len(doc) < len(pairs):  # json.loads would keep the last of two equal keys without a word
-        seen: set[str] = set()
-        for key, _ in pairs:
-            if key in seen:
-                raise ValueError(f"duplicate key {short_repr(key)}")
-            seen.add(key)
-    return doc
-
-
-def _refuse_constant(name: str) -> float:
-    raise ValueError(f"{name} is not a JSON number")
-
-
-def _finite_float(text: str) -> float:
-    value = float(text)
-    if not math.isfinite(value):
-        raise ValueError(f"number {text[:40]} is out of the float range")
-    return value
-
-
-def _int(text: str) -> int:
-    value = int(text)
-    if abs(value) >= 2**1024:  # every number in the format is read as a float
-        raise ValueError(f"integer {text[:40]}... is out of the float range")
-    return value
 
 
 def path_from_document(doc: dict, source: str = "path file") -> Path | None:
@@ -204,7 +173,34 @@ def path_from_document(doc: dict, source: str = "path file") -> Path | None:
     bad = [i for i in indices if not 0 <= i < len(pset)]
     if bad:
         raise InvalidInputError(f"{source}: segments use primitive indices {bad} outside 0..{len(pset) - 1}")
-    return Path.from_indices(start, pset, indices)
+    return Path.from_indices(start, pset, indices, **recorded_cost_model(doc, source))
+
+
+def recorded_cost_model(doc: dict, source: object) -> dict[str, float]:
+    """The ``cost_model`` a path file recorded (``reverse_penalty``, ``gear_change_penalty``;
+    1.0 and 0.0 when absent, as in files written before the field existed), checked."""
+    model = doc.get("cost_model", {})
+    known = {"reverse_penalty": 1.0, "gear_change_penalty": 0.0}
+    if not isinstance(model, dict) or not set(model) <= set(known):
+        raise InvalidInputError(
+            f"{source}: field 'cost_model' must be a mapping of reverse_penalty and gear_change_penalty"
+        )
+    out = {}
+    for name, default in known.items():
+        value = model.get(name, default)
+        if (
+            isinstance(value, bool)
+            or not isinstance(value, (int, float))
+            or not math.isfinite(value)
+            or value < 0
+        ):
+            raise InvalidInputError(
+                f"{source}: field 'cost_model.{name}' must be a number >= 0, got {value!r}"
+            )
+        out[name] = float(value)
+    if out["reverse_penalty"] <= 0:
+        raise InvalidInputError(f"{source}: field 'cost_model.reverse_penalty' must be greater than 0")
+    return out
 
 
 def _map_options(options: dict | None) -> dict:

@@ -257,8 +257,60 @@ def surely_clear_within(x, y, reach, grid):
 
 
 @njit(cache=True, inline="always")
-def primitive_free(x, y, th, p, prims, grid):
-    """True when every sample of primitive ``p`` applied at (x, y, th) is clear by the margin."""
+def pose_clear(x, y, th, body):
+    """True when the robot's body at (x, y, th) is clear by the motion margin (certified).
+
+    A disc: its reference point clear by ``body.outer.margin`` (the radius plus half the
+    sample spacing). A polygon footprint of reach R, every point of which moves at most ``L``
+    between consecutive samples (``L = ds + R |dtheta|``): every point of its boundary must be
+    clear by more than ``L / 2``. The boundary is cut into pieces of length at most ``H``, each
+    with points at most ``h`` apart. A piece is clear when its midpoint clears ``L / 2 + H / 2``
+    (``body.coarse``: every point of the piece is within ``H / 2`` of it), or else when each of
+    its points clears ``(L + h) / 2`` (``body.edge``); both margins are widened a little, so the
+    inequalities are strict. Filters first: the reference point clear by ``R + L / 2 + h / 2``
+    (``body.outer``) clears every boundary point at once; one nearer than the inscribed radius
+    to an obstacle (``body.inner``) has the obstacle inside the body.
+
+    Why that certifies the motion (the proof the validator re-checks independently): let
+    ``p(t)`` be any boundary point of the body during the motion between samples ``k`` and
+    ``k + 1``. Its path is at most ``L`` long, so it lies within ``L / 2`` of its place at the
+    nearer sample, where its clearance is more than ``L / 2`` by the tests above (clearance is
+    1-Lipschitz); so ``p(t)`` has a clearance above 0. The boundary never touches an obstacle,
+    so no obstacle point can cross into the body either: what is inside the body stays inside
+    along the whole chain, and the start pose is checked to hold none
+    (:meth:`mprrt.planning.validity.ValidityChecker.start_clear`). So the body never overlaps
+    an obstacle. Fails closed: a NaN pose is never clear.
+    """
+    if point_clear(x, y, body.outer):
+        return True
+    centres = body.centres
+    n = centres.shape[0]
+    if n == 0:
+        return False  # a disc: the outer test is the whole test
+    if body.use_inner and not point_clear(x, y, body.inner):
+        return False
+    c = math.cos(th)
+    s = math.sin(th)
+    coarse = body.coarse
+    edge = body.edge
+    points = body.points
+    starts = body.starts
+    for g in range(n):
+        lx = centres[g, 0]
+        ly = centres[g, 1]
+        if point_clear(x + c * lx - s * ly, y + s * lx + c * ly, coarse):
+            continue
+        for k in range(starts[g], starts[g + 1]):
+            lx = points[k, 0]
+            ly = points[k, 1]
+            if not point_clear(x + c * lx - s * ly, y + s * lx + c * ly, edge):
+                return False
+    return True
+
+
+@njit(cache=True, inline="always")
+def primitive_free(x, y, th, p, prims, body):
+    """True when the body at every sample of primitive ``p`` applied at (x, y, th) is clear."""
     samples = prims.samples
     c = math.cos(th)
     s = math.sin(th)
@@ -266,9 +318,44 @@ def primitive_free(x, y, th, p, prims, grid):
     for k in range(prims.counts[p] - 1, -1, -1):
         lx = samples[p, k, 0]
         ly = samples[p, k, 1]
-        if not point_clear(x + c * lx - s * ly, y + s * lx + c * ly, grid):
+        if not pose_clear(x + c * lx - s * ly, y + s * lx + c * ly, th + samples[p, k, 2], body):
             return False
     return True
+
+
+@njit(cache=True, inline="always")
+def bin_rows(th, prims):
+    """The rows ``(first, stop)`` of the primitives that apply at heading ``th``: those of the
+    bin whose heading is nearest (the lowest on a tie); every row for a fixed set."""
+    yaws = prims.bin_yaws
+    b = 0
+    if yaws.shape[0] > 1:
+        best = np.inf
+        for k in range(yaws.shape[0]):
+            d = abs(wrap(th - yaws[k]))
+            if d < best:
+                best = d
+                b = k
+    return prims.bin_starts[b], prims.bin_starts[b + 1]
+
+
+@njit(cache=True, inline="always")
+def step_cost(parent_prim, p, prims):
+    """Cost of primitive ``p`` from a node reached by ``parent_prim`` (-1 at a root): its cost,
+    plus the gear-change penalty when the two drive in different directions."""
+    cost = prims.costs[p]
+    if parent_prim >= 0 and prims.directions[parent_prim] != prims.directions[p]:
+        cost += prims.gear
+    return cost
+
+
+@njit(cache=True)
+def clear_poses(poses, body):
+    """Vector form of :func:`pose_clear` over ``poses`` (M, 3), for the start check and tests."""
+    out = np.zeros(poses.shape[0], dtype=np.bool_)
+    for i in range(poses.shape[0]):
+        out[i] = pose_clear(poses[i, 0], poses[i, 1], poses[i, 2], body)
+    return out
 
 
 @njit(cache=True)
@@ -567,12 +654,13 @@ def pick_root(n_roots, quad, rng):
 
 
 @njit(cache=True)
-def rrt_iterate(max_iteration, settings, prims, grid, tree, quad, rng, counters):
+def rrt_iterate(max_iteration, settings, prims, body, tree, quad, rng, counters):
     """Run Motion-Primitives-RRT iterations until ``counters[C_ITER] == max_iteration`` or a stop.
 
     ``settings`` is an :class:`~mprrt._core.structs.RRTSettings`, ``prims`` a
-    :class:`~mprrt._core.structs.PrimitiveTable`, ``grid`` a ``CollisionGrid``, ``tree`` an
-    ``RRTTree`` and ``quad`` the nearest-node ``Quadtree``. All state lives in the arrays, so a
+    :class:`~mprrt._core.structs.PrimitiveTable`, ``body`` a ``Body``, ``tree`` an
+    ``RRTTree`` and ``quad`` the nearest-node ``Quadtree``. A node's ``free`` and ``used`` flags
+    are by row within its heading bin. All state lives in the arrays, so a
     run can be continued by calling again with a larger ``max_iteration``; arrays must have room
     for ``max_iteration - counters[C_ITER]`` more nodes.
     """
@@ -584,7 +672,7 @@ def rrt_iterate(max_iteration, settings, prims, grid, tree, quad, rng, counters)
     prune = settings.prune
     keep_going = settings.keep_going
     ends = prims.ends
-    costs = prims.costs
+    grid = body.outer
     cf = grid.cf
     poses = tree.poses
     parents = tree.parents
@@ -632,28 +720,31 @@ def rrt_iterate(max_iteration, settings, prims, grid, tree, quad, rng, counters)
         x = poses[near, 0]
         y = poses[near, 1]
         th = poses[near, 2]
+        lo, hi = bin_rows(th, prims)  # the primitives of the node's heading bin
         # feasible_prim <- CollisionCheck(q_near, prim, obs), once per node.
         if not checked[near]:
             if surely_clear_within(x, y, prims.reach, grid):
                 free[near, :] = True  # far from everything: no sample can collide
             else:
-                for p in range(n_prims):
-                    free[near, p] = primitive_free(x, y, th, p, prims, grid)
+                for j in range(hi - lo):
+                    free[near, j] = primitive_free(x, y, th, lo + j, prims, body)
             checked[near] = True
-            counters[C_CHECKS] += n_prims
+            counters[C_CHECKS] += hi - lo
         # poses <- Transform(q_near, feasible_prim), with their distances to q_rand.
         c = math.cos(th)
         s = math.sin(th)
+        parent_prim = node_prims[near]
         n_cand = 0
-        for p in range(n_prims):
-            if free[near, p] and not (no_repeat and used[near, p]):
+        for j in range(hi - lo):
+            p = lo + j
+            if free[near, j] and not (no_repeat and used[near, j]):
                 ex = x + c * ends[p, 0] - s * ends[p, 1]
                 ey = y + s * ends[p, 0] + c * ends[p, 1]
                 et = wrap(th + ends[p, 2])
                 d = math.sqrt((ex - qx) * (ex - qx) + (ey - qy) * (ey - qy))
                 if to_goal and use_heading:
                     d += heading_weight * abs(wrap(et - goal[4]))
-                cand[n_cand] = p
+                cand[n_cand] = j
                 cand_d[n_cand] = d
                 cand_x[n_cand] = ex
                 cand_y[n_cand] = ey
@@ -670,10 +761,11 @@ def rrt_iterate(max_iteration, settings, prims, grid, tree, quad, rng, counters)
             for k in range(n_cand):
                 if cand[k] >= 0 and (j < 0 or cand_d[k] < cand_d[j]):
                     j = k
-            p = cand[j]
+            jp = cand[j]
+            p = lo + jp
             cand[j] = -1
-            repeat = used[near, p]  # this expansion was made before: the same pose, bit for bit
-            used[near, p] = True
+            repeat = used[near, jp]  # this expansion was made before: the same pose, bit for bit
+            used[near, jp] = True
             # Extend(G, q_near, q_new): the pose goes into the next free row first, where the
             # duplicate table reads it; a duplicate leaves the row free for the next candidate.
             n = counters[C_NODES]
@@ -684,7 +776,7 @@ def rrt_iterate(max_iteration, settings, prims, grid, tree, quad, rng, counters)
                 continue
             parents[n] = near
             node_prims[n] = p
-            node_costs[n] = node_costs[near] + costs[p]
+            node_costs[n] = node_costs[near] + step_cost(parent_prim, p, prims)
             counters[C_NODES] = n + 1
             # A repeat can never be the nearest node while its twin (lower index, same distance)
             # is searchable, and without retiring the twin always is: leave it out of the search.
@@ -694,8 +786,8 @@ def rrt_iterate(max_iteration, settings, prims, grid, tree, quad, rng, counters)
             break
         if retire and no_repeat:
             spent = True
-            for p in range(n_prims):
-                if free[near, p] and not used[near, p]:
+            for jp in range(hi - lo):
+                if free[near, jp] and not used[near, jp]:
                     spent = False
                     break
             if spent:
@@ -741,9 +833,9 @@ def sample_state(goal, goal_bias, grid, rng):
 
 
 @njit(cache=True, inline="always")
-def pick_untried(node, tried, rng):
-    """A uniformly chosen primitive not yet tried from ``node``, marked tried; -1 if none is left."""
-    n_prims = tried.shape[1]
+def pick_untried(node, tried, n_prims, rng):
+    """A uniformly chosen row (of the first ``n_prims``, the node's bin) not yet tried from
+    ``node``, marked tried; -1 if none is left."""
     left = 0
     for p in range(n_prims):
         if not tried[node, p]:
@@ -855,12 +947,12 @@ def qt_nearest_se2(qx, qy, qth, heading_weight, poses, quad, order, dists):
 
 
 @njit(cache=True, inline="always")
-def edge_free(near, p, x, y, th, free_node, prims, grid):
+def edge_free(near, p, x, y, th, free_node, prims, body):
     """Is primitive ``p`` from node ``near`` collision-free? ``free_node[near]`` caches that the
     node's cell is clear by more than the reach, so that no sample needs checking."""
     if free_node[near]:
         return True
-    return primitive_free(x, y, th, p, prims, grid)
+    return primitive_free(x, y, th, p, prims, body)
 
 
 # --- SST: Stable Sparse RRT (Li, Littlefield and Bekris, IJRR 2016) --------------------------------
@@ -903,7 +995,7 @@ def witness_nearest(x, y, th, heading_weight, witnesses):
 
 
 @njit(cache=True)
-def sst_iterate(max_iteration, settings, prims, grid, cost_to_go, tree, quad, witnesses, rng, counters):
+def sst_iterate(max_iteration, settings, prims, body, cost_to_go, tree, quad, witnesses, rng, counters):
     """Run SST iterations until ``counters[C_ITER] == max_iteration``, the best path improves
     (``counters[C_IMPROVED]`` is set) or no node can grow.
 
@@ -917,7 +1009,7 @@ def sst_iterate(max_iteration, settings, prims, grid, cost_to_go, tree, quad, wi
     delta_bn = settings.delta_bn
     delta_s = settings.delta_s
     ends = prims.ends
-    costs = prims.costs
+    grid = body.outer
     poses = tree.poses
     parents = tree.parents
     node_prims = tree.prims
@@ -958,19 +1050,21 @@ def sst_iterate(max_iteration, settings, prims, grid, cost_to_go, tree, quad, wi
             continue
         # x_new <- MonteCarlo-Prop(x_selected): a random primitive not yet applied here (the
         # same primitive from the same node gives the same state, never locally better).
-        p = pick_untried(sel, tried, rng)
+        lo, hi = bin_rows(th, prims)
+        p = pick_untried(sel, tried, hi - lo, rng)
         if p < 0:
             qt_remove(sel, quad)
             continue
+        p += lo
         counters[C_CHECKS] += 1
-        if not edge_free(sel, p, x, y, th, free_node, prims, grid):
+        if not edge_free(sel, p, x, y, th, free_node, prims, body):
             continue
         c = math.cos(th)
         s = math.sin(th)
         nx_ = x + c * ends[p, 0] - s * ends[p, 1]
         ny_ = y + s * ends[p, 0] + c * ends[p, 1]
         nt = wrap(th + ends[p, 2])
-        new_cost = node_costs[sel] + costs[p]
+        new_cost = node_costs[sel] + step_cost(node_prims[sel], p, prims)
         if new_cost + heuristic_at(nx_, ny_, cost_to_go) >= best_cost:
             continue
         # IsNodeLocallyTheBest(x_new, S, delta_s): a witness farther than delta_s is created.
@@ -1234,7 +1328,7 @@ def ot_rebuild(n_nodes, best_cost, poses, node_costs, cost_to_go, octree):
 
 
 @njit(cache=True)
-def aorrt_iterate(max_iteration, settings, prims, grid, cost_to_go, tree, quad, octree, rng, counters):
+def aorrt_iterate(max_iteration, settings, prims, body, cost_to_go, tree, quad, octree, rng, counters):
     """Run AO-RRT iterations until ``counters[C_ITER] == max_iteration``, the best path improves
     or no node can grow. Nodes are in the (x, y) quadtree until a path is known, then in the
     octree (rebuilt by :func:`ot_rebuild` at each improvement); both share the per-node links
@@ -1245,7 +1339,7 @@ def aorrt_iterate(max_iteration, settings, prims, grid, cost_to_go, tree, quad, 
     heading_weight = settings.heading_weight
     cost_weight = settings.cost_weight
     ends = prims.ends
-    costs = prims.costs
+    grid = body.outer
     poses = tree.poses
     parents = tree.parents
     node_prims = tree.prims
@@ -1275,23 +1369,25 @@ def aorrt_iterate(max_iteration, settings, prims, grid, cost_to_go, tree, quad, 
         th = poses[near, 2]
         # Nodes that cannot lead to a better path, or have tried every primitive, are dropped.
         p = -1
+        lo, hi = bin_rows(th, prims)
         if node_costs[near] + heuristic_at(x, y, cost_to_go) < best_cost:
-            p = pick_untried(near, tried, rng)  # Extend with a random control, each at most once
+            p = pick_untried(near, tried, hi - lo, rng)  # Extend with a random control, each once
         if p < 0:
             if solved:
                 ot_remove(near, octree)
             else:
                 qt_remove(near, quad)
             continue
+        p += lo
         counters[C_CHECKS] += 1
-        if not edge_free(near, p, x, y, th, free_node, prims, grid):
+        if not edge_free(near, p, x, y, th, free_node, prims, body):
             continue
         c = math.cos(th)
         s = math.sin(th)
         nx_ = x + c * ends[p, 0] - s * ends[p, 1]
         ny_ = y + s * ends[p, 0] + c * ends[p, 1]
         nt = wrap(th + ends[p, 2])
-        new_cost = node_costs[near] + costs[p]
+        new_cost = node_costs[near] + step_cost(node_prims[near], p, prims)
         if new_cost + heuristic_at(nx_, ny_, cost_to_go) >= best_cost:
             continue
         n = counters[C_NODES]
@@ -1457,8 +1553,16 @@ def grid_dijkstra(free, sources, cell):
 
 
 @njit(cache=True, inline="always")
-def lattice_cell(x, y, th, lmeta):
-    """Index of the (x, y, heading) cell holding a state; -1 outside the grid."""
+def lattice_cell(x, y, th, direction, lmeta, lyaws):
+    """Index of the (x, y, heading, direction) cell holding a state; -1 outside the grid.
+
+    ``lmeta`` is ``[x0, y0, cell, nx, ny, bins, yaw0, directions]``. Headings are binned
+    uniformly from ``yaw0``, or, when ``lyaws`` holds the bins' headings (a heading-dependent
+    primitive set's, not evenly spaced), to the nearest of them. With two directions (a
+    gear-change penalty makes the cost to go depend on how a state was reached), a state
+    reached in reverse (``direction`` < 0) has a cell of its own; the roots share the forward
+    ones, which they dominate (cost 0, and no gear change to pay).
+    """
     ix = int(math.floor((x - lmeta[0]) / lmeta[2] + 0.5))
     iy = int(math.floor((y - lmeta[1]) / lmeta[2] + 0.5))
     nx = int(lmeta[3])
@@ -1466,8 +1570,20 @@ def lattice_cell(x, y, th, lmeta):
     if ix < 0 or iy < 0 or ix >= nx or iy >= ny:
         return -1
     nth = int(lmeta[5])
-    k = int(math.floor(wrap(th - lmeta[6]) / (_TWO_PI / nth) + 0.5)) % nth
-    return (iy * nx + ix) * nth + k
+    if lyaws.shape[0] == nth:
+        k = 0
+        best = np.inf
+        for b in range(nth):
+            d = abs(wrap(th - lyaws[b]))
+            if d < best:
+                best = d
+                k = b
+    else:
+        k = int(math.floor(wrap(th - lmeta[6]) / (_TWO_PI / nth) + 0.5)) % nth
+    key = (iy * nx + ix) * nth + k
+    if lmeta[7] > 1.0 and direction < 0:
+        key += nx * ny * nth
+    return key
 
 
 @njit(cache=True, inline="always")
@@ -1478,7 +1594,7 @@ def _same_pose(x, y, th, poses, m):
 
 
 @njit(cache=True)
-def lattice_expand(max_iteration, settings, prims, grid, cost_to_go, nodes, heap, counters):
+def lattice_expand(max_iteration, settings, prims, body, cost_to_go, nodes, heap, counters):
     """Expand Hybrid A* nodes until ``counters[C_ITER] == max_iteration``, a node in the goal is
     expanded (``counters[C_BEST]``) or the open list empties (``counters[C_EXHAUSTED]``).
 
@@ -1490,15 +1606,16 @@ def lattice_expand(max_iteration, settings, prims, grid, cost_to_go, nodes, heap
     """
     goal = settings.goal
     lmeta = settings.lmeta
+    lyaws = settings.lyaws
     ends = prims.ends
-    costs = prims.costs
+    directions = prims.directions
+    grid = body.outer
     poses = nodes.poses
     parents = nodes.parents
     node_prims = nodes.prims
     g = nodes.g
     closed = nodes.closed
     cells = nodes.cells
-    n_prims = ends.shape[0]
     size = counters[C_HEAP]
     while counters[C_ITER] < max_iteration:
         if size == 0:
@@ -1518,14 +1635,15 @@ def lattice_expand(max_iteration, settings, prims, grid, cost_to_go, nodes, heap
         clear = surely_clear_within(x, y, prims.reach, grid)
         c = math.cos(th)
         s = math.sin(th)
-        for p in range(n_prims):
+        lo, hi = bin_rows(th, prims)
+        for p in range(lo, hi):
             ex = x + c * ends[p, 0] - s * ends[p, 1]
             ey = y + s * ends[p, 0] + c * ends[p, 1]
             et = wrap(th + ends[p, 2])
-            key = lattice_cell(ex, ey, et, lmeta)
+            key = lattice_cell(ex, ey, et, directions[p], lmeta, lyaws)
             if key < 0:
                 continue
-            gn = g[node] + costs[p]
+            gn = g[node] + step_cost(node_prims[node], p, prims)
             m = cells[key]
             if m >= 0 and gn >= g[m] - 1e-9:
                 if not _same_pose(ex, ey, et, poses, m):
@@ -1535,7 +1653,7 @@ def lattice_expand(max_iteration, settings, prims, grid, cost_to_go, nodes, heap
             if h == np.inf:
                 continue
             counters[C_CHECKS] += 1
-            if not clear and not primitive_free(x, y, th, p, prims, grid):
+            if not clear and not primitive_free(x, y, th, p, prims, body):
                 continue
             if m >= 0 and not closed[m] and not _same_pose(ex, ey, et, poses, m):
                 counters[C_PRUNED] += 1  # the open state it replaces is dropped

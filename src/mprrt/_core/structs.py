@@ -20,6 +20,7 @@ import numpy as np
 __all__ = [
     "AORRTSettings",
     "AORRTTree",
+    "Body",
     "CollisionGrid",
     "CostToGo",
     "Heap",
@@ -38,13 +39,24 @@ __all__ = [
 
 class PrimitiveTable(NamedTuple):
     """The primitive set in the robot's frame: (P, 3) end poses, (P, S, 3) samples with their
-    (P,) int64 counts, (P,) costs, and the reach (farthest sample from the start pose)."""
+    (P,) int64 counts, (P,) costs (the problem's: reverse penalty applied), and the reach
+    (farthest sample from the start pose).
+
+    Which primitives apply at a node is looked up by its heading bin: the bin whose heading in
+    ``bin_yaws`` (B,) is nearest the node's, and its rows ``bin_starts[b]`` to
+    ``bin_starts[b + 1]`` (int64, (B + 1,)); a fixed set has one bin holding every row.
+    ``directions`` (P,) int64 are +1 or -1, and ``gear`` is the cost added when a primitive's
+    direction differs from that of the primitive that reached its node."""
 
     ends: np.ndarray
     samples: np.ndarray
     counts: np.ndarray
     costs: np.ndarray
     reach: float
+    bin_starts: np.ndarray
+    bin_yaws: np.ndarray
+    directions: np.ndarray
+    gear: float
 
 
 # A world without an occupancy grid: no columns, so no cell is ever looked up. Writable, like
@@ -65,6 +77,28 @@ class CollisionGrid(NamedTuple):
     margin: float
     gmeta: np.ndarray = _NO_GRID_META
     rows: np.ndarray = _NO_GRID_ROWS
+
+
+class Body(NamedTuple):
+    """The robot's body as the collision test takes it (see :func:`mprrt._core.kernels.pose_clear`).
+
+    ``outer`` answers for the circumscribed disc (the reference point clear by the body's reach
+    plus the motion margin: every body point is then clear); a disc robot needs nothing else.
+    A polygon adds ``inner`` (the reference point clear by the inscribed radius, else an
+    obstacle is inside the body; used when ``use_inner``) and its boundary, cut into pieces:
+    piece ``g`` has its midpoint ``centres[g]``, tested against ``coarse``, and its points
+    ``points[starts[g]:starts[g + 1]]``, tested against ``edge`` when the midpoint fails; all
+    in the robot's frame, (G, 2), (G + 1,) int64 and (K, 2). A disc has no pieces (shapes
+    (0, 2), (1,), (0, 2)) and shares ``outer`` everywhere."""
+
+    outer: CollisionGrid
+    inner: CollisionGrid
+    coarse: CollisionGrid
+    edge: CollisionGrid
+    centres: np.ndarray
+    starts: np.ndarray
+    points: np.ndarray
+    use_inner: bool
 
 
 class CostToGo(NamedTuple):
@@ -197,10 +231,13 @@ class AORRTTree(NamedTuple):
 
 
 class LatticeSettings(NamedTuple):
-    """The lattice search's goal array and grid ``lmeta`` ``[x0, y0, cell, nx, ny, bins, yaw0]``."""
+    """The lattice search's goal array, grid ``lmeta`` ``[x0, y0, cell, nx, ny, bins, yaw0,
+    directions]`` and ``lyaws``, the bins' headings when they are a primitive set's (else an
+    array of another length: bins evenly spaced from ``yaw0``)."""
 
     goal: np.ndarray
     lmeta: np.ndarray
+    lyaws: np.ndarray
 
 
 class LatticeNodes(NamedTuple):

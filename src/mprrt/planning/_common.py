@@ -81,20 +81,28 @@ def rng_state(seed: int) -> np.ndarray:
     return words
 
 
-def primitive_table(pset):
-    """The primitive set as the kernels take it (:class:`mprrt._core.structs.PrimitiveTable`).
+def primitive_table(problem):
+    """The problem's primitive set as the kernels take it
+    (:class:`mprrt._core.structs.PrimitiveTable`): its arrays, the problem's costs (reverse
+    penalty applied) and gear-change penalty.
 
     The set's arrays are already contiguous and typed (see :class:`PrimitiveSet`), so this
-    copies nothing.
+    copies nothing but the costs. Read-only arrays are passed as they are: numba types them
+    apart from writable ones, so every table has the same types (all read-only, from the set).
     """
     from .._core.structs import PrimitiveTable
 
+    pset = problem.primitives
     return PrimitiveTable(
         np.ascontiguousarray(pset.ends, dtype=np.float64),
         np.ascontiguousarray(pset.samples, dtype=np.float64),
         np.ascontiguousarray(pset.counts, dtype=np.int64),
-        np.ascontiguousarray(pset.costs, dtype=np.float64),
+        np.ascontiguousarray(problem.costs, dtype=np.float64),
         float(pset.reach),
+        np.ascontiguousarray(pset.bin_starts, dtype=np.int64),
+        np.ascontiguousarray(pset.bin_headings, dtype=np.float64),
+        np.ascontiguousarray(pset.directions, dtype=np.int64),
+        float(problem.gear_change_penalty),
     )
 
 

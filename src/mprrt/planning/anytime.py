@@ -16,7 +16,7 @@ from .heuristic import DistanceHeuristic
 from .result import CostTrace, PlanStats, Termination
 
 if TYPE_CHECKING:
-    from .._core.structs import CollisionGrid, CostToGo, PrimitiveTable
+    from .._core.structs import Body, CostToGo, PrimitiveTable
 
 __all__ = ["UNREACHABLE", "SearchSetup", "run_anytime", "setup_search"]
 
@@ -30,14 +30,15 @@ UNREACHABLE = (
 
 @dataclass(frozen=True, eq=False)
 class SearchSetup:
-    """What a search kernel needs of the problem, as the kernels take it: the collision grid of
-    the validity checker, the primitive table and the cost-to-go bound."""
+    """What a search kernel needs of the problem, as the kernels take it: the body of the
+    validity checker, the primitive table, the cost-to-go bound and the usable roots."""
 
     bounds: np.ndarray
-    grid: CollisionGrid
+    body: Body
     prims: PrimitiveTable
     heuristic: DistanceHeuristic
     start_unreachable: bool
+    roots: np.ndarray
 
     @property
     def cost_to_go(self) -> CostToGo:
@@ -54,8 +55,8 @@ def setup_search(problem, heuristic_cell: float, stats: PlanStats) -> SearchSetu
     stats.details["heuristic_s"] = seconds["heuristic_s"]
     # The bound depends on the position alone, which every root of a free start heading shares.
     unreachable = not np.isfinite(heuristic.at(problem.start[None, :2])[0])
-    return SearchSetup(index.bounds, index.struct, primitive_table(problem.primitives), heuristic,
-                       bool(unreachable))  # fmt: skip
+    return SearchSetup(index.bounds, problem.checker.body, primitive_table(problem), heuristic,
+                       bool(unreachable), problem.clear_roots())  # fmt: skip
 
 
 def run_anytime(

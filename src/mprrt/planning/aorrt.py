@@ -97,7 +97,7 @@ class AORRT(Planner):
                 "parents": ((), np.int64, -1),
                 "prims": ((), np.int64, -1),
                 "costs": ((), np.float64, 0.0),
-                "tried": ((len(pset),), np.bool_, False),
+                "tried": ((pset.max_bin_size,), np.bool_, False),
                 "free_node": ((), np.bool_, False),
                 **QUADTREE_NODE_SPEC,
             },
@@ -107,10 +107,10 @@ class AORRT(Planner):
         trees = [quad]  # the (x, y) quadtree, deepened as an uncapped run grows
         # The roots: the start, or one per candidate heading of a free start heading. Their
         # headings differ, so the state metric spreads the samples over them.
-        roots = problem.start_poses
+        roots = s.roots
         for k, root in enumerate(roots):
             nodes.poses[k] = root
-            nodes.free_node[k] = kernels.surely_clear_within(root[0], root[1], s.prims.reach, s.grid)
+            nodes.free_node[k] = kernels.surely_clear_within(root[0], root[1], s.prims.reach, s.body.outer)
             quad.insert(k, root[0], root[1], nodes)
         counters = np.zeros(kernels.N_COUNTERS, dtype=np.int64)
         counters[kernels.C_NODES] = len(roots)
@@ -126,7 +126,7 @@ class AORRT(Planner):
             if counters[kernels.C_BEST] < 0:  # after a solution the links serve the octree
                 trees[0] = trees[0].deepened(nodes, n_nodes, s.bounds)
             quad = trees[0]
-            kernels.aorrt_iterate(target, settings, s.prims, s.grid, s.cost_to_go, nodes.struct(AORRTTree),
+            kernels.aorrt_iterate(target, settings, s.prims, s.body, s.cost_to_go, nodes.struct(AORRTTree),
                                   quad.struct(nodes), octree.struct(nodes), rng, counters)  # fmt: skip
             if counters[kernels.C_IMPROVED]:
                 # A cheaper path bounds the cost axis anew: nodes that cannot beat it leave.

@@ -158,7 +158,8 @@ class Run:
         # The chain goes back to its root: the start, or with a free start heading the root of
         # the candidate heading the path starts at.
         chain = tree.branch(best)
-        path = Path(tree.poses[chain[0]].copy(), pset, tree.primitives[chain[1:]], tree.poses[chain])
+        path = Path(tree.poses[chain[0]].copy(), pset, tree.primitives[chain[1:]], tree.poses[chain],
+                    problem.reverse_penalty, problem.gear_change_penalty)  # fmt: skip
         return PlanResult(Status.FOUND, path, tree, stats, problem, "", trace)
 
 

@@ -59,7 +59,7 @@ class DistanceHeuristic:
         On a map so large that the grid would pass 4 million cells, the cells are made larger.
         """
         goal, pset = problem.goal, problem.primitives
-        key = (float(cell), problem.robot, tuple(goal.position), goal.tolerance, tuple(pset.costs),
+        key = (float(cell), problem.robot, tuple(goal.position), goal.tolerance, tuple(problem.costs),
                tuple(pset.lengths))  # fmt: skip
         return problem.world.heuristics.get_or_build(key, lambda: cls._build(problem, float(cell)))
 
@@ -84,7 +84,7 @@ class DistanceHeuristic:
         sources = (to_goal <= goal.tolerance + half_diag).reshape(ny, nx)
         dist = kernels.grid_dijkstra(free, sources, float(cell))
         moving = pset.lengths > 0
-        lam = float(np.min(pset.costs[moving] / pset.lengths[moving])) if moving.any() else 0.0
+        lam = float(np.min(problem.costs[moving] / pset.lengths[moving])) if moving.any() else 0.0
         with np.errstate(invalid="ignore"):
             bound = np.maximum(0.0, dist / OCTILE_STRETCH - 2.0 * half_diag) * lam
         bound[~np.isfinite(dist)] = np.inf

@@ -28,6 +28,8 @@ __all__ = ["HybridAStar"]
 
 # The largest (x, y, heading) grid the search allocates, in cells (a byte-and-int per cell).
 _MAX_CELLS = 200_000_000
+# The cell size for sets with no lattice resolution of their own.
+_DEFAULT_CELL = 0.2
 
 
 @dataclass(frozen=True)
@@ -37,11 +39,13 @@ class HybridAStar(Planner):
     Parameters
     ----------
     cell_size : float
-        Side of the (x, y) cells, in metres. The grid is aligned so that the start is a cell
-        centre.
+        Side of the (x, y) cells, in metres; 0 (the default) takes the primitive set's lattice
+        resolution when it has one (a nav2, SBPL or generated set), else 0.2. The grid is
+        aligned so that the start is a cell centre.
     heading_bins : int
         Number of heading cells over a full turn; bin 0 is centred on the start heading (on
-        heading 0 for a free start heading, which seeds the search with one root per bin).
+        heading 0 for a free start heading, which seeds the search with one root per bin). A
+        heading-dependent primitive set brings its own bins, which are used instead.
     heuristic_cell : float
         Cell size of the obstacle-aware distance heuristic
         (:class:`~mprrt.planning.heuristic.DistanceHeuristic`).
@@ -63,7 +67,8 @@ class HybridAStar(Planner):
       unit length), and a cheaper arrival at an expanded cell is expanded again, so the path is
       the cheapest over the cell-pruned graph.
     - Whenever no two reachable states share a cell, nothing is pruned and the path is the
-      cheapest chain of primitives there is. Lattice-aligned sets are the common case: every
+      cheapest chain of primitives there is. With a gear-change penalty a state's cost to go
+      depends on the direction that reached it, so cells are keyed by direction too. Lattice-aligned sets are the common case: every
       primitive ends on a cell centre and a heading bin centre, from a cell centre (TURTLE3 at
       the default cell size). Tests check this against an exhaustive search.
 
@@ -75,7 +80,11 @@ class HybridAStar(Planner):
     """
 
     cell_size: float = field(
-        default=0.2, metadata={"help": "side of the (x, y) cells in metres; the start is a cell centre"}
+        default=0.0,
+        metadata={
+            "help": "side of the (x, y) cells in metres, the start a cell centre (0: the primitive "
+            "set's lattice resolution, else 0.2)"
+        },
     )
     heading_bins: int = field(
         default=72, metadata={"help": "heading cells per full turn; bin 0 is centred on the start heading"}
@@ -86,8 +95,10 @@ class HybridAStar(Planner):
     name: str = "lattice"
 
     def __post_init__(self) -> None:
-        if finite_float(self.cell_size, "cell size") <= 0:
-            raise InvalidInputError(f"cell size must be greater than 0, got {self.cell_size!r}")
+        if finite_float(self.cell_size, "cell size") < 0:
+            raise InvalidInputError(
+                f"cell size must be greater than 0 (or 0 for the default), got {self.cell_size!r}"
+            )
         if finite_float(self.heuristic_cell, "heuristic cell") <= 0:
             raise InvalidInputError(f"heuristic cell must be greater than 0, got {self.heuristic_cell!r}")
         if (
@@ -104,22 +115,29 @@ class HybridAStar(Planner):
         pset = problem.primitives
         s = setup_search(problem, self.heuristic_cell, run.stats)
         start = problem.start
-        cell = float(self.cell_size)
+        cell = float(self.cell_size) or (pset.resolution or _DEFAULT_CELL)
         xmin, xmax, ymin, ymax = (float(b) for b in s.bounds)
         ix0 = math.floor((xmin - start[0]) / cell + 0.5)
         iy0 = math.floor((ymin - start[1]) / cell + 0.5)
         nx = math.floor((xmax - start[0]) / cell + 0.5) - ix0 + 1
         ny = math.floor((ymax - start[1]) / cell + 0.5) - iy0 + 1
-        n_bins = int(self.heading_bins)
-        n_cells = nx * ny * n_bins
+        n_bins = pset.n_bins if pset.heading_dependent else int(self.heading_bins)
+        n_dirs = 2 if problem.gear_change_penalty > 0 and (pset.directions < 0).any() else 1
+        n_cells = nx * ny * n_bins * n_dirs
         if n_cells > _MAX_CELLS:
             raise InvalidInputError(
                 f"lattice grid of {nx} x {ny} x {n_bins} cells is too fine (at most "
                 f"{_MAX_CELLS:,}): raise cell_size or lower heading_bins"
             )
-        lmeta = np.array([start[0] + ix0 * cell, start[1] + iy0 * cell, cell, nx, ny, n_bins, start[2]])
+        lmeta = np.array(
+            [start[0] + ix0 * cell, start[1] + iy0 * cell, cell, nx, ny, n_bins, start[2], n_dirs]
+        )
+        # A heading-dependent set's bins, not evenly spaced (nav2's): nearest-heading binning.
+        lyaws = np.array(
+            pset.bin_headings if pset.heading_dependent else np.zeros(n_bins + 1), dtype=np.float64
+        )
         cells = np.full(n_cells, -1, dtype=np.int32)
-        n_prims = len(pset)
+        n_prims = pset.max_bin_size
         cap = 4096
         nodes = NodeArrays({"poses": ((3,), np.float64, 0.0), "parents": ((), np.int64, -1),
                             "prims": ((), np.int64, -1), "g": ((), np.float64, np.inf),
@@ -129,7 +147,12 @@ class HybridAStar(Planner):
         # The roots: the start, or with a free start heading one state per heading bin, at the
         # bin's centre (bin 0 on heading 0), so that every root is a cell centre of its own. They
         # go on the open list in bin order; the kernel checks the goal as it pops each.
-        roots = start[None, :] if not problem.start_heading_free else free_start_poses(start[:2], n_bins)
+        if not problem.start_heading_free:
+            roots = start[None, :]
+        elif pset.heading_dependent:
+            roots = problem.clear_roots(problem.start_poses)
+        else:
+            roots = problem.clear_roots(free_start_poses(start[:2], n_bins))
         nodes.reserve(len(roots))
         heap.reserve(len(roots))
         h0 = float(s.heuristic.at(start[None, :2])[0])
@@ -137,19 +160,19 @@ class HybridAStar(Planner):
         for k, root in enumerate(roots):
             nodes.poses[k] = root
             nodes.g[k] = 0.0
-            cells[kernels.lattice_cell(root[0], root[1], root[2], lmeta)] = k
+            cells[kernels.lattice_cell(root[0], root[1], root[2], 1, lmeta, lyaws)] = k
             size = kernels.heap_push(heap.struct(Heap), size, h0, 0.0, k)
         counters = np.zeros(kernels.N_COUNTERS, dtype=np.int64)
         counters[kernels.C_NODES] = len(roots)
         counters[kernels.C_BEST] = -1
         counters[kernels.C_HEAP] = size
-        settings = LatticeSettings(goal_array(problem.goal), lmeta)
+        settings = LatticeSettings(goal_array(problem.goal), lmeta, lyaws)
 
         def step(target: int) -> None:
             room = (target - int(counters[kernels.C_ITER])) * n_prims
             nodes.reserve(int(counters[kernels.C_NODES]) + room)
             heap.reserve(int(counters[kernels.C_HEAP]) + room)
-            kernels.lattice_expand(target, settings, s.prims, s.grid, s.cost_to_go, nodes.struct(LatticeNodes, cells=cells),
+            kernels.lattice_expand(target, settings, s.prims, s.body, s.cost_to_go, nodes.struct(LatticeNodes, cells=cells),
                                    heap.struct(Heap), counters)  # fmt: skip
 
         termination = run.loop(step, counters, stop_at_goal=True)

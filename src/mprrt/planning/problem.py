@@ -170,6 +170,16 @@ def _start_poses(start: object, headings: object) -> tuple[np.ndarray, bool]:
     return free_start_poses(arr, int(headings)), True
 
 
+def _penalty(value: object, what: str, limit: float, *, positive: bool) -> float:
+    if isinstance(value, (bool, np.bool_)):
+        raise InvalidInputError(f"{what} must be a number, got {value!r}")
+    number = finite_float(value, what)
+    if (number <= 0.0 if positive else number < 0.0) or number > limit:
+        low = "greater than 0" if positive else "at least 0"
+        raise InvalidInputError(f"{what} must be {low} and at most {limit:g}, got {value!r}")
+    return number
+
+
 def free_start_poses(position: np.ndarray, count: int) -> np.ndarray:
     """``count`` poses at ``position`` (2,), headings ``2 pi k / count`` from 0, wrapped to [-pi, pi).
 
@@ -203,7 +213,16 @@ class Problem:
         figures, path files and :func:`mprrt.validate` use the same robot.
     start_headings : int, optional
         For a free start heading only: how many candidate headings, evenly spaced from 0, an
-        integer from 1 to :data:`MAX_START_HEADINGS`; by default :data:`FREE_START_HEADINGS`.
+        integer from 1 to :data:`MAX_START_HEADINGS`; by default :data:`FREE_START_HEADINGS`,
+        or for a heading-dependent primitive set the headings of its bins.
+    reverse_penalty : float
+        Multiplies the cost of every primitive that drives in reverse (direction -1); > 0, at
+        most 1e6. 1 by default: reversing costs what its length does.
+    gear_change_penalty : float
+        Added to a path's cost each time two consecutive primitives drive in different
+        directions (the first primitive never pays it); >= 0, at most 1e12. The cost of a
+        primitive then depends on the direction of the one before it, and the searches key
+        their states by that direction too.
 
     Attributes
     ----------
@@ -215,8 +234,13 @@ class Problem:
     start_poses : numpy.ndarray, shape (K, 3)
         The roots the sampling planners seed their tree with: ``start`` alone (K = 1) for a
         given heading, else K candidate headings ``2 pi k / K`` (wrapped to [-pi, pi)) at the
-        start position, in that order. The ``lattice`` search takes one root per heading bin
-        of its own grid instead (see :class:`~mprrt.planning.HybridAStar`).
+        start position, in that order (a heading-dependent set's bin headings when
+        ``start_headings`` is not given). The ``lattice`` search takes one root per heading
+        bin of its own grid instead (see :class:`~mprrt.planning.HybridAStar`). Planners
+        drop the candidates the body cannot start from (:meth:`clear_roots`).
+    costs : numpy.ndarray, shape (P,)
+        Each primitive's cost in this problem: the set's, times ``reverse_penalty`` for those
+        that reverse.
 
     Raises
     ------
@@ -251,6 +275,8 @@ class Problem:
         robot: Robot | None = None,
         *,
         start_headings: int | None = None,
+        reverse_penalty: float = 1.0,
+        gear_change_penalty: float = 0.0,
     ) -> None:
         if not isinstance(world, World):
             raise InvalidInputError(f"world must be a World, got {type(world).__name__}")
@@ -258,8 +284,21 @@ class Problem:
             raise InvalidInputError(f"primitives must be a PrimitiveSet, got {type(primitives).__name__}")
         self.world = world
         self.primitives = primitives
-        self.start_poses, self.start_heading_free = _start_poses(start, start_headings)
+        if (
+            primitives.heading_dependent
+            and start_headings is None
+            and len(np.asarray(start).reshape(-1)) == 2
+        ):
+            self.start_poses, self.start_heading_free = _start_poses(start, primitives.n_bins)
+            self.start_poses[:, 2] = primitives.bin_headings
+        else:
+            self.start_poses, self.start_heading_free = _start_poses(start, start_headings)
         self.start = self.start_poses[0].copy()
+        self.reverse_penalty = _penalty(reverse_penalty, "reverse_penalty", 1e6, positive=True)
+        self.gear_change_penalty = _penalty(gear_change_penalty, "gear_change_penalty", 1e12, positive=False)
+        costs = np.where(primitives.directions < 0, primitives.costs * self.reverse_penalty, primitives.costs)
+        costs.setflags(write=False)
+        self.costs = costs
         self.goal = goal if isinstance(goal, Goal) else Goal.from_array(goal)
         if robot is None:
             robot = Robot.disc(DEFAULT_ROBOT_RADIUS)
@@ -267,16 +306,32 @@ class Problem:
             raise InvalidInputError(
                 f"robot must be a mprrt.Robot (for a disc: Robot.disc(radius)), got {robot!r}"
             )
-        size_on_map(robot.reach, "robot radius", world)
+        size_on_map(robot.reach, "robot radius" if robot.shape == "disc" else "robot reach", world)
         self.robot = robot
-        self.checker = ValidityChecker(world, robot, primitives.max_step)
+        self.checker = ValidityChecker(world, robot, primitives)
         size_on_map(self.goal.tolerance, "goal tolerance", world)
 
     @property
     def margin(self) -> float:
-        """The clearance every sample of a motion needs: the validity checker's margin
-        (:attr:`ValidityChecker.margin`, the robot's reach plus half the sample spacing)."""
+        """The clearance of the reference point that clears the body at a sample: the validity
+        checker's margin (:attr:`ValidityChecker.margin`; for a disc, its radius plus half the
+        sample spacing)."""
         return self.checker.margin
+
+    @property
+    def cost_model(self) -> dict[str, float]:
+        """``{"reverse_penalty": r, "gear_change_penalty": g}``, as path files record it."""
+        return {"reverse_penalty": self.reverse_penalty, "gear_change_penalty": self.gear_change_penalty}
+
+    def clear_roots(self, poses: np.ndarray | None = None) -> np.ndarray:
+        """The poses of ``poses`` (K, 3; by default :attr:`start_poses`) a path may start from
+        (:meth:`ValidityChecker.start_clear`), in order; all of them when none is (then
+        :meth:`check` reports the start as invalid)."""
+        poses = self.start_poses if poses is None else np.asarray(poses, dtype=np.float64)
+        if len(poses) == 1:
+            return poses
+        clear = self.checker.start_clear(poses)
+        return poses[clear] if clear.any() else poses
 
     def prepare(self, heuristic_cell: float | None = DEFAULT_HEURISTIC_CELL) -> dict[str, float]:
         """Build what planning reuses across runs now, rather than in the first run's time.
@@ -308,6 +363,7 @@ class Problem:
         so that a planner fetches each once."""
         t0 = time.perf_counter()
         index = self.checker.index
+        self.checker.body  # a footprint's other indexes  # noqa: B018
         t1 = time.perf_counter()
         heuristic = None
         if heuristic_cell is not None:
@@ -322,6 +378,7 @@ class Problem:
         The status is ``"invalid_start"`` or ``"invalid_goal"``.
         """
         xmin, xmax, ymin, ymax = self.world.bounds
+        problem = self._check_start()
         for status, what, xy in (
             ("invalid_start", "start", self.start[:2]),
             ("invalid_goal", "goal", self.goal.position),
@@ -334,8 +391,33 @@ class Problem:
                 )
             if not self.checker.poses_clear(np.array([[x, y]]))[0]:  # fails closed on NaN
                 c = float(self.checker.clearance(np.array([[x, y]]))[0])
+                size = "robot radius" if self.robot.shape == "disc" else "footprint's inscribed radius"
                 return status, (
                     f"{what} ({x:g}, {y:g}) is in collision: clearance {c:.3f} is less than the "
-                    f"robot radius {self.robot.inscribed_radius:g}"
+                    f"{size} {self.robot.inscribed_radius:g}"
                 )
+            if status == "invalid_start" and problem:
+                return status, problem
         return None, ""
+
+    def _check_start(self) -> str:
+        """Why no candidate start pose is usable ('' when one is): the body there must clear
+        the margin that certifies the first motion, as every sample does."""
+        poses = self.start_poses
+        if self.checker.start_clear(poses).any():
+            return ""
+        x, y, yaw = (float(v) for v in poses[0])
+        c = float(self.checker.clearance(poses[:1, :2])[0])
+        where = f"({x:g}, {y:g})" if self.start_heading_free else f"({x:g}, {y:g}, {yaw:g})"
+        if self.robot.shape == "disc":
+            return (
+                f"start {where} is too near an obstacle: clearance {c:.3f} is less than "
+                f"{self.margin:.3f}, the robot radius {self.robot.radius:g} plus half the primitives' "
+                f"sample spacing, which every pose of a path keeps"
+            )
+        headings = "at every candidate heading " if self.start_heading_free else ""
+        return (
+            f"start {where} is in collision or too near an obstacle: the footprint {headings}must "
+            f"keep {self.checker.edge_margin:.3f} clear (half the most a body point moves between "
+            f"samples, plus half the footprint's point spacing) and hold no obstacle inside"
+        )

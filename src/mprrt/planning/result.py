@@ -111,22 +111,35 @@ class Path:
         Primitive index of each segment, in order.
     nodes : numpy.ndarray, shape (K + 1, 3)
         Poses at the segment boundaries: the start, then each segment's end.
+    reverse_penalty, gear_change_penalty : float
+        The cost model of the problem the path solves (see :class:`~mprrt.planning.Problem`).
     """
 
     start: np.ndarray
     primitive_set: PrimitiveSet
     indices: np.ndarray
     nodes: np.ndarray
+    reverse_penalty: float = 1.0
+    gear_change_penalty: float = 0.0
 
     @classmethod
-    def from_indices(cls, start: np.ndarray, primitive_set: PrimitiveSet, indices) -> Path:
+    def from_indices(
+        cls,
+        start: np.ndarray,
+        primitive_set: PrimitiveSet,
+        indices,
+        *,
+        reverse_penalty: float = 1.0,
+        gear_change_penalty: float = 0.0,
+    ) -> Path:
         """Chain ``indices`` from ``start`` by composing each primitive's end pose."""
         start = np.asarray(start, dtype=np.float64)
         idx = np.asarray(indices, dtype=np.int64).reshape(-1)
         nodes = [start]
         for i in idx:
             nodes.append(compose(nodes[-1], primitive_set.ends[i]))
-        return cls(start, primitive_set, idx, np.array(nodes).reshape(-1, 3))
+        return cls(start, primitive_set, idx, np.array(nodes).reshape(-1, 3), float(reverse_penalty),
+                   float(gear_change_penalty))  # fmt: skip
 
     def __len__(self) -> int:
         return len(self.indices)
@@ -138,8 +151,15 @@ class Path:
 
     @property
     def cost(self) -> float:
-        """Sum of the primitives' costs."""
-        return float(self.primitive_set.costs[self.indices].sum())
+        """Sum of the primitives' costs, those driven in reverse times ``reverse_penalty``, plus
+        ``gear_change_penalty`` for each change of direction between consecutive primitives."""
+        pset = self.primitive_set
+        costs = pset.costs[self.indices]
+        directions = pset.directions[self.indices]
+        costs = np.where(directions < 0, costs * self.reverse_penalty, costs)
+        changes = int(np.count_nonzero(directions[1:] != directions[:-1]))
+        total = float(costs.sum())
+        return total + self.gear_change_penalty * changes if changes else total
 
     @property
     def length(self) -> float:

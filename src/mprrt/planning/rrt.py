@@ -118,12 +118,12 @@ class MotionPrimitiveRRT(Planner):
         from .._core import kernels
         from .._core.structs import RRTSettings
 
-        pset, goal = problem.primitives, problem.goal
+        goal = problem.goal
         index, _, seconds = problem._prepare(heuristic_cell=None)
         run.stats.details["prepare_s"] = seconds["index_s"]
-        roots = problem.start_poses
-        prims, grid = primitive_table(pset), index.struct
-        state = _TreeState(roots, prims, grid, run, index.bounds)
+        roots = problem.clear_roots()
+        prims, body = primitive_table(problem), problem.checker.body
+        state = _TreeState(roots, prims, body, run, index.bounds, problem.primitives.max_bin_size)
         settings = RRTSettings(goal_array(goal), float(self.goal_bias), float(self.heading_weight),
                                bool(self.no_repeat), bool(self.retire_exhausted), bool(self.prune_duplicates),
                                bool(run.keep_going), len(roots))  # fmt: skip
@@ -136,7 +136,7 @@ class MotionPrimitiveRRT(Planner):
         def step(target: int) -> None:
             n_nodes = int(counters[kernels.C_NODES])
             state.reserve(n_nodes + target - int(counters[kernels.C_ITER]), n_nodes)
-            kernels.rrt_iterate(target, settings, prims, grid, state.tree(), state.quad.struct(state.nodes), rng,
+            kernels.rrt_iterate(target, settings, prims, body, state.tree(), state.quad.struct(state.nodes), rng,
                                 counters)  # fmt: skip
 
         termination = run.loop(step, counters, stop_at_goal=not run.keep_going)
@@ -157,10 +157,11 @@ class _TreeState:
     pose per candidate heading of a free start heading (:attr:`Problem.start_poses`).
     """
 
-    def __init__(self, roots: np.ndarray, prims, grid, run: Run, bounds: np.ndarray) -> None:
+    def __init__(
+        self, roots: np.ndarray, prims, body, run: Run, bounds: np.ndarray, n_primitives: int
+    ) -> None:
         from .._core import kernels
 
-        n_primitives = len(prims.costs)
         self.bounds = bounds
         self.nodes = NodeArrays(
             {
@@ -188,26 +189,28 @@ class _TreeState:
             # are checked now, as the kernel would on first expanding them, and a root with none
             # free is left out of the search. A single root is left to the kernel as before, so
             # that a start with a heading grows the trees it always grew.
-            if len(roots) == 1 or self._check_root(k, root, prims, grid):
+            if len(roots) == 1 or self._check_root(k, root, prims, body):
                 self.quad.insert(k, root[0], root[1], nodes)
             # In the duplicate table too: a chain that turns in place onto another root's heading
             # is a duplicate of that root.
             kernels.hash_find_or_add(root[0], root[1], root[2], k, self.table, nodes.poses)
 
-    def _check_root(self, k: int, root: np.ndarray, prims, grid) -> bool:
-        """Check root ``k``'s primitives as :func:`~mprrt._core.kernels.rrt_iterate` does at a
-        node's first expansion; True when one of them is free."""
+    def _check_root(self, k: int, root: np.ndarray, prims, body) -> bool:
+        """Check root ``k``'s primitives (those of its heading bin, by row within the bin) as
+        :func:`~mprrt._core.kernels.rrt_iterate` does at a node's first expansion; True when
+        one of them is free."""
         from .._core import kernels
 
         nodes = self.nodes
-        if kernels.surely_clear_within(root[0], root[1], prims.reach, grid):
+        lo, hi = kernels.bin_rows(root[2], prims)
+        if kernels.surely_clear_within(root[0], root[1], prims.reach, body.outer):
             nodes.free[k, :] = True  # far from everything: no sample can collide
         else:
-            for p in range(len(prims.costs)):
-                nodes.free[k, p] = kernels.primitive_free(root[0], root[1], root[2], p, prims, grid)
+            for j in range(hi - lo):
+                nodes.free[k, j] = kernels.primitive_free(root[0], root[1], root[2], lo + j, prims, body)
         nodes.checked[k] = True
-        self.root_checks += len(prims.costs)
-        return bool(nodes.free[k].any())
+        self.root_checks += hi - lo
+        return bool(nodes.free[k, : hi - lo].any())
 
     def reserve(self, n: int, n_nodes: int) -> None:
         """Make room for ``n`` nodes in every per-node array; ``n_nodes`` are in use."""

@@ -141,7 +141,7 @@ class StableSparseRRT(Planner):
                 "children": ((), np.int32, 0),
                 "alive": ((), np.int8, 0),
                 "pinned": ((), np.bool_, False),
-                "tried": ((len(pset),), np.bool_, False),
+                "tried": ((pset.max_bin_size,), np.bool_, False),
                 "free_node": ((), np.bool_, False),
                 "free_rows": ((), np.int64, -1),
                 **QUADTREE_NODE_SPEC,
@@ -158,12 +158,12 @@ class StableSparseRRT(Planner):
         # each the representative of its own witness. They all cost 0, so none dominates
         # another, however close their headings; a witness list is newest first, as the kernel
         # links them.
-        roots = problem.start_poses
+        roots = s.roots
         wnx, wny = int(wmeta[3]), int(wmeta[4])
         for k, root in enumerate(roots):
             nodes.poses[k] = root
             nodes.alive[k] = 1
-            nodes.free_node[k] = kernels.surely_clear_within(root[0], root[1], s.prims.reach, s.grid)
+            nodes.free_node[k] = kernels.surely_clear_within(root[0], root[1], s.prims.reach, s.body.outer)
             quad.insert(k, root[0], root[1], nodes)
             witnesses.wpos[k] = root
             witnesses.wrep[k] = k
@@ -185,7 +185,7 @@ class StableSparseRRT(Planner):
             settings = SSTSettings(
                 goal, float(self.goal_bias), float(self.heading_weight), radii[0], radii[1]
             )
-            kernels.sst_iterate(target, settings, s.prims, s.grid, s.cost_to_go, nodes.struct(SSTTree),
+            kernels.sst_iterate(target, settings, s.prims, s.body, s.cost_to_go, nodes.struct(SSTTree),
                                 quad.struct(nodes), witness_set(), rng, counters)  # fmt: skip
 
         def witness_set() -> Witnesses:

@@ -51,9 +51,10 @@ def _run_kernels(groups: set[str]) -> None:
         index.is_clear([[1.0, 1.0]])
         kernels.hash_rebuild(np.full(8, -1, dtype=np.int64), np.zeros((2, 3)), 2)
         # A free start heading has its roots' primitives checked from Python (rrt.py).
-        prims = primitive_table(pset)
-        kernels.surely_clear_within(1.0, 1.0, prims.reach, index.struct)
-        kernels.primitive_free(1.0, 1.0, 0.0, 0, prims, index.struct)
+        prims, body = primitive_table(problem), problem.checker.body
+        kernels.surely_clear_within(1.0, 1.0, prims.reach, body.outer)
+        kernels.primitive_free(1.0, 1.0, 0.0, 0, prims, body)
+        kernels.bin_rows(0.0, prims)
     if groups & {"rrt", "ao-rrt"}:  # a run without an iteration cap deepens its quadtree
         from ._common import QUADTREE_NODE_SPEC, NodeArrays, Quadtree
 

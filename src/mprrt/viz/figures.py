@@ -314,11 +314,13 @@ def _primitive_polylines(pset: PrimitiveSet, reach: float) -> list[tuple[np.ndar
     """Per primitive: the local polyline from the origin and its in-place turn arc (or None).
 
     Turn arcs are nested: the larger the turn, the larger the arc's radius, so that turns
-    sharing a direction stay apart.
+    sharing a direction stay apart. A heading-dependent set shows its first heading's bin, as
+    the robot's frame sees it (``mprrt primitives show`` draws every bin).
     """
-    turns = sorted({round(abs(float(p.turn)), 9) for p in pset if p.kind == "turn_then_straight" and p.turn})
+    shown = _shown_primitives(pset)
+    turns = sorted({round(abs(float(p.turn)), 9) for p in shown if p.kind == "turn_then_straight" and p.turn})
     out = []
-    for prim in pset:
+    for prim in shown:
         xy = np.vstack([np.zeros((1, 2)), np.asarray(prim.samples)[:, :2]])
         arc = None
         if prim.kind == "turn_then_straight" and prim.turn:
@@ -334,6 +336,11 @@ def _primitive_polylines(pset: PrimitiveSet, reach: float) -> list[tuple[np.ndar
     return out
 
 
+def _shown_primitives(pset: PrimitiveSet) -> list:
+    """The primitives a set's drawing shows: all, or a heading-dependent set's first bin."""
+    return pset.primitives_at(pset.bin_headings[0]) if pset.heading_dependent else list(pset)
+
+
 def _set_reach(pset: PrimitiveSet) -> float:
     return max(float(pset.reach), 1e-6)
 
@@ -342,7 +349,7 @@ def _set_box(pset: PrimitiveSet) -> tuple[float, float, float, float]:
     """Square view ``(xmin, xmax, ymin, ymax)`` fitting every primitive, its end tick and turn arc."""
     reach = _set_reach(pset)
     pts = [np.zeros((1, 2))]
-    for prim, (xy, arc) in zip(pset, _primitive_polylines(pset, reach), strict=True):
+    for prim, (xy, arc) in zip(_shown_primitives(pset), _primitive_polylines(pset, reach), strict=True):
         pts.append(xy)
         if arc is not None:
             pts.append(arc)
@@ -443,7 +450,7 @@ def draw_primitive_set(
     """
     reach = _set_reach(pset)
     tick = 0.14 * reach
-    for prim, (xy, arc) in zip(pset, _primitive_polylines(pset, reach), strict=True):
+    for prim, (xy, arc) in zip(_shown_primitives(pset), _primitive_polylines(pset, reach), strict=True):
         style = "--" if prim.direction < 0 else "-"
         if arc is not None:
             ax.plot(arc[:, 0], arc[:, 1], color=turn_color, linewidth=0.8 * linewidth, zorder=3.5)
