@@ -1,4 +1,8 @@
-"""Reading and writing primitive sets as YAML files.
+"""Reading and writing primitive sets: YAML files, and by extension nav2 and SBPL lattice files.
+
+:func:`load_primitive_set` and :func:`save_primitive_set` choose the format by the file's
+extension: ``.json`` is a nav2 lattice file (:mod:`mprrt.primitives.nav2`), ``.mprim`` an SBPL
+one (:mod:`mprrt.primitives.sbpl`), anything else the project's YAML.
 
 The format (see the README)::
 
@@ -10,6 +14,16 @@ The format (see the README)::
       - {name: back, kind: arc, curvature: 0.0, length: 0.5, direction: -1, cost: 1.0}
       - {name: spin, kind: turn_then_straight, turn_deg: 90, length: 1.0}  # or turn (radians)
       - {name: wiggle, kind: sampled, samples: [[0.5, 0.1, 0.2], [1.0, 0.0, 0.0]]}
+
+A heading-dependent (lattice) set adds ``headings`` (the start heading of each bin, radians)
+and optionally ``resolution`` (the lattice's cell size) at the top, and a ``start_bin`` (an
+index into ``headings``) to every primitive, each given in the robot's frame::
+
+    headings: [0.0, 1.5707963267948966]
+    resolution: 0.05
+    primitives:
+      - {name: east, kind: arc, curvature: 0.0, length: 0.1, start_bin: 0}
+      - {name: north, kind: arc, curvature: 0.0, length: 0.1, start_bin: 1}
 
 ``cost`` is optional everywhere (defaults: the length for arcs and sampled motions,
 ``length + |turn| / pi`` for turn-then-straight). Numbers must be numbers: ``true`` is not 1,
@@ -29,8 +43,10 @@ from .._atomic import atomic_write_text
 from .._checks import finite_float, no_bools
 from .._yamlfile import input_path, read_yaml, short_repr
 from ..errors import PrimitiveError
+from .nav2 import load_nav2_lattice, save_nav2_lattice
 from .primitive import DEFAULT_SPACING, MotionPrimitive
-from .primitive_set import PrimitiveSet
+from .primitive_set import MAX_BINS, PrimitiveSet
+from .sbpl import load_sbpl_mprim, save_sbpl_mprim
 
 __all__ = [
     "load_primitive_set",
@@ -51,6 +67,7 @@ _KNOWN = {
         "cost",
         "end",
         "samples",
+        "start_bin",
     },
     "turn_then_straight": {
         "name",
@@ -62,6 +79,7 @@ _KNOWN = {
         "cost",
         "end",
         "samples",
+        "start_bin",
     },
     "sampled": {
         "name",
@@ -73,6 +91,7 @@ _KNOWN = {
         "length",
         "curvature",
         "turn",
+        "start_bin",
     },
 }
 
@@ -151,14 +170,56 @@ def primitive_set_from_dict(doc: object, source: str, default_name: str = "custo
     prims = [
         primitive_from_dict(e, f"{source}: primitives[{i}]", spacing=spacing) for i, e in enumerate(entries)
     ]
+    headings, bins = _lattice_fields(doc, entries, source)
+    resolution = None
+    if doc.get("resolution") is not None:
+        resolution = _number(doc["resolution"], f"{source}: field 'resolution'")
     try:
-        return PrimitiveSet(prims, name=str(doc.get("name", default_name)))
+        return PrimitiveSet(
+            prims,
+            name=str(doc.get("name", default_name)),
+            headings=headings,
+            start_bins=bins,
+            resolution=resolution,
+        )
     except PrimitiveError as exc:
         raise PrimitiveError(f"{source}: {exc}") from None
 
 
+def _lattice_fields(doc: dict, entries: list, source: str) -> tuple[list[float] | None, list[int] | None]:
+    """The set's ``headings`` and each entry's ``start_bin``, checked; ``(None, None)`` for a
+    fixed set (no ``headings``, and then no ``start_bin`` anywhere)."""
+    headings = doc.get("headings")
+    if headings is None:
+        for i, e in enumerate(entries):
+            if "start_bin" in e:
+                raise PrimitiveError(
+                    f"{source}: primitives[{i}]: field 'start_bin' needs the set's 'headings' list"
+                )
+        return None, None
+    if not isinstance(headings, list) or not 1 <= len(headings) <= MAX_BINS:
+        raise PrimitiveError(
+            f"{source}: field 'headings' must be a list of 1 to {MAX_BINS} angles (radians), got "
+            f"{short_repr(headings)}"
+        )
+    yaws = [_number(h, f"{source}: headings[{i}]") for i, h in enumerate(headings)]
+    bins = []
+    for i, e in enumerate(entries):
+        where = f"{source}: primitives[{i}]"
+        if "start_bin" not in e:
+            raise PrimitiveError(f"{where}: missing field 'start_bin' (the set has headings)")
+        b = e["start_bin"]
+        if not isinstance(b, int) or isinstance(b, bool) or not 0 <= b < len(yaws):
+            raise PrimitiveError(
+                f"{where}: field 'start_bin' must be an index into headings, 0 to {len(yaws) - 1}, got "
+                f"{short_repr(b)}"
+            )
+        bins.append(b)
+    return yaws, bins
+
+
 def load_primitive_set(path: str | os.PathLike) -> PrimitiveSet:
-    """Load a primitive set from a YAML file.
+    """Load a primitive set from a file: nav2 lattice JSON (``.json``), SBPL (``.mprim``) or YAML.
 
     Raises
     ------
@@ -168,20 +229,41 @@ def load_primitive_set(path: str | os.PathLike) -> PrimitiveSet:
         field wrong); the message names the file and the field.
     """
     p = input_path(path, "primitive file", PrimitiveError)
+    suffix = p.suffix.lower()
+    if suffix == ".json":
+        return load_nav2_lattice(p)
+    if suffix == ".mprim":
+        return load_sbpl_mprim(p)
     doc = read_yaml(p, "primitive file", PrimitiveError)
     return primitive_set_from_dict(doc, str(p), default_name=p.stem)
 
 
 def save_primitive_set(pset: PrimitiveSet, path: str | os.PathLike) -> None:
-    """Write ``pset`` as YAML, atomically; :func:`load_primitive_set` reads it back."""
+    """Write ``pset`` atomically, in the format of the extension (``.json`` nav2, ``.mprim``
+    SBPL, else YAML); :func:`load_primitive_set` reads it back.
+
+    The YAML of a heading-dependent set has its ``headings``, ``resolution`` and each
+    primitive's ``start_bin``; that of a fixed set has none of them.
+    """
+    suffix = os.path.splitext(os.fspath(path))[1] if isinstance(path, (str, os.PathLike)) else ""
+    if isinstance(suffix, str) and suffix.lower() == ".json":
+        return save_nav2_lattice(pset, path)
+    if isinstance(suffix, str) and suffix.lower() == ".mprim":
+        return save_sbpl_mprim(pset, path)
     entries = []
-    for p in pset:
+    for row, p in enumerate(pset):
         d = p.describe()
         if p.kind == "sampled":
             d["samples"] = p.samples.tolist()
+        if pset.heading_dependent:
+            d["start_bin"] = int(pset.start_bins[row])
         entries.append(d)
     doc: dict = {"name": pset.name}
     if pset.max_step > DEFAULT_SPACING + 1e-12:
         doc["spacing"] = pset.max_step  # only sets sampled more coarsely than the default
+    if pset.heading_dependent:
+        doc["headings"] = pset.bin_headings.tolist()
+    if pset.resolution is not None:
+        doc["resolution"] = float(pset.resolution)
     doc["primitives"] = entries
     atomic_write_text(path, yaml.safe_dump(doc, sort_keys=False))
