@@ -33,12 +33,24 @@ subtracted, which is again a lower bound. The reported ``min_clearance`` is the 
 over the whole path; the path is feasible when it is at least the robot's radius minus ``1e-9``.
 An in-place turn does not move the centre, so it is checked as a point.
 
+A polygon robot is checked by :mod:`mprrt.validate.footprint` instead: the footprint's exact
+distance to the obstacles at poses along each motion, with intervals certified by the bound
+``d(a) + d(b) >= ds + R |dtheta|`` and halved until they are (or found in collision, or not
+certified: a failure). Its ``min_clearance`` is the least footprint distance found at those poses.
+
+Besides the geometry: in a heading-dependent set each segment must use a primitive of the bin
+of its start heading, and a result's (or a path file's) cost must follow the cost model
+(``reverse_penalty``, ``gear_change_penalty``).
+
 Modules
 -------
 ``geometry``
     SE(2) arithmetic and exact point, segment and arc distances.
 ``motions``
-    Primitive descriptions (from objects and path-file entries) and the motions they make.
+    Primitive descriptions (from objects and path-file entries) and the motions they make;
+    heading bins and the cost model.
+``footprint``
+    The certified sweep of a polygon footprint.
 ``clearance``
     The world's obstacles and the certified clearance of motions.
 ``path_check``

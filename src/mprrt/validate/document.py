@@ -10,8 +10,9 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from .clearance import _clearance_problems
-from .geometry import _compose, _pose_error
-from .motions import _Motion, _motion, _prim_from_entry
+from .footprint import _footprint_problems, _reach, _read_vertices
+from .geometry import _compose, _pose_error, _wrap
+from .motions import _bin_problem, _Motion, _motion, _path_cost, _Prim, _prim_from_entry
 from .path_check import _goal_problems
 from .report import (
     DOC_TOL,
@@ -96,13 +97,20 @@ def _close(a: float, b: float) -> bool:
 def validate_document(doc: dict, world: World, *, check_goal: bool = True) -> ValidationReport:
     """Check a ``mprrt-path/1`` path-file dict against ``world``.
 
-    Besides what :func:`validate` checks (chain, continuous clearance with the document's
-    ``robot_radius``, goal), the document must be self-consistent: the format tag; every
-    primitive's ``end`` and ``samples`` on its analytic motion (within 1e-6, last sample equal to
-    the end, samples at most ``primitive_set.spacing`` apart, 0.05 when the document gives
-    none, starting within that of the origin); segments chained from ``start``; ``cost`` and
-    ``length`` equal to the sums over the segments (relative tolerance 1e-6); ``poses`` from
-    the start to the last segment's end, at most the spacing apart; ``termination``, when
+    Besides what :func:`validate` checks (chain, continuous clearance of the document's robot,
+    heading bins, goal), the document must be self-consistent: the format tag; the robot, its
+    ``robot`` field (``{"shape": "disc", "radius": r}`` or ``{"shape": "polygon", "vertices":
+    [[x, y], ...]}``, a simple polygon) or, in older files, ``robot_radius`` alone, which must
+    otherwise agree with it (a disc's radius, a footprint's reach); a heading-dependent set's
+    ``primitive_set.headings`` and each primitive's ``start_bin``, the bin each segment's start
+    heading is nearest to; every primitive's ``end`` and ``samples`` on its analytic motion
+    (within 1e-6, last sample equal to the end, samples at most ``primitive_set.spacing``
+    apart, 0.05 when the document gives none, starting within that of the origin); segments
+    chained from ``start``; ``length`` equal to the sum over the segments and ``cost`` to their
+    cost under ``cost_model`` (each reverse primitive's cost times ``reverse_penalty``, plus
+    ``gear_change_penalty`` at each change of direction; 1.0 and 0.0 when absent), within a
+    relative 1e-6; ``poses`` from the start to the last segment's end, at most the spacing
+    apart; ``termination``, when
     present, one of ``goal``, ``time``, ``iterations``, ``exhausted`` and ``converged``;
     ``start_heading``, when present, ``given`` or ``free`` (a free start heading: ``start``
     holds the heading the planner chose, and is checked like any other).
@@ -129,10 +137,15 @@ def validate_document(doc: dict, world: World, *, check_goal: bool = True) -> Va
         return ValidationReport(False, tuple(problems), -math.inf, None if not check_goal else False)
     if doc.get("format") != FORMAT:
         problems.append(f"field 'format' must be {FORMAT!r}, got {doc.get('format')!r}")
-    radius = fields.number(doc.get("robot_radius"), "field 'robot_radius'")
-    if radius is not None and radius < 0:
-        problems.append(f"field 'robot_radius' must be >= 0, got {radius}")
-        radius = None
+    footprint = None
+    if doc.get("robot") is None:
+        radius = fields.number(doc.get("robot_radius"), "field 'robot_radius'")
+        if radius is not None and radius < 0:
+            problems.append(f"field 'robot_radius' must be >= 0, got {radius}")
+            radius = None
+    else:
+        radius, footprint = _document_robot(doc, fields)
+    reverse_penalty, gear_change_penalty = _cost_model(doc.get("cost_model"), fields)
     start = fields.pose(doc.get("start"), "field 'start'")
     # "free": the problem gave no start heading, and "start" holds the one the planner chose,
     # which the segments chain from like any other; absent (older files) means "given".
@@ -160,10 +173,13 @@ def validate_document(doc: dict, world: World, *, check_goal: bool = True) -> Va
         elif declared is not None:
             problems.append(f"field 'primitive_set.spacing' must be > 0, got {declared}")
     prims = [_prim_from_entry(e, i, fields, spacing) for i, e in enumerate(entries)]
+    headings = _headings(pset, prims, fields) if isinstance(pset, Mapping) else None
 
     motions: list[_Motion] = []
+    tracks: list[tuple[str, np.ndarray, _Prim | None]] = []
+    chain: list[_Prim] = []
     unbuilt = radius is None
-    cost_sum, length_sum, sums_known = 0.0, 0.0, True
+    length_sum, sums_known = 0.0, True
     previous_end = start
     for k, seg in enumerate(segments):
         where = f"segment {k}"
@@ -190,8 +206,12 @@ def validate_document(doc: dict, world: World, *, check_goal: bool = True) -> Va
         if prim is None or prim.cost is None:
             sums_known = False
         else:
-            cost_sum += prim.cost
+            chain.append(prim)
             length_sum += prim.length
+        if prim is not None and seg_start is not None and headings is not None and prim.start_bin is not None:
+            problem = _bin_problem(where, float(seg_start[2]), prim.start_bin, headings)
+            if problem:
+                problems.append(problem)
         if prim is None or seg_start is None:
             unbuilt = True
             continue
@@ -204,19 +224,28 @@ def validate_document(doc: dict, world: World, *, check_goal: bool = True) -> Va
                     f"{_fmt(end)} (off by {dpos:.3g} in position, {dyaw:.3g} rad in heading)"
                 )
         motions.append(_motion(where, seg_start, prim))
+        tracks.append((where, seg_start, prim))
     if not segments and start is not None:
         motions.append(_Motion("start", lines=[start[None, :2].copy()]))
+        tracks.append(("start", start, None))
     final = previous_end
 
     if sums_known:
+        cost_sum = _path_cost(chain, reverse_penalty, gear_change_penalty)
         for key, total in (("cost", cost_sum), ("length", length_sum)):
             value = doc.get(key)
             if value is None and not segments:
                 continue
             number = fields.number(value, f"field {key!r}")
             if number is not None and not _close(number, total):
+                model = ""
+                if key == "cost" and (reverse_penalty, gear_change_penalty) != (1.0, 0.0):
+                    model = (
+                        f" (with reverse_penalty {reverse_penalty:g} and gear_change_penalty "
+                        f"{gear_change_penalty:g})"
+                    )
                 problems.append(
-                    f"field {key!r} is {number:.9g} but the segments' primitives sum to {total:.9g}"
+                    f"field {key!r} is {number:.9g} but the segments' primitives sum to {total:.9g}{model}"
                 )
 
     poses = fields.poses(doc.get("poses"), "field 'poses'")
@@ -239,7 +268,10 @@ def validate_document(doc: dict, world: World, *, check_goal: bool = True) -> Va
             f"field 'termination' must be one of {', '.join(TERMINATIONS)}, got {_short(termination)}"
         )
 
-    min_clear = _clearance_problems(motions, world, 0.0 if radius is None else radius, problems)
+    if footprint is not None:
+        min_clear = _footprint_problems(tracks, world, footprint, problems)
+    else:
+        min_clear = _clearance_problems(motions, world, 0.0 if radius is None else radius, problems)
     if unbuilt:
         min_clear = -math.inf
 
@@ -277,3 +309,107 @@ def _document_goal(doc: Mapping[str, Any], final: np.ndarray | None, fields: _Fi
         return False
     assert position is not None and tolerance is not None
     return _goal_problems(final, position, tolerance, yaw, yaw_tol, problems)
+
+
+def _document_robot(doc: Mapping[str, Any], fields: _Fields) -> tuple[float | None, np.ndarray | None]:
+    """The document's ``robot`` field: a disc's radius, or a footprint's reach and vertices;
+    ``robot_radius``, when given too, must agree (a disc's radius, a footprint's reach)."""
+    problems = fields.problems
+    robot = doc["robot"]
+    if not isinstance(robot, Mapping) or robot.get("shape") not in ("disc", "polygon"):
+        problems.append(
+            f"field 'robot' must be a mapping with shape 'disc' or 'polygon', got {_short(robot)}"
+        )
+        return None, None
+    declared = None
+    if doc.get("robot_radius") is not None:
+        declared = fields.number(doc.get("robot_radius"), "field 'robot_radius'")
+    if robot["shape"] == "disc":
+        radius = fields.number(robot.get("radius"), "field 'robot' radius")
+        if radius is None or radius < 0:
+            if radius is not None:
+                problems.append(f"field 'robot' radius must be >= 0, got {radius}")
+            return None, None
+        if declared is not None and not _close(declared, radius):
+            problems.append(
+                f"field 'robot_radius' {declared:.9g} disagrees with the radius {radius:.9g} of field 'robot'"
+            )
+        return radius, None
+    verts, problem = _read_vertices(robot.get("vertices"), "field 'robot' vertices")
+    if verts is None:
+        problems.append(str(problem))
+        return None, None
+    reach = _reach(verts)
+    if declared is not None and not _close(declared, reach):
+        problems.append(
+            f"field 'robot_radius' {declared:.9g} is not the reach {reach:.9g} of the footprint in field 'robot'"
+        )
+    return reach, verts
+
+
+def _cost_model(value: Any, fields: _Fields) -> tuple[float, float]:
+    """``cost_model``'s ``reverse_penalty`` (> 0) and ``gear_change_penalty`` (>= 0); absent
+    means 1.0 and 0.0 (a bad value is a problem, and the defaults are used)."""
+    if value is None:
+        return 1.0, 0.0
+    if not isinstance(value, Mapping):
+        fields.problems.append(f"field 'cost_model' must be a mapping, got {_short(value)}")
+        return 1.0, 0.0
+    out = []
+    for key, default, positive in (("reverse_penalty", 1.0, True), ("gear_change_penalty", 0.0, False)):
+        number = (
+            default if value.get(key) is None else fields.number(value.get(key), f"field 'cost_model.{key}'")
+        )
+        if number is not None and not (number > 0 if positive else number >= 0):
+            fields.problems.append(
+                f"field 'cost_model.{key}' must be {'> 0' if positive else '>= 0'}, got {number}"
+            )
+            number = None
+        out.append(default if number is None else number)
+    return out[0], out[1]
+
+
+#: Most heading bins a path file's set may have (one per degree, as a PrimitiveSet).
+_MAX_BINS = 360
+
+
+def _headings(pset: Mapping[str, Any], prims: list[_Prim | None], fields: _Fields) -> np.ndarray | None:
+    """A heading-dependent set's bin headings, checked with every primitive's ``start_bin``;
+    None for a fixed set (no ``headings``: then no primitive may have a ``start_bin``)."""
+    problems = fields.problems
+    value = pset.get("headings")
+    if "resolution" in pset and pset.get("resolution") is not None:
+        resolution = fields.number(pset.get("resolution"), "field 'primitive_set.resolution'")
+        if resolution is not None and not resolution > 0:
+            problems.append(f"field 'primitive_set.resolution' must be > 0, got {resolution}")
+    if value is None:
+        binned = [i for i, p in enumerate(prims) if p is not None and p.start_bin is not None]
+        if binned:
+            problems.append(
+                f"primitive {binned[0]} has a start_bin but field 'primitive_set.headings' is missing"
+            )
+        return None
+    if not isinstance(value, list) or not 1 <= len(value) <= _MAX_BINS:
+        problems.append(
+            f"field 'primitive_set.headings' must be a list of 1 to {_MAX_BINS} angles, got {_short(value)}"
+        )
+        return None
+    numbers_ = [fields.number(v, f"field 'primitive_set.headings' [{i}]") for i, v in enumerate(value)]
+    if any(v is None for v in numbers_):
+        return None
+    headings = np.array(numbers_, dtype=np.float64)
+    gaps = np.abs(_wrap(headings[:, None] - headings[None, :])) + np.eye(len(headings))
+    if (gaps < 1e-9).any():
+        i, j = (int(v) for v in np.argwhere(gaps < 1e-9)[0])
+        problems.append(f"field 'primitive_set.headings': headings {i} and {j} are the same angle")
+        return None
+    for i, p in enumerate(prims):
+        if p is None:
+            continue
+        if p.start_bin is None:
+            problems.append(f"primitive {i} {p.name!r}: start_bin is missing (the set has headings)")
+        elif not p.start_bin < len(headings):
+            problems.append(
+                f"primitive {i} {p.name!r}: start_bin {p.start_bin} is outside 0..{len(headings) - 1}"
+            )
+    return headings

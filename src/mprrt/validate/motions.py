@@ -8,6 +8,7 @@ by attribute access (:func:`_prim_from_object`), or from a path-file entry, whos
 from __future__ import annotations
 
 import math
+import numbers
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
@@ -28,6 +29,7 @@ class _Prim:
     """What the validator knows of a primitive: its analytic description.
 
     ``samples`` is only the description for ``kind == "sampled"``; ``cost`` may be unknown.
+    ``start_bin`` is the heading bin of a path file's heading-dependent set, if it has one.
     """
 
     name: str
@@ -38,6 +40,7 @@ class _Prim:
     turn: float = 0.0
     samples: np.ndarray | None = None
     cost: float | None = None
+    start_bin: int | None = None
 
     def local_end(self) -> np.ndarray:
         """End pose in the primitive's frame, from the description alone."""
@@ -185,9 +188,62 @@ def _prim_from_entry(entry: Any, i: int, fields: _Fields, spacing: float = SPACI
     if len(problems) > before or samples is None or end is None:
         return None
     assert curvature is not None and turn is not None and length is not None
-    prim = _Prim(name, kind, length, int(direction), curvature, turn, samples, cost)
+    start_bin = entry.get("start_bin")
+    if start_bin is not None and (
+        not isinstance(start_bin, numbers.Integral) or isinstance(start_bin, bool) or start_bin < 0
+    ):
+        problems.append(f"{where}: start_bin must be an integer >= 0, got {_short(start_bin)}")
+        return None
+    prim = _Prim(
+        name,
+        kind,
+        length,
+        int(direction),
+        curvature,
+        turn,
+        samples,
+        cost,
+        None if start_bin is None else int(start_bin),
+    )
     _sample_problems(prim, samples, end, where, problems, spacing)
     return prim
+
+
+def _nearest_bin(yaw: float, headings: np.ndarray) -> tuple[int, np.ndarray]:
+    """The heading bin of ``yaw``: the nearest of ``headings`` (the lowest index on a tie), and
+    every bin's angular distance from ``yaw``."""
+    gaps = np.abs(_wrap(yaw - headings))
+    return int(np.argmin(gaps)), gaps
+
+
+def _bin_problem(label: str, yaw: float, used: int, headings: np.ndarray) -> str | None:
+    """The problem, if any, with a motion at heading ``yaw`` using a primitive of bin ``used``.
+
+    A bin no more than :data:`SLACK` rad farther than the nearest is accepted too: where two
+    bins are equally near, the planner's rounding and the validator's may pick either.
+    """
+    if not 0 <= used < len(headings):
+        return f"{label}: start_bin {used} is outside 0..{len(headings) - 1}"
+    nearest, gaps = _nearest_bin(yaw, headings)
+    if used == nearest or gaps[used] <= gaps[nearest] + SLACK:
+        return None
+    return (
+        f"{label}: a primitive of heading bin {used} ({math.degrees(headings[used]):.6g} deg) used at "
+        f"heading {math.degrees(float(_wrap(yaw))):.6g} deg, whose bin is {nearest} "
+        f"({math.degrees(headings[nearest]):.6g} deg)"
+    )
+
+
+def _path_cost(prims: list[_Prim], reverse_penalty: float, gear_change_penalty: float) -> float:
+    """A chain's cost under the cost model: each reverse primitive's cost times
+    ``reverse_penalty``, plus ``gear_change_penalty`` each time the direction flips."""
+    total = 0.0
+    for k, p in enumerate(prims):
+        assert p.cost is not None
+        total += p.cost * (reverse_penalty if p.direction == -1 else 1.0)
+        if k and p.direction != prims[k - 1].direction:
+            total += gear_change_penalty
+    return total
 
 
 def _locate(prim: _Prim, samples: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:

@@ -11,8 +11,9 @@ import numpy as np
 from ..errors import InvalidInputError
 from ..robot import Robot
 from .clearance import _clearance_problems
+from .footprint import _footprint_problems, _read_vertices
 from .geometry import _compose, _pose_error, _wrap
-from .motions import _Motion, _motion, _Prim, _prim_from_object
+from .motions import _bin_problem, _Motion, _motion, _path_cost, _Prim, _prim_from_object
 from .report import DEFAULT_HEADING_TOLERANCE, SLACK, ValidationReport, _fmt
 
 if TYPE_CHECKING:
@@ -80,6 +81,13 @@ def validate(
 ) -> ValidationReport:
     """Check a path's chain, its continuous clearance and, optionally, its goal.
 
+    A polygon robot's footprint is certified clear along every motion by
+    :mod:`mprrt.validate.footprint`. A heading-dependent set's segments must each use a
+    primitive of the bin of their start heading (the nearest of the set's ``bin_headings``).
+    A result's ``path.cost`` must be its primitives' costs under the problem's cost model:
+    ``reverse_penalty`` times the cost of each reverse primitive, plus ``gear_change_penalty``
+    at each change of direction (1.0 and 0.0 when the problem has none).
+
     Parameters
     ----------
     subject : mprrt.PlanResult or mprrt.planning.Path
@@ -91,8 +99,8 @@ def validate(
         Required for a path, refused for a result. Read through ``bounds``, ``walls``,
         ``polygons`` and ``grid`` (its cells, resolution and origin) only.
     robot : mprrt.Robot or float
-        Required for a path, refused for a result. A number is the radius of a disc (>= 0, as
-        a path file's ``robot_radius``).
+        Required for a path, refused for a result. A disc or a polygon robot; a number is the
+        radius of a disc (>= 0, as a path file's ``robot_radius``).
     goal : mprrt.planning.Goal, optional
         For a path: when given, the final pose must lie in it. Refused for a result.
     start : array_like, shape (3,) or (2,), optional
@@ -127,6 +135,13 @@ def validate(
     >>> report.ok, round(report.min_clearance, 6)
     (True, 1.0)
 
+    A polygon footprint is swept along each motion (its rear corners are 0.7 from the left bound):
+
+    >>> car = mprrt.Robot.polygon([[-0.3, -0.3], [0.9, -0.3], [0.9, 0.3], [-0.3, 0.3]])
+    >>> report = validate(path, world, car)
+    >>> report.ok, round(report.min_clearance, 6)
+    (True, 0.7)
+
     A planning result carries its world, robot, start and goal:
 
     >>> problem = mprrt.Problem(world, car_set([(45, 1.0)], 1.0), [1.0, 8.0, 0.0], [8.0, 8.0])
@@ -153,7 +168,8 @@ def validate(
             return ValidationReport(False, (f"the result has no path (status {status})",), -math.inf, False)
         # A free start heading leaves the path its own start heading: check the position only.
         start = problem.start[:2] if problem.start_heading_free else problem.start
-        return _check_path(subject.path, problem.world, problem.robot, problem.goal, start, atol)
+        model = (getattr(problem, "reverse_penalty", 1.0), getattr(problem, "gear_change_penalty", 0.0))
+        return _check_path(subject.path, problem.world, problem.robot, problem.goal, start, atol, model)
     if world is None:
         raise InvalidInputError("validate(path, world, robot) needs the world; none was given")
     if robot is None:
@@ -163,12 +179,19 @@ def validate(
     return _check_path(subject, world, robot, goal, start, atol)
 
 
-def _radius(robot: Any, problems: list[str]) -> float:
-    """The disc radius to keep clear by: a :class:`mprrt.Robot`'s, or ``robot`` as a number."""
+def _body(robot: Any, problems: list[str]) -> tuple[float, np.ndarray | None]:
+    """The disc radius to keep clear by (a :class:`mprrt.Robot`'s, or ``robot`` as a number), or
+    a polygon footprint's vertices (its vertices read again and checked, not trusted)."""
     if isinstance(robot, Robot):
-        if robot.shape != "disc":  # fail closed: no footprint is certified as if it were a disc
-            problems.append(f"the validator checks disc robots only, got a {robot.shape!r} robot")
-        return float(robot.reach)  # a disc's reach is its radius
+        if robot.shape == "polygon":
+            verts, problem = _read_vertices(robot.vertices, "robot footprint")
+            if problem:
+                problems.append(problem)
+                return 0.0, None
+            return 0.0, verts
+        if robot.shape != "disc":  # fail closed: an unknown shape is not certified as a disc
+            problems.append(f"the validator checks disc and polygon robots, got a {robot.shape!r} robot")
+        return float(robot.reach), None  # a disc's reach is its radius
     try:
         radius = float(robot)
     except (TypeError, ValueError):
@@ -176,7 +199,7 @@ def _radius(robot: Any, problems: list[str]) -> float:
     if not (math.isfinite(radius) and radius >= 0.0):
         problems.append(f"robot radius must be a finite number >= 0, got {robot!r}")
         radius = 0.0
-    return radius
+    return radius, None
 
 
 def _check_path(
@@ -186,10 +209,12 @@ def _check_path(
     goal: Goal | None,
     start: Sequence[float] | np.ndarray | None,
     atol: float,
+    cost_model: tuple[Any, Any] | None = None,
 ) -> ValidationReport:
-    """:func:`validate` of a path, once the world, robot, goal and start are known."""
+    """:func:`validate` of a path, once the world, robot, goal and start are known; with a
+    ``cost_model`` ``(reverse_penalty, gear_change_penalty)``, ``path.cost`` is checked too."""
     problems: list[str] = []
-    radius = _radius(robot, problems)
+    radius, footprint = _body(robot, problems)
     pset = getattr(path, "primitive_set", None)
     try:
         prims_src = list(pset) if pset is not None else []
@@ -239,7 +264,10 @@ def _check_path(
                 where = "given start position" if len(given) == 2 else "given start"
                 problems.append(f"path starts at {_fmt(nodes[0])}, not at the {where} {_fmt(given)}")
 
+    bins = _set_bins(pset, len(prims), problems)
     motions: list[_Motion] = []
+    tracks: list[tuple[str, np.ndarray, _Prim | None]] = []
+    chain: list[_Prim] = []
     unbuilt = False
     for k, raw in enumerate(indices):
         try:
@@ -252,9 +280,15 @@ def _check_path(
             continue
         prim = prims[i]
         label = f"segment {k} (primitive {i} {prim.name if prim else '?'!r})"
+        if prim is not None:
+            chain.append(prim)
         if prim is None or not np.all(np.isfinite(nodes[k : k + 2])):
             unbuilt = True
             continue
+        if bins is not None:
+            problem = _bin_problem(label, float(nodes[k, 2]), int(bins[1][i]), bins[0])
+            if problem:
+                problems.append(problem)
         end = _compose(nodes[k], prim.local_end())
         dpos, dyaw = _pose_error(nodes[k + 1], end)
         if dpos > atol or dyaw > atol:
@@ -264,11 +298,20 @@ def _check_path(
                 f"{dyaw:.3g} rad in heading)"
             )
         motions.append(_motion(label, nodes[k], prim))
+        tracks.append((label, nodes[k], prim))
     if not len(indices) and np.all(np.isfinite(nodes[0])):
         motions.append(_Motion("start", lines=[nodes[:1, :2].copy()]))
-    min_clear = _clearance_problems(motions, world, radius, problems)
+        tracks.append(("start", nodes[0], None))
+    if footprint is not None:
+        min_clear = _footprint_problems(tracks, world, footprint, problems)
+    else:
+        min_clear = _clearance_problems(motions, world, radius, problems)
+        if isinstance(robot, Robot) and robot.shape == "polygon":
+            min_clear = -math.inf  # the footprint was refused: nothing is certified
     if unbuilt:
         min_clear = -math.inf
+    if cost_model is not None and not unbuilt and len(chain) == len(indices):
+        _cost_problems(path, chain, cost_model, problems)
     reached = None
     if goal is not None:
         final = nodes[-1]
@@ -286,3 +329,52 @@ def _check_path(
             else:
                 reached = _goal_problems(final, position, tol, yaw, ytol, problems)
     return ValidationReport(not problems, tuple(problems), min_clear, reached)
+
+
+def _set_bins(pset: Any, n: int, problems: list[str]) -> tuple[np.ndarray, np.ndarray] | None:
+    """A heading-dependent set's bin headings (B,) and each primitive's bin (n,); None for a
+    fixed set (read through ``heading_dependent``, ``bin_headings`` and ``start_bins``)."""
+    if not getattr(pset, "heading_dependent", False):
+        return None
+    try:
+        headings = np.asarray(pset.bin_headings, dtype=np.float64).reshape(-1)
+        bins = np.asarray(pset.start_bins)
+    except (AttributeError, TypeError, ValueError) as exc:
+        problems.append(f"primitive set heading bins are malformed ({exc})")
+        return None
+    if not (len(headings) and np.all(np.isfinite(headings))) or bins.shape != (n,):
+        problems.append(
+            f"primitive set heading bins are malformed: {len(headings)} headings, start_bins of "
+            f"shape {bins.shape} for {n} primitives"
+        )
+        return None
+    if not np.issubdtype(bins.dtype, np.integer):
+        problems.append(f"primitive set start_bins must be integers, got dtype {bins.dtype}")
+        return None
+    return headings, bins
+
+
+def _cost_problems(path: Any, chain: list[_Prim], cost_model: tuple[Any, Any], problems: list[str]) -> None:
+    """Check ``path.cost`` against the chain's cost under ``cost_model``."""
+    try:
+        reverse, gear = float(cost_model[0]), float(cost_model[1])
+    except (TypeError, ValueError):
+        reverse = gear = math.nan
+    if not (math.isfinite(reverse) and reverse > 0 and math.isfinite(gear) and gear >= 0):
+        problems.append(
+            f"cost model must have reverse_penalty > 0 and gear_change_penalty >= 0, got {cost_model!r}"
+        )
+        return
+    if any(p.cost is None or not math.isfinite(p.cost) for p in chain):
+        return  # a primitive without a cost was reported already
+    expected = _path_cost(chain, reverse, gear)
+    try:
+        claimed = float(path.cost)
+    except (AttributeError, TypeError, ValueError):
+        problems.append("path cost is missing or not a number")
+        return
+    if not math.isclose(claimed, expected, rel_tol=1e-6, abs_tol=1e-9):
+        problems.append(
+            f"path cost is {claimed:.9g} but its primitives cost {expected:.9g} with reverse_penalty "
+            f"{reverse:g} and gear_change_penalty {gear:g}"
+        )

@@ -42,9 +42,13 @@ class ValidationReport:
     problems : tuple of str
         Human-readable findings; each names the segment (or field) and what failed.
     min_clearance : float
-        Certified lower bound of the distance from the robot centre's continuous motion to the
-        nearest obstacle or bound, over the whole path (negative outside the bounds or inside a
-        wall; ``-inf`` when some segment's motion could not be built).
+        For a disc robot: certified lower bound of the distance from the robot centre's
+        continuous motion to the nearest obstacle or bound, over the whole path (negative
+        outside the bounds or inside a wall; ``-inf`` when some segment's motion could not be
+        built). For a polygon robot: the least exact distance from the placed footprint to the
+        nearest obstacle or bound at the poses the footprint check evaluated (0 where it meets
+        a polygon or a cell), so at least the true least along the motions and close to it; the
+        certificate itself is in :mod:`mprrt.validate.footprint`.
     reached_goal : bool or None
         Whether the final pose lies in the goal region; ``None`` when no goal was checked.
     """
