@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 OUT ?= results/demo
 
-.PHONY: demo test lint success optimality bench bench-maps clean
+.PHONY: demo test lint success optimality bench bench-maps bench-footprint clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -50,6 +50,10 @@ bench: $(VENV)/.stamp-bench
 # The real-maps table of the README: the MovingAI maze and the ROS depot, grid against rectangles.
 bench-maps: $(VENV)/.stamp-run
 	$(BIN)/python benchmarks/maps.py
+
+# A 0.6 x 1.2 m rectangle against discs on maze_large: time and checks per iteration.
+bench-footprint: $(VENV)/.stamp-run
+	$(BIN)/python benchmarks/footprint.py --seeds 5
 
 clean:
 	rm -rf $(VENV) results .pytest_cache

@@ -50,6 +50,14 @@ def test_primitive_example_loads(tmp_path):
     assert pset.name == "my_car" and len(pset) == 6
 
 
+def test_lattice_primitive_example_loads(tmp_path):
+    example = next(b for b in blocks("yaml") if "headings:" in b)
+    (tmp_path / "lattice.yaml").write_text(example)
+    pset = mprrt.load_primitive_set(tmp_path / "lattice.yaml")
+    assert pset.n_bins == 4 and pset.resolution == 0.5 and pset.bin_of(3.1) == 2
+    assert [p.name for p in pset.primitives_at(-1.6)] == ["south"]
+
+
 COMMANDS = [
     line.split("#")[0].strip()
     for block in blocks("bash")
@@ -69,7 +77,8 @@ def command_outcomes(tmp_path_factory) -> list[tuple[int, str, bool | None]]:
     """
     folder = tmp_path_factory.mktemp("readme")
     # The commands that read real maps name them as a reader at the repository's root does.
-    shutil.copytree(ROOT / "tests" / "data" / "maps", folder / "tests" / "data" / "maps")
+    for data in ("maps", "primitives"):
+        shutil.copytree(ROOT / "tests" / "data" / data, folder / "tests" / "data" / data)
     outcomes = []
     with pytest.MonkeyPatch.context() as mp:
         mp.chdir(folder)

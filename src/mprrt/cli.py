@@ -24,7 +24,7 @@ EXIT_BROKEN_PIPE = 128 + 13  # as if killed by SIGPIPE (13), the shell's convent
 EXIT_INTERRUPTED = 128 + 2  # Ctrl-C, as if killed by SIGINT (2)
 
 # Options whose values may start with "-" (negative coordinates).
-_VECTOR_OPTIONS = ("--start", "--goal")
+_VECTOR_OPTIONS = ("--start", "--goal", "--footprint")
 
 
 class _ArgumentParser(argparse.ArgumentParser):
@@ -142,7 +142,26 @@ def _build_parser() -> _ArgumentParser:
     p.add_argument("--goal", help="X,Y or X,Y,YAW; default: the map's goal")
     p.add_argument("--goal-tolerance", type=float, default=0.5, help="goal radius (default 0.5)")
     p.add_argument("--heading-tolerance", type=float, help="goal heading tolerance in degrees (default 15)")
-    p.add_argument("--robot-radius", type=float, default=0.5, help="robot disc radius (default 0.5)")
+    p.add_argument("--robot-radius", type=float, help="robot disc radius (default 0.5)")
+    p.add_argument(
+        "--footprint",
+        help="a polygon robot instead of a disc: 'x1,y1;x2,y2;...' in metres (x forward, y left), or a "
+        "YAML/JSON file holding the vertices (nav2's footprint parameter style too)",
+    )
+    p.add_argument(
+        "--reverse-penalty", type=float, default=1.0, help="cost multiplier of reverse primitives (default 1)"
+    )
+    p.add_argument(
+        "--gear-change-penalty",
+        type=float,
+        default=0.0,
+        help="cost added at each change between forward and reverse (default 0)",
+    )
+    p.add_argument(
+        "--rescale-primitives",
+        action="store_true",
+        help="scale a lattice primitive file (nav2, SBPL) to the map's resolution instead of refusing it",
+    )
     _map_options(p)
     p.add_argument(
         "--scenario",
@@ -194,12 +213,15 @@ def _build_parser() -> _ArgumentParser:
     _map_options(an)
     _animation_options(an)
 
-    prims = sub.add_parser("primitives", help="list or draw primitive sets")
+    prims = sub.add_parser("primitives", help="list, generate or draw primitive sets")
     psub = prims.add_subparsers(dest="action", required=True, parser_class=_ArgumentParser)
     psub.add_parser("list", help="list the built-in sets")
-    show = psub.add_parser("show", help="draw a set to a PNG")
-    show.add_argument("spec", metavar="NAME|FILE")
+    show = psub.add_parser("show", help="draw a set to a PNG, one panel per start heading")
+    show.add_argument(
+        "spec", metavar="NAME|FILE", help="built-in set name or a .yaml, nav2 .json or SBPL .mprim file"
+    )
     show.add_argument("--out", required=True, help="output PNG")
+    _generate_options(psub)
 
     maps = sub.add_parser("maps", help="list, export, draw or convert maps")
     msub = maps.add_subparsers(dest="action", required=True, parser_class=_ArgumentParser)
@@ -245,6 +267,42 @@ def _build_parser() -> _ArgumentParser:
     )
     _map_options(val)
     return parser
+
+
+def _generate_options(psub) -> None:
+    from .primitives.lattice_generator import MAX_HEADINGS, MODELS
+
+    gen = psub.add_parser(
+        "generate", help="generate lattice primitives for a robot (every motion ends on a cell)"
+    )
+    gen.add_argument(
+        "--model",
+        required=True,
+        choices=list(MODELS),
+        help="ackermann: forward straights and arcs; diff: also turns in place; omni: also slides",
+    )
+    gen.add_argument("--turning-radius", required=True, type=float, help="smallest arc radius, map units")
+    gen.add_argument("--resolution", required=True, type=float, help="lattice cell size (the costmap's)")
+    gen.add_argument(
+        "--headings",
+        type=int,
+        default=16,
+        help=f"number of start headings, a multiple of 4 up to {MAX_HEADINGS} (default 16)",
+    )
+    gen.add_argument("--reverse", action="store_true", help="also drive every moving primitive in reverse")
+    gen.add_argument(
+        "--in-place",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="turns in place to the neighbouring headings (default: diff and omni yes, ackermann no)",
+    )
+    gen.add_argument(
+        "--straight-length", type=float, help="least length of a straight (default: radius * 2 pi / headings)"
+    )
+    gen.add_argument("--name", help="the set's name (default from the model and its numbers)")
+    gen.add_argument(
+        "--out", required=True, help="output file: .json (nav2), .mprim (SBPL) or .yaml (mprrt's own)"
+    )
 
 
 def _animation_options(parser: argparse.ArgumentParser) -> None:
@@ -363,7 +421,7 @@ def _join_vector_values(argv: list[str]) -> list[str]:
 
 
 def _plan(args: argparse.Namespace) -> int:
-    from . import Goal, Problem, Robot, plan, resolve_primitive_set, warmup
+    from . import Goal, Problem, plan, resolve_primitive_set, warmup
     from .pathfile import path_document, write_path_file
     from .planning import ANYTIME_PLANNERS, make_planner
 
@@ -383,7 +441,9 @@ def _plan(args: argparse.Namespace) -> int:
         raise InvalidInputError(f"map {args.map!r} has no default goal: give --goal X,Y[,YAW]")
     heading_tol = None if args.heading_tolerance is None else math.radians(args.heading_tolerance)
     goal = Goal.from_array(goal_xy, tolerance=args.goal_tolerance, yaw_tolerance=heading_tol)
-    problem = Problem(world, pset, start, goal, robot=Robot.disc(args.robot_radius))
+    pset = _lattice_on_map(pset, world, args)
+    problem = Problem(world, pset, start, goal, robot=_robot(args), reverse_penalty=args.reverse_penalty,
+                      gear_change_penalty=args.gear_change_penalty)  # fmt: skip
     options = {name: getattr(args, name) for name in args.planner_options if getattr(args, name) is not None}
     make_planner(args.planner, **options)  # a bad option fails here, before anything runs
     if args.plot_cost and args.planner not in ANYTIME_PLANNERS:
@@ -460,6 +520,39 @@ def _plan(args: argparse.Namespace) -> int:
     return EXIT_FOUND if result.found else EXIT_NOT_FOUND
 
 
+def _robot(args: argparse.Namespace):
+    """The disc of ``--robot-radius`` (0.5 by default) or the polygon of ``--footprint``; a
+    footprint warning (its reference point outside it) is one line on stderr."""
+    import warnings
+
+    from .footprint import footprint_robot
+    from .robot import DEFAULT_ROBOT_RADIUS, Robot
+
+    if args.footprint is None:
+        return Robot.disc(DEFAULT_ROBOT_RADIUS if args.robot_radius is None else args.robot_radius)
+    if args.robot_radius is not None:
+        raise InvalidInputError("give --robot-radius (a disc) or --footprint (a polygon), not both")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        robot = footprint_robot(args.footprint)
+    for w in caught:
+        print(f"warning: {w.message}", file=sys.stderr)
+    return robot
+
+
+def _lattice_on_map(pset, world, args: argparse.Namespace):
+    """A lattice set (one with a resolution) checked against an occupancy grid's resolution, as
+    its own planner would: refused when they differ, or rescaled with --rescale-primitives."""
+    from .primitives import check_resolution, rescaled
+
+    if pset.resolution is None or world.grid is None:
+        return pset
+    if args.rescale_primitives:
+        return rescaled(pset, world.grid.resolution)
+    check_resolution(pset, world.grid.resolution, source=str(args.primitives))
+    return pset
+
+
 def _primitives(args: argparse.Namespace) -> int:
     from .primitives import BUILTIN_SETS, resolve_primitive_set
 
@@ -467,11 +560,55 @@ def _primitives(args: argparse.Namespace) -> int:
         for name, (description, factory) in BUILTIN_SETS.items():
             print(f"{name:8s} {len(factory()):2d} primitives  {description}")
         return 0
+    if args.action == "generate":
+        return _generate(args)
     pset = resolve_primitive_set(args.spec)
-    from .viz import plot_primitive_set
+    from .viz.primitives_figure import plot_primitives_by_heading
 
-    written = plot_primitive_set(pset, args.out)
-    print(f"{pset.name}: {len(pset)} primitives ({', '.join(pset.names)}) -> {written}")
+    written = plot_primitives_by_heading(pset, args.out)
+    print(f"{pset.name}: {len(pset)} primitives, {_per_heading(pset)} -> {written}")
+    return 0
+
+
+def _per_heading(pset) -> str:
+    """How many primitives each start heading has, in a few words."""
+    if not pset.heading_dependent:
+        return "a fixed set (all at every heading)"
+    sizes = (pset.bin_starts[1:] - pset.bin_starts[:-1]).tolist()
+    if len(set(sizes)) == 1:
+        return f"{pset.n_bins} headings, {sizes[0]} each"
+    return f"{pset.n_bins} headings, per heading {' '.join(str(n) for n in sizes)}"
+
+
+_PRIMITIVE_SUFFIXES = {".json": "nav2 JSON", ".mprim": "SBPL .mprim", ".yaml": "YAML", ".yml": "YAML"}
+
+
+def _generate(args: argparse.Namespace) -> int:
+    from ._atomic import check_writable
+    from .primitives import generate_lattice, save_primitive_set, turning_radii
+
+    fmt = _PRIMITIVE_SUFFIXES.get(FilePath(args.out).suffix.lower())
+    if fmt is None:
+        raise InvalidInputError(
+            f"--out {args.out!r}: cannot tell the format from the suffix: end the file in .json (nav2), "
+            ".mprim (SBPL) or .yaml (mprrt's own)"
+        )
+    check_writable(args.out)  # before the work: a bad output fails at once
+    pset = generate_lattice(
+        args.model,
+        args.turning_radius,
+        args.resolution,
+        args.headings,
+        reverse=args.reverse,
+        in_place=args.in_place,
+        name=args.name,
+        straight_length=args.straight_length,
+    )
+    save_primitive_set(pset, args.out)
+    radii = turning_radii(pset)
+    arcs = radii[(radii > 0) & (radii < float("inf"))]
+    tightest = f"min radius {float(arcs.min()):.4g}" if len(arcs) else "no arcs"
+    print(f"{pset.name}: {len(pset)} primitives, {_per_heading(pset)}, {tightest} ({fmt}) -> {args.out}")
     return 0
 
 
@@ -564,9 +701,15 @@ def _animate(args: argparse.Namespace) -> int:
     except (KeyError, TypeError) as exc:
         raise InvalidInputError(f"{args.path_file}: malformed field 'goal' ({exc})") from None
     # Checked as a Problem checks its own: a disc of 1e300 from a file would hang the drawing.
-    if "robot_radius" not in doc:  # no default: a wrong robot would be drawn without a word
+    if "robot" in doc:
+        from .robot import Robot
+
+        radius = Robot.from_dict(doc["robot"], f"{args.path_file}: field 'robot'")
+        size_on_map(radius.reach, f"{args.path_file}: field 'robot' (its reach)", world)
+    elif "robot_radius" not in doc:  # no default: a wrong robot would be drawn without a word
         raise InvalidInputError(f"{args.path_file}: no 'robot_radius' field: the robot's size is needed")
-    radius = size_on_map(doc["robot_radius"], f"{args.path_file}: field 'robot_radius'", world)
+    else:
+        radius = size_on_map(doc["robot_radius"], f"{args.path_file}: field 'robot_radius'", world)
     size_on_map(goal.tolerance, f"{args.path_file}: field 'goal.tolerance'", world)
     written = animate_path(path, args.out, world=world, robot=radius, goal=goal, **_animation_kwargs(args))
     print(f"animated {len(path)} primitives -> {written}")
