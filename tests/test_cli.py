@@ -302,10 +302,10 @@ def test_animate_a_planned_path(tmp_path, capsys, maze_small):
     assert code == 2 and ".avi" in err and not (tmp_path / "r.avi").exists()
     # No robot size in the file: refused, never drawn with an assumed radius.
     doc = json.loads((tmp_path / "path.json").read_text())
-    del doc["robot_radius"]
+    del doc["robot_radius"], doc["robot"]
     (tmp_path / "no_robot.json").write_text(json.dumps(doc))
     code, _, err = run(capsys, "animate", str(tmp_path / "no_robot.json"), "--out", str(tmp_path / "n.gif"))
-    assert code == 2 and "no 'robot_radius' field" in err and len(err.strip().splitlines()) == 1
+    assert code == 2 and "no 'robot' or 'robot_radius' field" in err and len(err.strip().splitlines()) == 1
     assert not (tmp_path / "n.gif").exists()
 
 
@@ -412,7 +412,7 @@ def test_plan_help_lists_every_planner_option_with_its_defaults(capsys, monkeypa
     goal_bias = next(line for line in lines if line.startswith("--goal-bias"))
     assert goal_bias.endswith("(rrt 0.1; sst, ao-rrt 0.05)")
     assert any(line.startswith("--no-repeat, --no-no-repeat") for line in lines)
-    assert any(line.startswith("--cell-size") and line.endswith("(lattice; default 0.2)") for line in lines)
+    assert any(line.startswith("--cell-size") and line.endswith("(lattice; default 0.0)") for line in lines)
 
 
 def test_readme_lists_every_planner_flag():

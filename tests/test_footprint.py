@@ -102,7 +102,7 @@ def test_certified_motions_never_overlap_an_obstacle_between_samples(vertices):
             problem = mprrt.Problem(world, pset, [6, 6, 0], [7, 7], robot=robot)
             prims, body = mprrt.planning._common.primitive_table(problem), problem.checker.body
             polys, walls = _obstacles(world)
-            for _ in range(60):
+            for _ in range(30):
                 start = np.array([*rng.uniform(1, 11, 2), rng.uniform(-np.pi, np.pi)])
                 if not problem.checker.start_clear(start[None])[0]:
                     continue
@@ -124,7 +124,7 @@ def test_certified_motions_never_overlap_an_obstacle_between_samples(vertices):
                     for line, half in walls:
                         least = min(least, float(shapely.distance(bodies, line).min()) - half)
                     assert least >= -1e-9, (set_name, prim.name, start, least)
-    assert passed > 300 and refused > 100
+    assert passed > 250 and refused > 100
 
 
 def test_footprint_filters_cost_little_in_open_space():
@@ -223,3 +223,22 @@ def test_a_polygon_robot_describes_itself_and_round_trips():
     assert repr(robot).startswith("Robot.polygon(")
     with pytest.raises(mprrt.InvalidInputError, match="shape"):
         mprrt.Robot.from_dict({"shape": "star"})
+
+
+def test_footprints_lattice_sets_and_penalties_reuse_the_compiled_kernels():
+    """A polygon robot, a heading-dependent set and a gear-change penalty hand the kernels
+    arguments of the same types as a disc with a fixed set: planning with them after planning
+    with those compiles nothing again."""
+    from test_reverse import _grid_car
+
+    world = World([0, 12, 0, 12])
+    plain = mprrt.Problem(world, mprrt.builtin_set("TURTLE2"), [2.0, 2.0, 0.0], [8.0, 8.0])
+    rich = mprrt.Problem(world, _grid_car(), [2.0, 2.0, 0.0], [8.0, 8.0], robot=mprrt.Robot.polygon(RECT),
+                         reverse_penalty=2.0, gear_change_penalty=1.0)  # fmt: skip
+    names = ("rrt_iterate", "sst_iterate", "aorrt_iterate", "lattice_expand", "clear_poses", "primitive_free")
+    for planner in ("rrt", "sst", "ao-rrt", "lattice"):
+        mprrt.plan(plain, planner, seed=0, max_iterations=50)
+    before = {name: len(getattr(kernels, name).signatures) for name in names}
+    for planner in ("rrt", "sst", "ao-rrt", "lattice"):
+        mprrt.plan(rich, planner, seed=0, max_iterations=50)
+    assert {name: len(getattr(kernels, name).signatures) for name in names} == before

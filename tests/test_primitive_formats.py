@@ -467,6 +467,7 @@ NAV2_BAD = [
     (_set(["primitives", 2, "poses", 2], [0.15, 0.0, 0.1]), r"primitives\[2\] .*the last pose's yaw 0.1 is not heading_angles\[0\] = 0"),
     (_set(["primitives", 2, "poses", 1, 0], 1e308), r"primitives\[2\] \(trajectory_id 2\): poses\[1\] x must be at least -1e\+09 and at most 1e\+09, got 1e\+308"),
     (_set(["primitives", 2, "poses"], []), r"primitives\[2\] \(trajectory_id 2\): field 'poses' is empty"),
+    (_set(["primitives", 2, "poses", 1], [-0.02, 0.0, 0.0]), r"primitives\[2\] \(trajectory_id 2\): its poses drive forwards \(pose 0\) and backwards \(pose 1\)"),
     (_set(["primitives", 2, "poses"], [[0.0, 0.0, 0.0]]), r"primitives\[2\] \(trajectory_id 2\): field 'poses' never leaves the start pose"),
     (_set(["primitives", 2, "poses", 0], [0.05, 0.0]), r"primitives\[2\] \(trajectory_id 2\): poses\[0\] must be \[x, y, yaw\]"),
     (_set(["primitives", 2, "poses", 0], [0.05, True, 0.0]), r"poses\[0\] y must be a number, got True"),
@@ -556,6 +557,7 @@ SBPL_BAD = [
     (lambda t: t.replace("0.0000 0.0000 0.0000\n0.0028", "0.0100 0.0000 0.0000\n0.0028", 1), r"line 4: primitive 1 of 112 .*: the first intermediate pose \(0.01, 0, 0\) is not the start pose \(0, 0, 0\) of startangle_c 0"),
     (lambda t: t.replace("0.0000 0.0000 0.3927\n0.0056", "0.0000 0.0000 0.7854\n0.0056", 1), r"line 109: .*: the first intermediate pose \(0, 0, 0.7854\) is not the start pose \(0, 0, 0.392699\) of startangle_c 1"),
     (lambda t: t + "junk\n", r"line 1684: 'junk' after the last of the 112 primitives"),
+    (lambda t: t.replace("0.1111 0.0000 0.0000", "0.0300 0.0000 0.0000", 1), r"line 19: primitive 2 of 112 \(primID 1, startangle_c 0\): its poses drive forwards \(pose 0\) and backwards \(pose 4\)"),
     (lambda t: "", r"the file ends where 'resolution_m:' was expected"),
     (lambda t: t.replace("numberofangles: 16", "min_turning_radius_m: 1.0\nnumberofangles: 16"), r"line 4: expected 'angle:0', got 'totalnumberofprimitives:'"),
 ]  # fmt: skip

@@ -701,15 +701,23 @@ def _animate(args: argparse.Namespace) -> int:
     except (KeyError, TypeError) as exc:
         raise InvalidInputError(f"{args.path_file}: malformed field 'goal' ({exc})") from None
     # Checked as a Problem checks its own: a disc of 1e300 from a file would hang the drawing.
+    if "robot" not in doc and "robot_radius" not in doc:  # no default: a wrong robot, drawn silently
+        raise InvalidInputError(
+            f"{args.path_file}: no 'robot' or 'robot_radius' field: the robot's size is needed"
+        )
+    if "robot_radius" in doc:
+        radius = size_on_map(doc["robot_radius"], f"{args.path_file}: field 'robot_radius'", world)
     if "robot" in doc:
         from .robot import Robot
 
-        radius = Robot.from_dict(doc["robot"], f"{args.path_file}: field 'robot'")
-        size_on_map(radius.reach, f"{args.path_file}: field 'robot' (its reach)", world)
-    elif "robot_radius" not in doc:  # no default: a wrong robot would be drawn without a word
-        raise InvalidInputError(f"{args.path_file}: no 'robot_radius' field: the robot's size is needed")
-    else:
-        radius = size_on_map(doc["robot_radius"], f"{args.path_file}: field 'robot_radius'", world)
+        robot = Robot.from_dict(doc["robot"], f"{args.path_file}: field 'robot'")
+        size_on_map(robot.reach, f"{args.path_file}: field 'robot' (its reach)", world)
+        if "robot_radius" in doc and abs(robot.reach - radius) > 1e-9 * max(1.0, radius):
+            raise InvalidInputError(
+                f"{args.path_file}: field 'robot_radius' {radius:g} is not the reach of field 'robot' "
+                f"({robot.reach:g}): which robot is it?"
+            )
+        radius = robot
     size_on_map(goal.tolerance, f"{args.path_file}: field 'goal.tolerance'", world)
     written = animate_path(path, args.out, world=world, robot=radius, goal=goal, **_animation_kwargs(args))
     print(f"animated {len(path)} primitives -> {written}")

@@ -125,18 +125,36 @@ def drop_leading_origin(local: np.ndarray) -> np.ndarray:
     return local[first:]
 
 
-def motion_direction(local: np.ndarray) -> int:
+def motion_direction(local: np.ndarray, where: str = "primitive") -> int:
     """``-1`` if the motion through the local poses (N, 3) goes backwards, else ``+1``.
 
     Each step from the previous pose (the origin first) is projected on the heading midway
     through it: the sum is the progress along the robot's own axis. A reversing primitive makes
     negative progress; a forward one, a sideways slide and an in-place turn do not.
+
+    Raises
+    ------
+    PrimitiveError
+        For poses that drive forwards and then backwards (or the other way) within the one
+        primitive: a cusp has no single direction, so no reverse penalty or gear change could
+        be charged for it; ``where`` names the primitive.
     """
     full = np.vstack([np.zeros((1, 3)), local])
     step = np.diff(full, axis=0)
     mid = full[:-1, 2] + wrap_angle(step[:, 2]) / 2.0
-    progress = float(np.sum(step[:, 0] * np.cos(mid) + step[:, 1] * np.sin(mid)))
-    total = float(np.sum(np.hypot(step[:, 0], step[:, 1])))
+    along = step[:, 0] * np.cos(mid) + step[:, 1] * np.sin(mid)
+    dist = np.hypot(step[:, 0], step[:, 1])
+    # A step counts as driving when most of it lies along the heading (a file's rounding makes
+    # tiny sideways jitter, and slides move across the heading).
+    ahead, back = along > 0.5 * dist + 1e-12, along < -0.5 * dist - 1e-12
+    if ahead.any() and back.any():
+        i, j = int(np.argmax(ahead)), int(np.argmax(back))
+        raise PrimitiveError(
+            f"{where}: its poses drive forwards (pose {i}) and backwards (pose {j}): one primitive "
+            f"must keep one direction; split it at the cusp"
+        )
+    progress = float(np.sum(along))
+    total = float(np.sum(dist))
     return -1 if progress < -1e-9 * max(total, 1.0) else 1
 
 
@@ -162,10 +180,9 @@ def sampled_primitive(
 ) -> MotionPrimitive:
     """:meth:`MotionPrimitive.sampled` of the local poses, its direction from the motion; an
     error names ``where`` (the file and the primitive)."""
+    direction = motion_direction(local, where)
     try:
-        return MotionPrimitive.sampled(
-            name, local, cost=cost, direction=motion_direction(local), spacing=spacing
-        )
+        return MotionPrimitive.sampled(name, local, cost=cost, direction=direction, spacing=spacing)
     except PrimitiveError as exc:
         raise PrimitiveError(f"{where}: {exc}") from None
 
