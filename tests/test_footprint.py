@@ -13,6 +13,7 @@ import shapely
 import mprrt
 from helpers import plan_and_validate, random_world
 from mprrt._core import kernels
+from mprrt.planning.validity import boundary_pieces
 from mprrt.robot import FootprintWarning
 from mprrt.se2 import compose, wrap_angle
 from mprrt.world import World
@@ -212,14 +213,21 @@ def test_a_polygon_robot_describes_itself_and_round_trips():
     assert mprrt.Robot.from_dict(robot.to_dict()) == robot and hash(robot) == hash(
         mprrt.Robot.polygon(L_SHAPE)
     )
-    pts = robot.boundary_points(0.05)
-    assert np.allclose(pts[: len(L_SHAPE)], robot.vertex_array)
+    centres, starts, pts = boundary_pieces(robot.vertex_array, 0.3, 0.05)
     ring = shapely.LinearRing(robot.vertex_array)
     assert shapely.distance(shapely.points(pts), ring).max() < 1e-12  # all on the boundary
-    # Every boundary point within h / 2 of a checked one.
-    fine = shapely.get_coordinates(shapely.line_interpolate_point(ring, np.linspace(0, ring.length, 2000)))
-    gaps = np.hypot(*(fine[:, None, :] - pts[None]).transpose(2, 0, 1)).min(axis=1)
-    assert gaps.max() <= 0.025 + 1e-9
+    assert shapely.distance(shapely.points(centres), ring).max() < 1e-12
+    # Every boundary point lies within h / 2 of a point of its piece, and H / 2 of its midpoint.
+    for g, centre in enumerate(centres):
+        piece = pts[starts[g] : starts[g + 1]]
+        a, b = piece[0], piece[-1]
+        assert np.hypot(*(b - a)) <= 0.3 + 1e-12
+        fine = a + np.linspace(0, 1, 200)[:, None] * (b - a)
+        gaps = np.hypot(*(fine[:, None, :] - piece[None]).transpose(2, 0, 1)).min(axis=1)
+        assert gaps.max() <= 0.025 + 1e-12
+        assert np.hypot(*(fine - centre).T).max() <= 0.15 + 1e-12
+    assert np.isclose(sum(np.hypot(*(pts[starts[g + 1] - 1] - pts[starts[g]])) for g in range(len(centres))),
+                      ring.length)  # fmt: skip
     assert repr(robot).startswith("Robot.polygon(")
     with pytest.raises(mprrt.InvalidInputError, match="shape"):
         mprrt.Robot.from_dict({"shape": "star"})

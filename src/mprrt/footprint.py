@@ -14,7 +14,7 @@ from ._yamlfile import input_path, parse_yaml, read_yaml, short_repr
 from .errors import InvalidInputError
 from .robot import Robot
 
-__all__ = ["parse_footprint", "read_footprint"]
+__all__ = ["footprint_robot", "parse_footprint", "read_footprint"]
 
 
 def parse_footprint(text: str) -> Robot:
@@ -72,7 +72,7 @@ def read_footprint(path: str | os.PathLike) -> Robot:
 
 
 def footprint_robot(spec: str) -> Robot:
-    """``spec`` as a footprint file when such a file exists, else as inline vertices."""
-    if os.path.isfile(spec) or not any(c.isdigit() for c in spec):
-        return read_footprint(spec)
-    return parse_footprint(spec)
+    """``spec`` as inline vertices when it has commas (and names no file), else as a file."""
+    if "," in spec and not os.path.isfile(spec):
+        return parse_footprint(spec)
+    return read_footprint(spec)

@@ -2,8 +2,8 @@
 
 A robot is a disc around its reference point (the pose's ``x, y``), or a polygon footprint in
 the robot's frame (x forward, y left), convex or not. Everything else asks the robot for what
-it needs (its reach, its inscribed radius, its outline for drawing, its boundary points for
-the collision check, its path-file fields) rather than assuming a shape.
+it needs (its reach, its inscribed radius, its outline for drawing and checking, its path-file
+fields) rather than assuming a shape.
 """
 
 from __future__ import annotations
@@ -38,8 +38,8 @@ class Robot:
     """A robot's body, relative to its reference point.
 
     Build one with :meth:`disc` or :meth:`polygon`. Attributes other code may rely on whatever
-    the shape: :attr:`reach`, :attr:`inscribed_radius`, :meth:`outline`, :meth:`boundary_points`
-    and :meth:`to_dict`. Robots are equal (and hash alike) when their shape and size are, so
+    the shape: :attr:`reach`, :attr:`inscribed_radius`, :meth:`outline`, :meth:`contains` and
+    :meth:`to_dict`. Robots are equal (and hash alike) when their shape and size are, so
     caches can be keyed by them.
 
     Attributes
@@ -156,22 +156,6 @@ class Robot:
             return _place(self.vertex_array, x, y, yaw)
         angles = yaw + np.linspace(0.0, 2.0 * math.pi, points, endpoint=False)
         return np.column_stack([x + self.radius * np.cos(angles), y + self.radius * np.sin(angles)])
-
-    def boundary_points(self, spacing: float) -> np.ndarray:
-        """Points along a polygon's boundary in the robot's frame, shape (K, 2): every vertex,
-        and between them points at most ``spacing`` apart, so that every boundary point lies
-        within ``spacing / 2`` of one of them. Vertices come first (a corner is where a body
-        usually meets an obstacle). Empty, shape (0, 2), for a disc."""
-        if self.shape == "disc":
-            return np.zeros((0, 2))
-        spacing = positive_float(spacing, "footprint spacing")
-        verts = self.vertex_array
-        extra = []
-        for a, b in zip(verts, np.roll(verts, -1, axis=0), strict=True):
-            n = max(1, math.ceil(float(np.hypot(*(b - a))) / spacing - 1e-9))
-            t = np.arange(1, n)[:, None] / n
-            extra.append(a + t * (b - a))
-        return np.vstack([verts, *extra])
 
     def contains(self, points: np.ndarray) -> np.ndarray:
         """True for each of ``points`` (M, 2), in the robot's frame, inside the body or on its
