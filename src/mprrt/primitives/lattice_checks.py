@@ -198,6 +198,16 @@ def file_number(text: str) -> float | None:
 _DECIMAL = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?")
 
 
+def lattice_set(
+    prims: list, name: str, headings, bins: list[int], resolution: float, src: str
+) -> PrimitiveSet:
+    """The set a lattice file describes; any problem the set finds is one line naming ``src``."""
+    try:
+        return PrimitiveSet(prims, name, headings=headings, start_bins=bins, resolution=resolution)
+    except PrimitiveError as exc:
+        raise PrimitiveError(f"{src}: {exc}") from None
+
+
 def check_pose_numbers(x: float, y: float, yaw: float, what: str) -> None:
     """Refuse a pose with a non-finite or absurd number (``what`` names it)."""
     for label, value, limit in (("x", x, MAX_COORDINATE), ("y", y, MAX_COORDINATE), ("yaw", yaw, MAX_TURN)):

@@ -59,6 +59,7 @@ from .lattice_checks import (
     drop_leading_origin,
     heading_gap,
     lattice_end,
+    lattice_set,
     off_grid,
     read_lattice_text,
     require_lattice,
@@ -200,10 +201,7 @@ def load_nav2_lattice(
             f"{src}: no primitive starts at heading {missing[0]} "
             f"({math.degrees(headings[missing[0]]):.6g} deg): every heading needs at least one"
         )
-    try:
-        return PrimitiveSet(prims, p.stem, headings=headings, start_bins=bins, resolution=res)
-    except PrimitiveError as exc:
-        raise PrimitiveError(f"{src}: {exc}") from None
+    return lattice_set(prims, p.stem, headings, bins, res, src)
 
 
 def _primitive(

@@ -73,6 +73,7 @@ from .lattice_checks import (
     drop_leading_origin,
     file_number,
     lattice_end,
+    lattice_set,
     read_lattice_text,
     require_lattice,
     sampled_primitive,
@@ -256,10 +257,7 @@ def load_sbpl_mprim(
             f"{counts[0]}: SBPL needs the same number at every start angle "
             f"(totalnumberofprimitives = numberofangles x primitives per angle)"
         )
-    try:
-        return PrimitiveSet(prims, p.stem, headings=headings, start_bins=bins, resolution=res)
-    except PrimitiveError as exc:
-        raise PrimitiveError(f"{src}: {exc}") from None
+    return lattice_set(prims, p.stem, headings, bins, res, src)
 
 
 def _primitive(
