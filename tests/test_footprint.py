@@ -250,3 +250,24 @@ def test_footprints_lattice_sets_and_penalties_reuse_the_compiled_kernels():
     for planner in ("rrt", "sst", "ao-rrt", "lattice"):
         mprrt.plan(rich, planner, seed=0, max_iterations=50)
     assert {name: len(getattr(kernels, name).signatures) for name in names} == before
+
+
+@pytest.mark.parametrize(
+    "vertices, count",
+    [(RECT, 2), (L_SHAPE, 1), (OFFSET, 2), ([[-2.0, -0.25], [2.0, -0.25], [2.0, 0.25], [-2.0, 0.25]], 4)],
+)
+def test_covering_discs_cover_the_footprint(vertices, count):
+    from mprrt.planning.validity import covering_discs
+
+    verts = np.array(vertices, dtype=float)
+    centres, radius = covering_discs(verts)
+    assert len(centres) == count
+    if count == 2 and vertices is RECT:
+        assert radius == pytest.approx(math.hypot(0.3, 0.3))  # against a circumscribed 0.67
+    poly = shapely.Polygon(verts)
+    rng = np.random.default_rng(0)
+    lo, hi = verts.min(axis=0), verts.max(axis=0)
+    pts = rng.uniform(lo, hi, (4000, 2))
+    pts = np.vstack([pts[shapely.contains_xy(poly, pts[:, 0], pts[:, 1])], verts])
+    nearest = np.hypot(*(pts[:, None, :] - centres[None]).transpose(2, 0, 1)).min(axis=1)
+    assert nearest.max() <= radius + 1e-12

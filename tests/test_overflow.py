@@ -213,7 +213,7 @@ def test_polygon_and_reach_kernels_fail_closed(compiled):
     prims = primitive_table(Problem(world, builtin_set("CAR1"), [5, 5, 0], [6, 6]))
     free = k(kernels.primitive_free)
     none = np.zeros((0, 2))
-    body = Body(grid, grid, grid, grid, none, np.zeros(1, dtype=np.int64), none, False)
+    body = Body(grid, grid, grid, none, grid, grid, none, np.zeros(1, dtype=np.int64), none, False)
     assert free(5.0, 5.0, 0.0, 0, prims, body)
     assert not free(5.0, 5.0, math.nan, 0, prims, body)
 

@@ -269,7 +269,10 @@ def pose_clear(x, y, th, body):
     its points clears ``(L + h) / 2`` (``body.edge``); both margins are widened a little, so the
     inequalities are strict. Filters first: the reference point clear by ``R + L / 2 + h / 2``
     (``body.outer``) clears every boundary point at once; one nearer than the inscribed radius
-    to an obstacle (``body.inner``) has the obstacle inside the body.
+    to an obstacle (``body.inner``) has the obstacle inside the body; and discs of radius at
+    most ``r`` that together cover the body (a long body needs several, each much smaller than
+    its circumscribed disc), each centre clear by ``r + L / 2`` (``body.cover``), clear every
+    body point by more than ``L / 2`` too.
 
     Why that certifies the motion (the proof the validator re-checks independently): let
     ``p(t)`` be any boundary point of the body during the motion between samples ``k`` and
@@ -283,14 +286,35 @@ def pose_clear(x, y, th, body):
     """
     if point_clear(x, y, body.outer):
         return True
+    if body.centres.shape[0] == 0:
+        return False  # a disc: the outer test is the whole test
+    return footprint_clear(x, y, th, body)
+
+
+@njit(cache=True)
+def footprint_clear(x, y, th, body):
+    """The footprint part of :func:`pose_clear`, once the circumscribed disc could not decide.
+
+    Not inlined, unlike the tests around it: it holds three more copies of :func:`point_clear`,
+    which inlined into every planner kernel would multiply their compile time, and it runs
+    only near obstacles, where one call more costs nothing next to the tests it makes.
+    """
     centres = body.centres
     n = centres.shape[0]
-    if n == 0:
-        return False  # a disc: the outer test is the whole test
     if body.use_inner and not point_clear(x, y, body.inner):
         return False
     c = math.cos(th)
     s = math.sin(th)
+    discs = body.discs
+    covered = discs.shape[0] > 0  # no covering discs: they prove nothing
+    for d in range(discs.shape[0]):
+        lx = discs[d, 0]
+        ly = discs[d, 1]
+        if not point_clear(x + c * lx - s * ly, y + s * lx + c * ly, body.cover):
+            covered = False
+            break
+    if covered:
+        return True
     coarse = body.coarse
     edge = body.edge
     points = body.points

@@ -85,14 +85,17 @@ class Body(NamedTuple):
     ``outer`` answers for the circumscribed disc (the reference point clear by the body's reach
     plus the motion margin: every body point is then clear); a disc robot needs nothing else.
     A polygon adds ``inner`` (the reference point clear by the inscribed radius, else an
-    obstacle is inside the body; used when ``use_inner``) and its boundary, cut into pieces:
-    piece ``g`` has its midpoint ``centres[g]``, tested against ``coarse``, and its points
-    ``points[starts[g]:starts[g + 1]]``, tested against ``edge`` when the midpoint fails; all
-    in the robot's frame, (G, 2), (G + 1,) int64 and (K, 2). A disc has no pieces (shapes
-    (0, 2), (1,), (0, 2)) and shares ``outer`` everywhere."""
+    obstacle is inside the body; used when ``use_inner``), a few discs that cover the body
+    (their centres ``discs`` (D, 2), tested against ``cover``) and its boundary, cut into
+    pieces: piece ``g`` has its midpoint ``centres[g]``, tested against ``coarse``, and its
+    points ``points[starts[g]:starts[g + 1]]``, tested against ``edge`` when the midpoint
+    fails; all in the robot's frame, (G, 2), (G + 1,) int64 and (K, 2). A disc has no pieces
+    (shapes (0, 2), (1,), (0, 2)), no covering discs, and shares ``outer`` everywhere."""
 
     outer: CollisionGrid
     inner: CollisionGrid
+    cover: CollisionGrid
+    discs: np.ndarray
     coarse: CollisionGrid
     edge: CollisionGrid
     centres: np.ndarray

@@ -118,24 +118,31 @@ class ValidityChecker:
     @property
     def body(self):
         """The body as the kernels take it (:class:`mprrt._core.structs.Body`): the collision
-        indexes at :attr:`margin`, at the inscribed radius and at :attr:`edge_margin`, and the
-        footprint's boundary points (none for a disc)."""
+        indexes at :attr:`margin`, at the inscribed radius, for the covering discs, at
+        :attr:`piece_margin` and at :attr:`edge_margin`, and the footprint's covering discs and
+        boundary pieces (none for a disc)."""
         if self._body is None:
             from .._core.structs import Body
 
             outer = self.index.struct
+            none = np.zeros((0, 2))
             if self.robot.shape != "polygon":
-                none = np.zeros((0, 2))
-                self._body = Body(outer, outer, outer, outer, none, np.zeros(1, dtype=np.int64), none, False)
+                self._body = Body(outer, outer, outer, none, outer, outer, none, np.zeros(1, dtype=np.int64),
+                                  none, False)  # fmt: skip
             else:
+                verts = self.robot.vertex_array
                 inscribed = self.robot.inscribed_radius
                 inner = self.world.collision_index(inscribed).struct if inscribed > 0 else outer
+                discs, radius = covering_discs(verts)
+                if len(discs) > 1:  # one disc would test what the circumscribed one does, or worse
+                    cover = self.world.collision_index(_strict(0.5 * self.motion + radius)).struct
+                else:
+                    discs, cover = none, outer
                 coarse = self.world.collision_index(self.piece_margin).struct
                 edge = self.world.collision_index(self.edge_margin).struct
-                centres, starts, points = boundary_pieces(
-                    self.robot.vertex_array, FOOTPRINT_PIECE, FOOTPRINT_SPACING
-                )
-                self._body = Body(outer, inner, coarse, edge, centres, starts, points, inscribed > 0)
+                centres, starts, points = boundary_pieces(verts, FOOTPRINT_PIECE, FOOTPRINT_SPACING)
+                self._body = Body(outer, inner, cover, np.ascontiguousarray(discs), coarse, edge, centres, starts,
+                                  points, inscribed > 0)  # fmt: skip
         return self._body
 
     def clearance(self, points: np.ndarray) -> np.ndarray:
@@ -215,6 +222,36 @@ class ValidityChecker:
 def _strict(margin: float) -> float:
     """``margin`` widened a little, so that meeting it means exceeding the bound it stands for."""
     return margin * (1.0 + _STRICT) + 1e-12
+
+
+def covering_discs(vertices: np.ndarray, most: int = 4) -> tuple[np.ndarray, float]:
+    """Discs that together cover a polygon: ``(centres (D, 2), radius)``, all of that radius.
+
+    The polygon is cut into ``D`` equal slabs across its longer side (about one per its width,
+    at most ``most``); each slab's part is covered by the disc around the centre of its bounding
+    box reaching its farthest vertex (a polygon's farthest point from any centre is a vertex),
+    and ``radius`` is the largest of them. A 0.6 x 1.2 m rectangle gets two discs of 0.42 m,
+    where its circumscribed disc has 0.67 m.
+    """
+    import shapely
+
+    poly = shapely.Polygon(vertices)
+    lo, hi = vertices.min(axis=0), vertices.max(axis=0)
+    size = hi - lo
+    axis = int(np.argmax(size))
+    count = int(min(most, max(1, round(size[axis] / max(size[1 - axis], 1e-12)))))
+    centres, radius = [], 0.0
+    for k in range(count):
+        box = [lo[0], lo[1], hi[0], hi[1]]
+        box[axis] = lo[axis] + size[axis] * k / count
+        box[axis + 2] = lo[axis] + size[axis] * (k + 1) / count
+        pts = shapely.get_coordinates(poly.intersection(shapely.box(*box)))
+        if len(pts) == 0:
+            continue
+        centre = 0.5 * (pts.min(axis=0) + pts.max(axis=0))
+        centres.append(centre)
+        radius = max(radius, float(np.hypot(*(pts - centre).T).max()))
+    return np.array(centres, dtype=np.float64).reshape(-1, 2), radius
 
 
 def boundary_pieces(vertices: np.ndarray, piece: float, spacing: float):
