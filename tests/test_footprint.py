@@ -271,3 +271,20 @@ def test_covering_discs_cover_the_footprint(vertices, count):
     pts = np.vstack([pts[shapely.contains_xy(poly, pts[:, 0], pts[:, 1])], verts])
     nearest = np.hypot(*(pts[:, None, :] - centres[None]).transpose(2, 0, 1)).min(axis=1)
     assert nearest.max() <= radius + 1e-12
+
+
+def test_a_disc_start_must_clear_the_margin_of_every_sample():
+    """The first motion is certified only if its first point is: a start between the radius and
+    the margin (radius plus half the sample spacing) from a wall is refused, saying why."""
+    from mprrt.world import Wall
+
+    world = World([0, 10, 0, 10], [Wall([[5, 0], [5, 10]], 1e-3)])
+    pset = mprrt.builtin_set("CAR1")
+    robot = mprrt.Robot.disc(0.5)
+    margin = mprrt.Problem(world, pset, [2, 2, 0], [8, 8], robot=robot).margin
+    near = mprrt.Problem(world, pset, [5 - 1e-3 - 0.51, 5, 0], [2, 8], robot=robot)
+    status, message = near.check()
+    assert status == "invalid_start" and "too near an obstacle" in message and f"{margin:.3f}" in message
+    assert mprrt.plan(near, "rrt", max_iterations=100).status is mprrt.Status.INVALID_START
+    clear = mprrt.Problem(world, pset, [5 - 1e-3 - margin - 1e-6, 5, 0], [2, 8], robot=robot)
+    assert clear.check() == (None, "")
