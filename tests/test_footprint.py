@@ -245,10 +245,10 @@ def test_footprints_lattice_sets_and_penalties_reuse_the_compiled_kernels():
                          reverse_penalty=2.0, gear_change_penalty=1.0)  # fmt: skip
     names = ("rrt_iterate", "sst_iterate", "aorrt_iterate", "lattice_expand", "clear_poses", "primitive_free")
     for planner in ("rrt", "sst", "ao-rrt", "lattice"):
-        mprrt.plan(plain, planner, seed=0, max_iterations=50)
+        plan_and_validate(plain, planner, seed=0, max_iterations=50)
     before = {name: len(getattr(kernels, name).signatures) for name in names}
     for planner in ("rrt", "sst", "ao-rrt", "lattice"):
-        mprrt.plan(rich, planner, seed=0, max_iterations=50)
+        plan_and_validate(rich, planner, seed=0, max_iterations=50)
     assert {name: len(getattr(kernels, name).signatures) for name in names} == before
 
 

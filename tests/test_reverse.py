@@ -159,7 +159,7 @@ def test_path_file_records_the_cost_model_and_bins(tmp_path):
     from mprrt.pathfile import path_document, path_from_document, read_path_file, write_path_file
 
     problem = _parking_problem(_grid_car(), reverse_penalty=2.0, gear_change_penalty=3.0)
-    result = mprrt.plan(problem, "lattice", max_iterations=10**6)
+    result = plan_and_validate(problem, "lattice", max_iterations=10**6)
     doc = path_document(result)
     assert doc["cost_model"] == {"reverse_penalty": 2.0, "gear_change_penalty": 3.0}
     assert doc["primitive_set"]["headings"] == pytest.approx([*HEADINGS[:2], -math.pi, -math.pi / 2])

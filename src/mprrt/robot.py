@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._checks import finite_array, positive_float
+from ._checks import finite_array, no_bools, positive_float
 from .errors import InvalidInputError
 from .world.world import COORDINATE_LIMIT
 
@@ -220,8 +220,6 @@ def _polygon_vertices(vertices: object) -> np.ndarray:
     """The vertices as a (V, 2) counter-clockwise array, or an error saying what is wrong."""
     if vertices is None:
         raise InvalidInputError("a polygon robot needs vertices [[x, y], ...]")
-    from ._checks import no_bools
-
     no_bools(vertices, "footprint vertices")
     verts = finite_array(vertices, "footprint vertices", (None, 2))
     if not 3 <= len(verts) <= MAX_FOOTPRINT_VERTICES:

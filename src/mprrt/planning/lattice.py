@@ -150,7 +150,7 @@ class HybridAStar(Planner):
         if not problem.start_heading_free:
             roots = start[None, :]
         elif pset.heading_dependent:
-            roots = problem.clear_roots(problem.start_poses)
+            roots = problem.clear_roots()
         else:
             roots = problem.clear_roots(free_start_poses(start[:2], n_bins))
         nodes.reserve(len(roots))

@@ -336,6 +336,25 @@ def _primitive_polylines(pset: PrimitiveSet, reach: float) -> list[tuple[np.ndar
     return out
 
 
+def _turn_arrow(ax, arc: np.ndarray, color: str, linewidth: float, head: float) -> None:
+    """An in-place turn drawn as the arc ``arc`` (N, 2) ending in an arrow head of size ``head``."""
+    ax.plot(arc[:, 0], arc[:, 1], color=color, linewidth=0.8 * linewidth, zorder=3.5)
+    ax.annotate(
+        "",
+        xy=tuple(arc[-1]),
+        xytext=tuple(arc[-2]),
+        arrowprops={
+            "arrowstyle": "-|>",
+            "color": color,
+            "lw": 0.8 * linewidth,
+            "mutation_scale": head,
+            "shrinkA": 0,
+            "shrinkB": 0,
+        },
+        zorder=3.5,
+    )
+
+
 def _shown_primitives(pset: PrimitiveSet) -> list:
     """The primitives a set's drawing shows: all, or a heading-dependent set's first bin."""
     return pset.primitives_at(pset.bin_headings[0]) if pset.heading_dependent else list(pset)
@@ -453,21 +472,7 @@ def draw_primitive_set(
     for prim, (xy, arc) in zip(_shown_primitives(pset), _primitive_polylines(pset, reach), strict=True):
         style = "--" if prim.direction < 0 else "-"
         if arc is not None:
-            ax.plot(arc[:, 0], arc[:, 1], color=turn_color, linewidth=0.8 * linewidth, zorder=3.5)
-            ax.annotate(
-                "",
-                xy=tuple(arc[-1]),
-                xytext=tuple(arc[-2]),
-                arrowprops={
-                    "arrowstyle": "-|>",
-                    "color": turn_color,
-                    "lw": 0.8 * linewidth,
-                    "mutation_scale": 4 + 3 * linewidth,
-                    "shrinkA": 0,
-                    "shrinkB": 0,
-                },
-                zorder=3.5,
-            )
+            _turn_arrow(ax, arc, turn_color, linewidth, 4 + 3 * linewidth)
         if len(xy) > 1:
             ax.plot(
                 xy[:, 0],

@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .figures import PRIMITIVE_COLOR, TURN_COLOR, _arrow, _new_figure, _save_png
+from .figures import PRIMITIVE_COLOR, TURN_COLOR, _arrow, _new_figure, _save_png, _turn_arrow
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -104,21 +104,7 @@ def _draw_bin(ax: Axes, pset: PrimitiveSet, b: int, placed: list[np.ndarray], li
             radius = (0.16 + 0.05 * sizes.index(round(abs(turn), 9))) * half
             theta = np.linspace(h, h + turn, max(8, int(abs(turn) / math.radians(3)) + 1))
             arc = radius * np.column_stack([np.cos(theta), np.sin(theta)])
-            ax.plot(arc[:, 0], arc[:, 1], color=TURN_COLOR, linewidth=0.8 * linewidth, zorder=3.5)
-            ax.annotate(
-                "",
-                xy=tuple(arc[-1]),
-                xytext=tuple(arc[-2]),
-                arrowprops={
-                    "arrowstyle": "-|>",
-                    "color": TURN_COLOR,
-                    "lw": 0.8 * linewidth,
-                    "shrinkA": 0,
-                    "shrinkB": 0,
-                    "mutation_scale": 6,
-                },
-                zorder=3.5,
-            )
+            _turn_arrow(ax, arc, TURN_COLOR, linewidth, 6)
         if float(np.max(np.abs(xy))) > 1e-12:
             (backward if prim.direction < 0 else forward).append(xy)
             ends.append(xy[-1])
