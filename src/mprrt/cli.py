@@ -258,6 +258,28 @@ def _build_parser() -> _ArgumentParser:
     rep.add_argument("--sets", help="comma-separated subset of the built-in sets")
     rep.add_argument("--no-animations", action="store_true", help="skip the animations")
 
+    bench = sub.add_parser(
+        "bench",
+        help="run a benchmark sweep from a config (maps x sets x planners x seeds) and report it",
+        description="mprrt bench CONFIG.yaml --out DIR runs a sweep (resuming what DIR/runs.jsonl "
+        "lacks); mprrt bench report DIR rebuilds DIR's report from its runs.jsonl; mprrt bench "
+        "reproduce --out DIR runs the paper's grid (as mprrt reproduce).",
+    )
+    bench.add_argument("config", metavar="CONFIG", help="a config file, 'reproduce', or 'report' (then DIR)")
+    bench.add_argument("folder", metavar="DIR", nargs="?", help="with 'report': the sweep's folder")
+    bench.add_argument("--out", help="output folder: runs.jsonl, REPORT.md, figures/, ompl/")
+    where = bench.add_mutually_exclusive_group()
+    where.add_argument("--jobs", type=int, help="local worker processes (default: every core)")
+    where.add_argument(
+        "--dask", metavar="ADDRESS", help="a Dask scheduler, e.g. tcp://host:8786 ([dask] extra)"
+    )
+    where.add_argument("--dask-local", type=int, metavar="N", help="a local Dask cluster of N workers")
+    bench.add_argument(
+        "--retry-failed", action="store_true", help="run again the runs recorded as error, timeout or crashed"
+    )
+    bench.add_argument("--times", help="report: comma-separated seconds for the cost quantiles")
+    bench.add_argument("--no-progress", action="store_true", help="no progress bar")
+
     val = sub.add_parser("validate", help="check a path file against a map, independently of the planner")
     val.add_argument("path_file", metavar="PATH.json")
     val.add_argument(
@@ -772,6 +794,78 @@ def _reproduce(args: argparse.Namespace) -> int:
     return 0
 
 
+def _bench_times(text: str | None) -> list[float] | None:
+    if text is None:
+        return None
+    values = []
+    for part in text.split(","):
+        try:
+            v = float(part)
+        except ValueError:
+            raise InvalidInputError(f"--times: {part.strip()!r} is not a number (in {text!r})") from None
+        if not (math.isfinite(v) and v > 0):
+            raise InvalidInputError(f"--times: {part.strip()!r} must be a number of seconds above 0")
+        values.append(v)
+    return sorted(set(values))
+
+
+def _bench_executor(args: argparse.Namespace):
+    from .bench.sweep import default_executor
+
+    if args.dask is not None or args.dask_local is not None:
+        from .bench.dask_executor import DaskExecutor
+
+        if args.dask_local is not None and args.dask_local < 1:
+            raise InvalidInputError(
+                f"--dask-local must be a positive number of workers, got {args.dask_local}"
+            )
+        return DaskExecutor(address=args.dask, local_workers=args.dask_local)
+    return default_executor(args.jobs)
+
+
+def _bench(args: argparse.Namespace) -> int:
+    from .bench.reporting import write_reports
+
+    times = _bench_times(args.times)
+    if args.config == "report":
+        if args.folder is None or args.out is not None:
+            raise InvalidInputError("mprrt bench report DIR: give the sweep's folder, and no --out")
+        written = write_reports(args.folder, times=times)
+        print(f"rebuilt the report of {args.folder} -> {', '.join(str(FilePath(args.folder) / w) for w in written[:1])}"
+              f" and {len(written) - 1} more files")  # fmt: skip
+        return 0
+    if args.folder is not None:
+        raise InvalidInputError(f"unexpected {args.folder!r}: give the output folder as --out DIR")
+    if args.out is None:
+        raise InvalidInputError("mprrt bench CONFIG: give the output folder, --out DIR")
+    if args.config == "reproduce":
+        from .bench import reproduce
+
+        if args.dask is not None or args.dask_local is not None:
+            raise InvalidInputError("mprrt bench reproduce runs on local processes: use --jobs, not --dask")
+        report = reproduce(args.out, jobs=args.jobs, progress=not args.no_progress and sys.stderr.isatty(),
+                           command="mprrt " + shlex.join(args.argv))  # fmt: skip
+        print(
+            f"reproduced {len(report['configurations'])} configurations -> {FilePath(args.out) / 'REPORT.md'}"
+        )
+        return 0
+    from .bench.config import load_config
+    from .bench.sweep import run_bench
+
+    config = load_config(args.config)
+    if times is not None:
+        config.report_times = times
+    executor = _bench_executor(args)
+    summary = run_bench(config, args.out, executor=executor, retry_failed=args.retry_failed,
+                        progress=False if args.no_progress else None)  # fmt: skip
+    failed = f", {summary.failed} failed" if summary.failed else ""
+    print(
+        f"{summary.ran} runs in {summary.wall_s:.0f} s{failed} ({summary.skipped} already recorded) "
+        f"-> {FilePath(args.out) / 'REPORT.md'}"
+    )
+    return 0
+
+
 def _warmup(args: argparse.Namespace) -> int:
     from . import warmup
 
@@ -787,6 +881,7 @@ _COMMANDS = {
     "validate": _validate,
     "warmup": _warmup,
     "reproduce": _reproduce,
+    "bench": _bench,
     "animate": _animate,
 }
 

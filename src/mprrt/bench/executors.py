@@ -1,0 +1,187 @@
+"""Where a sweep's runs execute: this process, a local process pool, or a Dask cluster.
+
+Each executor yields ``(item, result)`` pairs as runs finish, in whatever order they finish;
+``result`` is an exception when the worker running it died. A run's record depends only on its
+spec, so neither the order nor the executor changes what is recorded, only the timings.
+
+The local pool is :class:`concurrent.futures.ProcessPoolExecutor`. Ctrl-C reaches the whole
+process group, workers included; only the parent acts on it: it stops the pool and each worker
+(SIGTERM, then SIGKILL), and a worker removes the temporary files of the writes under way as it
+goes. A worker that dies (a segfault, the OOM killer) breaks the pool: the runs it held are run
+again one at a time, each in a pool of its own, and a run that breaks that pool too is reported
+as a crash, while the sweep goes on with a new pool.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import multiprocessing.connection
+import os
+import signal
+import threading
+import time
+from collections.abc import Callable, Iterator, Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures.process import BrokenProcessPool
+from typing import Any
+
+from .._atomic import remove_temporaries
+
+__all__ = ["LocalPool", "Serial", "SweepExecutor", "WorkerDied"]
+
+
+class WorkerDied(RuntimeError):
+    """The process running a run died before returning its record."""
+
+
+class SweepExecutor:
+    """What :func:`~mprrt.bench.sweep.run_bench` needs of an executor."""
+
+    name = "executor"
+    workers = 1
+    #: Its workers start from this process (forked): a core compiled here first is theirs too.
+    #: An executor whose workers warm themselves (Dask's worker plugin) sets it False.
+    inherits_core = True
+
+    def imap_unordered(self, fn: Callable, items: Sequence, *args: Any) -> Iterator[tuple[Any, Any]]:
+        raise NotImplementedError
+
+    def close(self) -> None:
+        """Release the workers (after the sweep, or when Ctrl-C stops it)."""
+
+    def __enter__(self) -> SweepExecutor:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+class Serial(SweepExecutor):
+    """Every run in this process, one after another."""
+
+    name = "serial"
+
+    def imap_unordered(self, fn, items, *args):
+        for item in items:
+            yield item, fn(item, *args)
+
+
+# --- the local process pool ---------------------------------------------------------------------
+
+_STOP_GRACE_S = 2.0  # how long a worker may take to see its SIGTERM before it is killed
+
+
+def _on_sigterm(signum: int, frame) -> None:
+    # Exit here and now: an exception raised from a signal handler can land anywhere, in a
+    # weakref callback that swallows it, say, or in the pool's worker loop, which reports it and
+    # takes the next run.
+    remove_temporaries()
+    os._exit(128 + signum)
+
+
+def worker_init() -> None:
+    """A pool worker ignores Ctrl-C (the parent stops it) and exits cleanly on SIGTERM."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, _on_sigterm)
+
+
+class TrackingContext:
+    """A multiprocessing context that keeps the processes it starts: the pool's workers.
+
+    ProcessPoolExecutor starts its workers through ``mp_context.Process`` and has no public way
+    to stop them (before Python 3.14); this records them so that :func:`stop_workers` can.
+    """
+
+    def __init__(self) -> None:
+        self._base = multiprocessing.get_context()
+        self.processes: list = []
+
+    def __getattr__(self, name: str):
+        return getattr(self._base, name)
+
+    def Process(self, *args, **kwargs):  # multiprocessing's name
+        process = self._base.Process(*args, **kwargs)
+        self.processes.append(process)
+        return process
+
+
+def stop_workers(pool: ProcessPoolExecutor, processes: list) -> None:
+    """Cancel what has not started, stop the workers (SIGTERM, then SIGKILL), wait until gone."""
+    # A second Ctrl-C must not cut this short and leave workers behind.
+    in_main = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN) if in_main else None
+    try:
+        pool.shutdown(wait=False, cancel_futures=True)
+        alive = [p for p in processes if p.pid is not None]  # those started
+        for process in alive:
+            process.terminate()
+        deadline = time.monotonic() + _STOP_GRACE_S
+        while alive and time.monotonic() < deadline:
+            ended = multiprocessing.connection.wait(
+                [p.sentinel for p in alive], timeout=deadline - time.monotonic()
+            )
+            alive = [p for p in alive if p.sentinel not in ended]
+        for process in alive:
+            process.kill()
+        if alive:  # (waiting on no sentinels would wait for ever)
+            multiprocessing.connection.wait([p.sentinel for p in alive])
+        pool.shutdown(wait=True)  # the pool's own thread sees its workers gone and ends
+    finally:
+        if in_main:
+            signal.signal(signal.SIGINT, previous)
+
+
+class _Pool:
+    def __init__(self, workers: int) -> None:
+        self.context = TrackingContext()
+        self.pool = ProcessPoolExecutor(max_workers=workers, mp_context=self.context, initializer=worker_init)
+
+    def stop(self) -> None:
+        stop_workers(self.pool, self.context.processes)
+
+
+class LocalPool(SweepExecutor):
+    """A pool of ``workers`` processes on this machine.
+
+    Workers are forked from the parent, so a core the parent compiled (or loaded) before the
+    sweep is theirs from the start.
+    """
+
+    name = "local"
+
+    def __init__(self, workers: int) -> None:
+        self.workers = workers
+
+    def imap_unordered(self, fn, items, *args):
+        suspects: list = []  # the runs the pool held when it broke
+        pool = _Pool(self.workers)
+        try:
+            futures = {pool.pool.submit(fn, item, *args): item for item in items}
+            # A broken pool fails every future it still holds: they all come out here, as suspects.
+            for future in as_completed(futures):
+                try:
+                    result = future.result()
+                except BrokenProcessPool:
+                    suspects.append(futures[future])
+                    continue
+                yield futures[future], result
+            pool.pool.shutdown()
+        except BaseException:
+            pool.stop()
+            raise
+        # One at a time, each alone: the run that breaks its own pool is the one that crashes.
+        for item in suspects:
+            yield item, self._alone(fn, item, args)
+
+    def _alone(self, fn, item, args):
+        pool = _Pool(1)
+        try:
+            result = pool.pool.submit(fn, item, *args).result()
+            pool.pool.shutdown()
+            return result
+        except BrokenProcessPool:
+            pool.stop()
+            return WorkerDied("the worker process died during the run (a crash, or killed: out of memory?)")
+        except BaseException:
+            pool.stop()
+            raise
