@@ -12,8 +12,7 @@ from mprrt.bench import reproduce
 from mprrt.cli import main
 
 SETS = ["CAR1", "TURTLE3"]
-# The module, not the function mprrt.bench re-exports under the same name.
-reproduce_module = importlib.import_module("mprrt.bench.reproduce")
+runner_module = importlib.import_module("mprrt.bench.runner")
 
 
 @pytest.fixture(scope="module")
@@ -89,14 +88,15 @@ def test_results_do_not_depend_on_the_job_count(report_dir, tmp_path):
 
 
 def test_a_failed_configuration_is_reported_not_fatal(tmp_path, monkeypatch):
-    real = reproduce_module._problem
+    real = runner_module._problem
 
-    def broken(map_name, set_name):
-        if set_name == "TURTLE3":
+    def broken(problem_json):
+        if json.loads(problem_json)["primitives"]["label"] == "TURTLE3":
             raise RuntimeError("deliberately broken")
-        return real(map_name, set_name)
+        return real(problem_json)
 
-    monkeypatch.setattr(reproduce_module, "_problem", broken)
+    # The sweep runner builds every run's problem (jobs=1: in this process).
+    monkeypatch.setattr(runner_module, "_problem", broken)
     report = reproduce(
         tmp_path, seeds=1, jobs=1, maps=["maze_small"], sets=SETS, animations=False, figures=False
     )

@@ -3,129 +3,131 @@
 For both mazes and all eight built-in sets it plans once with the paper's settings
 (``rrt-faithful``, 6000 iterations, seed 42, the whole budget) and once per seed with the default
 ``rrt``; writes every path file, figure and one animation per configuration; checks every path
-file with :func:`mprrt.validate_document`; and writes ``report.json`` and ``REPORT.md``.
+with :func:`mprrt.validate`; and writes ``report.json`` and ``REPORT.md``.
 
-Runs are independent and seeded, so the results do not depend on how many processes share the
-work; only the timings do.
+The grid is a built-in config of ``mprrt bench`` (:func:`reproduce_config`, ``mprrt bench
+reproduce``), run by its sweep runner: every run is a line of ``runs.jsonl``, so an interrupted
+reproduction resumes where it stopped. Runs are independent and seeded, so the results do not
+depend on how many processes share the work; only the timings do.
 """
 
 from __future__ import annotations
 
-import functools
 import json
-import math
-import multiprocessing
-import multiprocessing.connection
 import os
 import platform
-import signal
 import statistics
 import sys
-import threading
 import time
-from collections.abc import Callable, Iterable, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
-from dataclasses import asdict, dataclass
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path as FilePath
+from typing import Any
 
-from .._atomic import atomic_write_text, remove_temporaries
+from .._atomic import atomic_write_text
 from ..errors import InvalidInputError
+from ..planning.registry import DEFAULT_TIME_LIMIT
+from .config import BenchConfig, config_from_dict
+from .executors import LocalPool, Serial
 from .paper import PAPER_ITERATIONS, PAPER_MAPS, PAPER_SEED, PAPER_SETS, paper_figure_number
+from .store import RUNS_FILE, read_runs
+from .sweep import run_bench
 
-__all__ = ["RunSpec", "reproduce"]
+__all__ = ["reproduce", "reproduce_config", "run_folder"]
 
 ROBOT_RADIUS = 0.5
 GOAL_TOLERANCE = 0.5
 
 
-@dataclass(frozen=True)
-class RunSpec:
-    """One planning run of the grid."""
-
-    map_name: str
-    set_name: str
-    kind: str  # "paper" or "default"
-    seed: int
-
-    @property
-    def folder(self) -> str:
-        leaf = "paper" if self.kind == "paper" else f"seed-{self.seed}"
-        return f"{self.map_name}/{self.set_name}/{leaf}"
+#: The label of the paper-settings configuration in the sweep's records.
+PAPER_LABEL = "paper settings"
+DEFAULT_LABEL = "rrt"
 
 
-@functools.cache
+def reproduce_config(
+    maps: Sequence[str] = PAPER_MAPS,
+    sets: Sequence[str] = PAPER_SETS,
+    seeds: int = 5,
+    *,
+    figures: bool = True,
+) -> BenchConfig:
+    """The paper's grid as a :mod:`mprrt.bench` config: the built-in config ``reproduce``.
+
+    Per map and set: ``rrt-faithful`` with the paper's settings (6000 iterations, seed 42, the
+    whole budget) and the default ``rrt`` (its 10 s default budget) with seeds 0 to
+    ``seeds - 1``; a disc robot of radius 0.5 and a goal disc of 0.5 around the map's goal.
+    Every run writes its path file, and with ``figures`` its plan, under
+    ``<map>/<set>/{paper,seed-K}/``.
+    """
+    doc = {
+        "name": "reproduce",
+        "robot": {"radius": ROBOT_RADIUS},
+        "goal_tolerance": GOAL_TOLERANCE,
+        "maps": list(maps),
+        "primitives": [s.upper() for s in sets],
+        "planners": [
+            {"planner": "rrt-faithful", "label": PAPER_LABEL, "budget": {"max_iterations": PAPER_ITERATIONS},
+             "keep_going": True, "seeds": [PAPER_SEED]},
+            {"planner": "rrt", "label": DEFAULT_LABEL, "budget": {"time_limit": DEFAULT_TIME_LIMIT},
+             "seeds": seeds},
+        ],
+        "outputs": {"paths": True, "figures": figures},
+    }  # fmt: skip
+    return config_from_dict(doc, "reproduce")
+
+
+def run_folder(data: Mapping[str, Any], key: str) -> str:
+    """Where a run of the ``reproduce`` config writes its path file: ``<map>/<set>/<leaf>/path.json``."""
+    leaf = "paper" if data["planner"]["label"] == PAPER_LABEL else f"seed-{data['seed']}"
+    return f"{data['map']['label']}/{data['primitives']['label']}/{leaf}/path.json"
+
+
+def _legacy(record: dict) -> dict:
+    """A sweep record in the layout of ``report.json``'s runs (as before the sweep runner)."""
+    spec = record["spec"]
+    kind = "paper" if spec["planner"]["label"] == PAPER_LABEL else "default"
+    folder = run_folder(spec, record["key"]).rsplit("/", 1)[0]
+    failed = record["status"] in ("error", "timeout", "crashed")
+    return {
+        "map_name": spec["map"]["label"],
+        "set_name": spec["primitives"]["label"],
+        "kind": kind,
+        "seed": spec["seed"],
+        "folder": folder,
+        "error": record["error"] if failed else None,
+        "status": record["status"],
+        "found": record["found"],
+        "cost": record["cost"],
+        "length": record["length"],
+        "nodes": record["nodes"],
+        "iterations": record["iterations"],
+        "time_s": record["timing"]["time_s"],
+        "path_file": record["path_file"],
+        "valid": record["valid"],
+        "min_clearance": record["min_clearance"],
+        "problems": record["problems"],
+        "figure": record.get("figure"),
+    }
+
+
 def _world(map_name: str):
     from ..world import load_map
 
     return load_map(map_name)
 
 
-def _problem(map_name: str, set_name: str):
-    from ..planning import Goal, Problem
-    from ..primitives import builtin_set
-    from ..robot import Robot
-
-    world = _world(map_name)
-    goal = Goal(world.goal[:2], GOAL_TOLERANCE)
-    return world, Problem(world, builtin_set(set_name), world.start, goal, robot=Robot.disc(ROBOT_RADIUS))
-
-
-def _run(spec: RunSpec, out: str, figure: bool) -> dict:
-    """Plan one run, write its path file (and figure), check the file; never raises."""
-    record = {**asdict(spec), "folder": spec.folder, "error": None}
-    try:
-        from ..pathfile import path_document, write_path_file
-        from ..planning import plan
-        from ..validate import validate_document
-
-        world, problem = _problem(spec.map_name, spec.set_name)
-        if spec.kind == "paper":
-            result = plan(
-                problem, "rrt-faithful", max_iterations=PAPER_ITERATIONS, seed=spec.seed, keep_going=True
-            )
-        else:
-            result = plan(problem, "rrt", seed=spec.seed)
-        folder = FilePath(out) / spec.folder
-        doc = path_document(result, map_label=spec.map_name)
-        write_path_file(doc, folder / "path.json")
-        record.update(
-            status=result.status.value,
-            found=result.found,
-            cost=doc["cost"],
-            length=doc["length"],
-            nodes=result.stats.nodes,
-            iterations=result.stats.iterations,
-            time_s=result.stats.time_s,
-            path_file=f"{spec.folder}/path.json",
-            valid=None,
-            min_clearance=None,
-            problems=[],
-            figure=None,
-        )
-        if result.found:
-            report = validate_document(doc, world)
-            clearance = report.min_clearance if math.isfinite(report.min_clearance) else None
-            record.update(valid=report.ok, min_clearance=clearance, problems=list(report.problems))
-        if figure:
-            from ..viz import plot_plan
-
-            plot_plan(result, folder / "plan.png")
-            record["figure"] = f"{spec.folder}/plan.png"
-    except Exception as exc:  # a failed configuration is reported, not fatal
-        record.update(error=f"{type(exc).__name__}: {exc}", found=False, status="error")
-    return record
-
-
 def _animate(record: dict, out: str) -> dict:
     """Render the animation of one configuration from its path file; never raises."""
     try:
         from ..pathfile import path_from_document, read_path_file
+        from ..planning import Goal
+        from ..robot import Robot
         from ..viz import animate_path
 
-        world, problem = _problem(record["map_name"], record["set_name"])
+        world = _world(record["map_name"])
+        goal = Goal(world.goal[:2], GOAL_TOLERANCE)
         path = path_from_document(read_path_file(FilePath(out) / record["path_file"]))
         name = f"{record['map_name']}/{record['set_name']}/robot.gif"
-        animate_path(path, FilePath(out) / name, world=world, robot=problem.robot, goal=problem.goal)
+        animate_path(path, FilePath(out) / name, world=world, robot=Robot.disc(ROBOT_RADIUS), goal=goal)
         return {"animation": name, "animation_error": None}
     except Exception as exc:
         return {"animation": None, "animation_error": f"{type(exc).__name__}: {exc}"}
@@ -139,99 +141,18 @@ def _progress(total: int, enabled: bool, what: str):
     return tqdm(total=total, desc=what, unit="run", file=sys.stderr, leave=True)
 
 
-# --- worker processes ---------------------------------------------------------------------------
-#
-# Ctrl-C reaches the whole process group, workers included; only the parent acts on it. It stops
-# the pool and then each worker with SIGTERM, on which a worker removes the temporary files of the
-# writes under way and exits at once.
-
-_STOP_GRACE_S = 2.0  # how long a worker may take to see its SIGTERM before it is killed
-
-
-def _on_sigterm(signum: int, frame) -> None:
-    # Exit here and now: an exception raised from a signal handler can land anywhere, in a
-    # weakref callback that swallows it, say, or in the pool's worker loop, which reports it and
-    # takes the next run.
-    remove_temporaries()
-    os._exit(128 + signum)
-
-
-def _worker_init() -> None:
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, _on_sigterm)
-
-
-class _TrackingContext:
-    """A multiprocessing context that keeps the processes it starts: the pool's workers.
-
-    ProcessPoolExecutor starts its workers through ``mp_context.Process`` and has no public way
-    to stop them (before Python 3.14); this records them so that :func:`_stop_workers` can.
-    """
-
-    def __init__(self) -> None:
-        self._base = multiprocessing.get_context()
-        self.processes: list = []
-
-    def __getattr__(self, name: str):
-        return getattr(self._base, name)
-
-    def Process(self, *args, **kwargs):  # multiprocessing's name
-        process = self._base.Process(*args, **kwargs)
-        self.processes.append(process)
-        return process
-
-
-def _stop_workers(pool: ProcessPoolExecutor, processes: list) -> None:
-    """Cancel what has not started, stop the workers (SIGTERM, then SIGKILL), wait until gone."""
-    # A second Ctrl-C must not cut this short and leave workers behind.
-    in_main = threading.current_thread() is threading.main_thread()
-    previous = signal.signal(signal.SIGINT, signal.SIG_IGN) if in_main else None
-    try:
-        pool.shutdown(wait=False, cancel_futures=True)
-        alive = [p for p in processes if p.pid is not None]  # those started
-        for process in alive:
-            process.terminate()
-        deadline = time.monotonic() + _STOP_GRACE_S
-        while alive and time.monotonic() < deadline:
-            ended = multiprocessing.connection.wait(
-                [p.sentinel for p in alive], timeout=deadline - time.monotonic()
-            )
-            alive = [p for p in alive if p.sentinel not in ended]
-        for process in alive:
-            process.kill()
-        if alive:  # (waiting on no sentinels would wait for ever)
-            multiprocessing.connection.wait([p.sentinel for p in alive])
-        pool.shutdown(wait=True)  # the pool's own thread sees its workers gone and ends
-    finally:
-        if in_main:
-            signal.signal(signal.SIGINT, previous)
-
-
 def _map_jobs(fn: Callable, items: Sequence, jobs: int, progress, *args) -> list:
-    """``[fn(item, *args) for item in items]``, in order, on ``jobs`` processes.
-
-    If anything goes wrong here, Ctrl-C included, the workers are stopped before it propagates:
-    none is left running, and none leaves a temporary file behind.
-    """
+    """``[fn(item, *args) for item in items]``, in order, on ``jobs`` processes (stopped on any error)."""
     results: list = [None] * len(items)
-    if jobs <= 1:
-        for i, item in enumerate(items):
-            results[i] = fn(item, *args)
+    executor = Serial() if jobs <= 1 else LocalPool(jobs)
+    order = {id(item): i for i, item in enumerate(items)}
+    with executor:
+        for item, result in executor.imap_unordered(fn, list(items), *args):
+            if isinstance(result, BaseException):
+                raise result
+            results[order[id(item)]] = result
             if progress is not None:
                 progress.update()
-        return results
-    context = _TrackingContext()
-    pool = ProcessPoolExecutor(max_workers=jobs, mp_context=context, initializer=_worker_init)
-    try:
-        futures = {pool.submit(fn, item, *args): i for i, item in enumerate(items)}
-        for future in as_completed(futures):
-            results[futures[future]] = future.result()
-            if progress is not None:
-                progress.update()
-        pool.shutdown()
-    except BaseException:
-        _stop_workers(pool, context.processes)
-        raise
     return results
 
 
@@ -374,31 +295,18 @@ def reproduce(
             raise InvalidInputError(
                 f"unknown primitive set {name!r}; built-in sets are {', '.join(BUILTIN_SETS)}"
             )
-    from .. import __version__, warmup
+    from .. import __version__
 
-    # Once here, not in every worker: forked workers inherit the compiled core. Only the kernels of
-    # the two planners the grid runs (rrt-faithful shares rrt's).
-    warmup("rrt-faithful", "rrt")
-    for m in maps:  # and the maps' collision indexes, so that no run's time includes building one
-        for s in sets:
-            try:
-                _, problem = _problem(m, s.upper())
-                problem.prepare(heuristic_cell=None)
-            except Exception:  # the run itself reports it, in its table row
-                pass
     t0 = time.perf_counter()
     out_dir = FilePath(out)
     out_dir.mkdir(parents=True, exist_ok=True)
-    specs = [
-        RunSpec(m, s.upper(), kind, seed)
-        for m in maps
-        for s in sets
-        for kind, seed in [("paper", PAPER_SEED), *(("default", k) for k in range(seeds))]
-    ]
-    bar = _progress(len(specs), progress, "planning")
-    records = _map_jobs(_run, specs, jobs, bar, str(out_dir), figures)
-    if bar is not None:
-        bar.close()
+    config = reproduce_config(maps, sets, seeds, figures=figures)
+    # The sweep runner: runs.jsonl beside the report, so that an interrupted reproduction resumes.
+    run_bench(config, out_dir, jobs=jobs, progress=progress, report=False, path_file=run_folder)
+    wanted = {spec.key for spec in config.specs()}
+    records = [_legacy(r) for k, r in read_runs(out_dir / RUNS_FILE).items() if k in wanted]
+    order = {(m, s.upper()): i for i, (m, s) in enumerate((m, s) for m in maps for s in sets)}
+    records.sort(key=lambda r: (order[(r["map_name"], r["set_name"])], r["kind"] != "paper", r["seed"]))
 
     configurations = []
     for m in maps:
