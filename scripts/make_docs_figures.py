@@ -1,6 +1,6 @@
 """Regenerate the README's images under docs/ (run from the repository root).
 
-Usage: python scripts/make_docs_figures.py [paper|maps]   (both without an argument)
+Usage: python scripts/make_docs_figures.py [paper|maps|bench]   (all three without an argument)
 """
 
 from __future__ import annotations
@@ -51,12 +51,26 @@ def paper() -> None:
     plot_plan(paper_result, "docs/paper_maze_large_CAR2.png", size=(5, 5), dpi=90)
 
 
+def bench() -> None:
+    """The README's report figure: the example sweep's cost against time on maze_large, CAR1."""
+    import shutil
+    import tempfile
+
+    from mprrt.bench import load_config, run_bench
+
+    with tempfile.TemporaryDirectory() as out:
+        run_bench(load_config("examples/bench_paper.yaml"), out, progress=True)
+        shutil.copy(f"{out}/figures/maze_large-CAR1-cost.png", "docs/bench_maze_large_CAR1_cost.png")
+
+
 def main() -> None:
-    which = sys.argv[1:] or ["paper", "maps"]
+    which = sys.argv[1:] or ["paper", "maps", "bench"]
     if "paper" in which:
         paper()
     if "maps" in which:
         real_maps()
+    if "bench" in which:
+        bench()
 
 
 if __name__ == "__main__":

@@ -63,7 +63,10 @@ COMMANDS = [
     for block in blocks("bash")
     for line in block.splitlines()
     # The full reproduction takes minutes; tests/test_reproduce.py runs it on part of the grid.
-    if line.startswith(".venv/bin/mprrt ") and not line.startswith(".venv/bin/mprrt reproduce")
+    # So does the paper sweep; tests/test_bench_sweep.py checks its config.
+    if line.startswith(".venv/bin/mprrt ")
+    and not line.startswith((".venv/bin/mprrt reproduce", ".venv/bin/mprrt bench reproduce"))
+    and "bench_paper" not in line
 ]
 
 
@@ -79,6 +82,7 @@ def command_outcomes(tmp_path_factory) -> list[tuple[int, str, bool | None]]:
     # The commands that read real maps name them as a reader at the repository's root does.
     for data in ("maps", "primitives"):
         shutil.copytree(ROOT / "tests" / "data" / data, folder / "tests" / "data" / data)
+    shutil.copytree(ROOT / "examples", folder / "examples")
     outcomes = []
     with pytest.MonkeyPatch.context() as mp:
         mp.chdir(folder)
@@ -116,3 +120,21 @@ def test_commands_were_found():
     assert len(COMMANDS) >= 8
     # They run from a fresh clone, which has nothing beside the repository.
     assert not [c for c in COMMANDS if "../" in c]
+
+
+def test_bench_config_example_loads():
+    import importlib.util
+
+    from mprrt.bench import config_from_dict
+
+    example = next(b for b in blocks("yaml") if "planners:" in b)
+    doc = mprrt._yamlfile.parse_yaml(example, "README.md", ValueError)
+    if importlib.util.find_spec("ompl") is None:  # its OMPL row needs the [ompl] extra, and says so
+        with pytest.raises(mprrt.errors.InvalidInputError, match=r"planners\[3\].*oc.KPIECE1.*\[ompl\]"):
+            config_from_dict(doc, "README.md", base=ROOT)
+        doc["planners"] = doc["planners"][:3]
+    config = config_from_dict(doc, "README.md", base=ROOT)
+    # 3 maps, one of them a scenario's problems in buckets 100-120, one each: 2 + 21 problems.
+    problems = {r.data["problem"] for r in config.runs}
+    assert len(problems) == 2 + 21 and "depot" in problems
+    assert len(config.runs) == len(problems) * 2 * len(doc["planners"]) * 5
