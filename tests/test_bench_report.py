@@ -355,3 +355,13 @@ def test_report_of_a_real_sweep(tmp_path):
         and rrt.iterations
         == sum(r["iterations"] for r in records if r["spec"]["planner"]["name"] == "rrt") / 2
     )
+
+
+def test_runs_far_past_their_time_limit_are_called_out(tmp_path):
+    slow = record(1, time_s=4.0)
+    slow["timing"]["overran"] = True
+    write_report(tmp_path, [record(0), slow])
+    text = (tmp_path / "REPORT.md").read_text()
+    assert "1 run planned far past the time limit" in text and slow["key"] in text and "4 s of 1" in text
+    write_report(tmp_path, [record(0), record(1)])
+    assert "far past" not in (tmp_path / "REPORT.md").read_text()

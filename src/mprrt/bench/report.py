@@ -652,6 +652,15 @@ def _header(records: Sequence[Mapping[str, Any]], exps: Sequence[ExperimentSumma
             f"> **⚠ {plural(invalid, 'run')} found a path that the validator rejects.** A planner returned a "
             "path that collides or misses the goal: see *Failed runs and invalid paths* under its experiment.",
         ]
+    overran = [r for r in records if (r.get("timing") or {}).get("overran")]
+    if overran:
+        worst = max(overran, key=lambda r: r["timing"]["time_s"] / r["spec"]["budget"]["time_limit"])
+        lines += [
+            "",
+            f"> **⚠ {plural(len(overran), 'run')} planned far past the time limit** (more than 1.5 times it "
+            f"plus 1 s; the worst, run `{worst['key']}`, took {worst['timing']['time_s']:.3g} s of "
+            f"{worst['spec']['budget']['time_limit']:g}): their times say more about the machine than the planner.",
+        ]
     lines += ["", _READING, ""]
     return lines
 
