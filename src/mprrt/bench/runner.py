@@ -267,8 +267,11 @@ def run_spec(data: Mapping[str, Any], timeout: float, paths_dir: str | None = No
 def _validate(record: dict, problem, path, result) -> None:
     from ..validate import validate
 
-    report = validate(result) if result is not None else validate(
-        path, problem.world, problem.robot, goal=problem.goal)  # fmt: skip
+    if result is not None:
+        report = validate(result)
+    else:  # another library's path: it must start where the problem does, and reach its goal
+        start = problem.start[:2] if problem.start_heading_free else problem.start
+        report = validate(path, problem.world, problem.robot, goal=problem.goal, start=start)
     record["valid"] = bool(report.ok)
     record["problems"] = list(report.problems[:_MAX_PROBLEMS])
     record["min_clearance"] = _number(report.min_clearance)
