@@ -14,9 +14,10 @@ $(VENV)/.stamp-run: pyproject.toml | $(BIN)/python
 	$(BIN)/python -m pip install --quiet -e .
 	touch $@
 
-# The suite tests the Dask executor too, so it installs the [dask] extra.
+# The suite tests the Dask executor and OMPL's planners and log reader too, so it installs the
+# [dask] and [ompl] extras.
 $(VENV)/.stamp-dev: pyproject.toml | $(BIN)/python
-	$(BIN)/python -m pip install --quiet -e '.[dev,dask]'
+	$(BIN)/python -m pip install --quiet -e '.[dev,dask,ompl]'
 	touch $@ $(VENV)/.stamp-run
 
 demo: $(VENV)/.stamp-run
