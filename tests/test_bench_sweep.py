@@ -150,19 +150,20 @@ def _dies_on_seed_1(real):
 
 
 def test_a_run_that_kills_its_worker_is_recorded_as_crashed_and_the_sweep_goes_on(tmp_path, monkeypatch):
-    # The pool's workers are forked from this process, so they see the patched planner.
+    # The pool's workers are forked from this process, so they see the patched planner. The
+    # pool holds 4 runs at a time: the crash makes suspects of those, and the rest run in a new pool.
     monkeypatch.setattr(runner_module, "_mprrt_plan", _dies_on_seed_1(runner_module._mprrt_plan))
-    summary = run_bench(config_from_dict(tiny(seeds=4)), tmp_path, executor=LocalPool(2), report=False)
+    summary = run_bench(config_from_dict(tiny(seeds=10)), tmp_path, executor=LocalPool(2), report=False)
     records = read_runs(tmp_path / "runs.jsonl")
     by_seed = {r["spec"]["seed"]: r for r in records.values()}
-    assert summary.ran == 4 and summary.failed == 1
+    assert summary.ran == 10 and summary.failed == 1 and len(records) == 10
     assert by_seed[1]["status"] == "crashed" and "died" in by_seed[1]["error"]
-    assert all(by_seed[s]["status"] == "found" and by_seed[s]["valid"] for s in (0, 2, 3))
+    assert all(by_seed[s]["status"] == "found" and by_seed[s]["valid"] for s in by_seed if s != 1)
     # A retry runs the crashed run again, and only it.
     monkeypatch.undo()
-    again = run_bench(config_from_dict(tiny(seeds=4)), tmp_path, executor=LocalPool(2), report=False,
+    again = run_bench(config_from_dict(tiny(seeds=10)), tmp_path, executor=LocalPool(2), report=False,
                       retry_failed=True)  # fmt: skip
-    assert (again.ran, again.skipped) == (1, 3)
+    assert (again.ran, again.skipped) == (1, 9)
     assert read_runs(tmp_path / "runs.jsonl")[by_seed[1]["key"]]["status"] == "found"
 
 

@@ -7,9 +7,10 @@ spec, so neither the order nor the executor changes what is recorded, only the t
 The local pool is :class:`concurrent.futures.ProcessPoolExecutor`. Ctrl-C reaches the whole
 process group, workers included; only the parent acts on it: it stops the pool and each worker
 (SIGTERM, then SIGKILL), and a worker removes the temporary files of the writes under way as it
-goes. A worker that dies (a segfault, the OOM killer) breaks the pool: the runs it held are run
-again one at a time, each in a pool of its own, and a run that breaks that pool too is reported
-as a crash, while the sweep goes on with a new pool.
+goes. A worker that dies (a segfault, the OOM killer) breaks the pool: the few runs it held (the pool
+is given twice as many runs as it has workers at a time) are run again one at a time, each in a
+pool of its own, and a run that breaks that pool too is reported as a crash; the rest of the
+sweep goes on in a new pool.
 """
 
 from __future__ import annotations
@@ -20,8 +21,9 @@ import os
 import signal
 import threading
 import time
+from collections import deque
 from collections.abc import Callable, Iterator, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from typing import Any
 
@@ -153,25 +155,42 @@ class LocalPool(SweepExecutor):
         self.workers = workers
 
     def imap_unordered(self, fn, items, *args):
-        suspects: list = []  # the runs the pool held when it broke
-        pool = _Pool(self.workers)
-        try:
-            futures = {pool.pool.submit(fn, item, *args): item for item in items}
-            # A broken pool fails every future it still holds: they all come out here, as suspects.
-            for future in as_completed(futures):
-                try:
-                    result = future.result()
-                except BrokenProcessPool:
-                    suspects.append(futures[future])
-                    continue
-                yield futures[future], result
-            pool.pool.shutdown()
-        except BaseException:
-            pool.stop()
-            raise
-        # One at a time, each alone: the run that breaks its own pool is the one that crashes.
-        for item in suspects:
-            yield item, self._alone(fn, item, args)
+        queue = deque(items)
+        # Only a few runs are handed to the pool at a time (enough to keep every worker busy):
+        # when a worker dies, the runs the pool held are the suspects, and the rest of the sweep
+        # goes on in a new pool of every worker rather than one run at a time.
+        window = 2 * self.workers
+        while queue:
+            pool = _Pool(self.workers)
+            suspects: list = []
+            try:
+                held: dict[Future, Any] = {}
+                while queue or held:
+                    while queue and len(held) < window:
+                        item = queue.popleft()
+                        held[pool.pool.submit(fn, item, *args)] = item
+                    done, _ = wait(held, return_when=FIRST_COMPLETED)
+                    for future in done:
+                        item = held.pop(future)
+                        try:
+                            result = future.result()
+                        except BrokenProcessPool:
+                            suspects.append(item)
+                            continue
+                        yield item, result
+                    if suspects:  # the pool is broken: what it still holds fails the same way
+                        suspects.extend(held.values())
+                        break
+                if suspects:
+                    pool.stop()
+                else:
+                    pool.pool.shutdown()
+            except BaseException:
+                pool.stop()
+                raise
+            # One at a time, each alone: the run that breaks its own pool is the one that crashes.
+            for item in suspects:
+                yield item, self._alone(fn, item, args)
 
     def _alone(self, fn, item, args):
         pool = _Pool(1)
