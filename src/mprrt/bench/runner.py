@@ -204,16 +204,9 @@ def run_spec(data: Mapping[str, Any], timeout: float, paths_dir: str | None = No
         With ``paths_dir``: also draw the plan (map, tree, path) beside each path file, as
         ``plan.png`` or ``<key>.png``.
     """
-    from .config import spec_key
-
-    key = spec_key(data)
-    record: dict[str, Any] = {
-        "key": key, "format": RECORD_FORMAT, "spec": dict(data), "status": "error", "termination": None,
-        "found": False, "valid": None, "problems": [], "cost": None, "length": None, "segments": None,
-        "min_clearance": None, "iterations": None, "nodes": None, "anytime": None, "trace": None,
-        "error": None, "message": None, "path_file": None, "figure": None,
-    }  # fmt: skip
-    timing: dict[str, Any] = {"time_s": None, "first_time_s": None, "trace_time_s": None, "prepare_s": None}
+    record = blank_record(data)
+    key = record["key"]
+    timing = record["timing"]
     t0 = time.perf_counter()
     try:
         # The planner's own clock stops it at the timeout; the alarm is for one that does not look.
@@ -250,7 +243,9 @@ def run_spec(data: Mapping[str, Any], timeout: float, paths_dir: str | None = No
     except RunTimeout as exc:
         record.update(status="timeout", found=False, error=str(exc), cost=None, length=None, segments=None)
     except Exception as exc:  # a failed run is a record, not the sweep's end
-        record.update(status="error", found=False, error=f"{type(exc).__name__}: {exc}"[:2000])
+        record.update(
+            status="error", found=False, error=error_text(exc), cost=None, length=None, segments=None
+        )
     wall = time.perf_counter() - t0
     limit = data["budget"]["time_limit"]
     timing.update(
@@ -260,8 +255,26 @@ def run_spec(data: Mapping[str, Any], timeout: float, paths_dir: str | None = No
         overran=bool(limit is not None and timing["time_s"] is not None and timing["time_s"] > 1.5 * limit + 1.0),
         host=socket.gethostname(), pid=os.getpid(), finished=time.strftime("%Y-%m-%dT%H:%M:%S"),
     )  # fmt: skip
-    record["timing"] = timing
     return record
+
+
+def error_text(exc: BaseException) -> str:
+    """An exception as a record's ``error``: its type and message, at most 2000 characters."""
+    return f"{type(exc).__name__}: {exc}"[:2000]
+
+
+def blank_record(data: Mapping[str, Any]) -> dict:
+    """The record of a run of ``data`` before it runs: status ``error``, nothing measured yet."""
+    from .config import spec_key
+
+    return {
+        "key": spec_key(data), "format": RECORD_FORMAT, "spec": dict(data), "status": "error",
+        "termination": None, "found": False, "valid": None, "problems": [], "cost": None, "length": None,
+        "segments": None, "min_clearance": None, "iterations": None, "nodes": None, "anytime": None,
+        "trace": None, "error": None, "message": None, "path_file": None, "figure": None,
+        "timing": {"time_s": None, "first_time_s": None, "trace_time_s": None, "prepare_s": None,
+                   "wall_s": None, "overran": False, "host": None, "pid": None, "finished": None},
+    }  # fmt: skip
 
 
 def _validate(record: dict, problem, path, result) -> None:

@@ -20,7 +20,7 @@ from typing import Any
 from ..errors import InvalidInputError
 from .config import BenchConfig, RunSpec
 from .executors import LocalPool, Serial, SweepExecutor
-from .runner import FAILED_STATUSES, RECORD_FORMAT, run_spec
+from .runner import FAILED_STATUSES, blank_record, error_text, run_spec
 from .store import RunStore
 
 __all__ = ["SweepSummary", "run_bench"]
@@ -40,17 +40,11 @@ class SweepSummary:
 
 
 def _crash_record(spec: RunSpec, error: BaseException) -> dict:
-    from .config import spec_key
-
-    return {
-        "key": spec_key(spec.data), "format": RECORD_FORMAT, "spec": dict(spec.data), "status": "crashed",
-        "termination": None, "found": False, "valid": None, "problems": [], "cost": None, "length": None,
-        "segments": None, "min_clearance": None, "iterations": None, "nodes": None, "anytime": None,
-        "trace": None, "error": f"{type(error).__name__}: {error}"[:2000], "message": None, "path_file": None, "figure": None,
-        "timing": {"time_s": None, "first_time_s": None, "trace_time_s": None, "prepare_s": None,
-                   "wall_s": None, "overran": False, "host": None, "pid": None,
-                   "finished": time.strftime("%Y-%m-%dT%H:%M:%S")},
-    }  # fmt: skip
+    """The record of a run whose worker died: nothing of it came back but the error."""
+    record = blank_record(spec.data)
+    record.update(status="crashed", error=error_text(error))
+    record["timing"]["finished"] = time.strftime("%Y-%m-%dT%H:%M:%S")
+    return record
 
 
 def _execute(spec: RunSpec, paths_dir: str | None, path_file: Callable | None, figures: bool) -> dict:
