@@ -193,29 +193,61 @@ def naive_cheapest_chain(problem, max_states=200_000):
     return math.inf
 
 
-def naive_grid_dijkstra(free, sources, cell):
-    """8-connected Dijkstra with heapq, the twin of ``kernels.grid_dijkstra``."""
+def naive_corner_dijkstra(passes, sources, cell):
+    """Dijkstra with heapq over the grid's corners by the 16 moves (8 neighbours, 8 knight's
+    moves), the twin of ``kernels.ctg_advance``: written from the rule, not the kernel's tables.
+
+    ``passes`` (ny, nx) says which cells a move may cross; ``sources`` lists corner indices
+    ``j * (nx + 1) + i``. A move crosses the cells its open segment passes through, or, along
+    a cell edge, both cells beside it; cells outside the grid pass. Returns the corners'
+    distances, shape ((ny + 1) * (nx + 1),).
+    """
     import heapq
 
-    ny, nx = free.shape
-    dist = np.full((ny, nx), np.inf)
-    heap = []
-    for iy, ix in zip(*np.nonzero(sources & free), strict=True):
-        dist[iy, ix] = 0.0
-        heap.append((0.0, int(iy), int(ix)))
+    ny, nx = passes.shape
+
+    def crossed(i, j, dx, dy):
+        if dy == 0:
+            c = i + min(dx, 0)
+            return [(c, j), (c, j - 1)]
+        if dx == 0:
+            c = j + min(dy, 0)
+            return [(i, c), (i - 1, c)]
+        cells = set()
+        for k in range(1, 200):  # sample the open segment; skip points on grid lines
+            t = k / 200
+            x, y = i + t * dx, j + t * dy
+            if x != math.floor(x) and y != math.floor(y):
+                cells.add((math.floor(x), math.floor(y)))
+        return sorted(cells)
+
+    def ok(ci, cj):
+        return not (0 <= ci < nx and 0 <= cj < ny) or bool(passes[cj, ci])
+
+    steps = [(dx, dy) for dx in range(-2, 3) for dy in range(-2, 3)
+             if (dx, dy) != (0, 0) and max(abs(dx), abs(dy)) <= 2 and math.gcd(dx, dy) == 1
+             and abs(dx) + abs(dy) <= 3]  # fmt: skip
+    assert len(steps) == 16
+    dist = np.full((ny + 1) * (nx + 1), np.inf)
+    heap = [(0.0, int(v)) for v in sources]
+    for v in sources:
+        dist[v] = 0.0
     heapq.heapify(heap)
     while heap:
-        d, iy, ix = heapq.heappop(heap)
-        if d > dist[iy, ix]:
+        d, u = heapq.heappop(heap)
+        if d > dist[u]:
             continue
-        for dy in (-1, 0, 1):
-            for dx in (-1, 0, 1):
-                jy, jx = iy + dy, ix + dx
-                if (dx or dy) and 0 <= jy < ny and 0 <= jx < nx and free[jy, jx]:
-                    nd = d + (cell if dx == 0 or dy == 0 else cell * math.sqrt(2.0))
-                    if nd < dist[jy, jx]:
-                        dist[jy, jx] = nd
-                        heapq.heappush(heap, (nd, jy, jx))
+        i, j = u % (nx + 1), u // (nx + 1)
+        for dx, dy in steps:
+            vi, vj = i + dx, j + dy
+            if not (0 <= vi <= nx and 0 <= vj <= ny):
+                continue
+            if all(ok(ci, cj) for ci, cj in crossed(i, j, dx, dy)):
+                nd = d + cell * math.hypot(dx, dy)
+                v = vj * (nx + 1) + vi
+                if nd < dist[v] - 1e-12:
+                    dist[v] = nd
+                    heapq.heappush(heap, (nd, v))
     return dist
 
 
@@ -290,11 +322,9 @@ def _pick_untried(tried, rng):
 
 
 def _bound_at(heuristic, x, y):
-    """The cost-to-go bound of the heuristic's cell holding (x, y), clamped to the grid."""
-    x0, y0, cell, nx, ny = (float(v) for v in heuristic.meta)
-    ix = min(max(int((x - x0) / cell), 0), int(nx) - 1)
-    iy = min(max(int((y - y0) / cell), 0), int(ny) - 1)
-    return float(heuristic.values[iy, ix])
+    """The cost-to-go bound of the heuristic's cell holding (x, y), clamped to the grid (the
+    bound has a twin of its own: ``test_cost_to_go_search_matches_heapq``)."""
+    return float(heuristic.at(np.array([[x, y]]))[0])
 
 
 def _apply(pose, p, pset):

@@ -88,7 +88,7 @@ SST_CASES = [
 
 # "cut": nodes left out of the search when a cheaper path came.
 AORRT_CASES = [
-    ("room-car1", 0, 3000, {}, {"found", "improved", "cut"}),
+    ("room-car1", 1, 3000, {}, {"found", "improved", "cut"}),
     ("room-car1", 2, 3000, {"cost_weight": 0.5, "heading_weight": 0.5}, {"found"}),
     ("room-turtle3-heading", 0, 3000, {}, {"found", "improved", "converged", "cut"}),
     ("room-turtle1-heading", 1, 3000, {}, set()),

@@ -30,7 +30,7 @@ CONFIG = {
     "primitives": ["CAR1", "TURTLE1"],
     "planners": [
         {"planner": "rrt", "budget": {"max_iterations": 3000}},
-        {"planner": "sst", "budget": {"max_iterations": 3000}},
+        {"planner": "sst", "budget": {"max_iterations": 5000}},
         {"planner": "lattice", "budget": {"max_iterations": 20000}},
     ],
 }

@@ -1,5 +1,6 @@
 """The optimising planners: sst, ao-rrt and lattice. Every path found goes through validate."""
 
+import itertools
 import math
 
 import numpy as np
@@ -8,6 +9,7 @@ import pytest
 import mprrt
 from helpers import PAPER_SETS, plan_and_validate, problem_for, random_world
 from mprrt.errors import InvalidInputError
+from mprrt.pathfile import path_document
 from mprrt.planning import DistanceHeuristic, HybridAStar, Status, Termination
 from mprrt.primitives import MotionPrimitive, PrimitiveSet
 from mprrt.se2 import compose
@@ -199,6 +201,8 @@ def test_start_in_collision_is_a_status(planner, maze_small):
         ("lattice", {"heading_bins": 0}, "heading bins"),
         ("lattice", {"cell_size": -0.2}, "cell size"),
         ("lattice", {"goal_bias": 0.1}, "its options are cell_size, heading_bins, heuristic_cell"),
+        ("lattice", {"epsilon": 0.5}, "epsilon must be at least 1"),
+        ("lattice", {"epsilon": float("nan")}, "epsilon"),
     ],
 )
 def test_bad_options_name_the_option(planner, options, match, maze_small):
@@ -208,7 +212,7 @@ def test_bad_options_name_the_option(planner, options, match, maze_small):
 
 def test_lattice_refuses_a_grid_too_fine_to_allocate(maze_large):
     with pytest.raises(InvalidInputError, match="too fine"):
-        HybridAStar(cell_size=0.001).solve(problem_for(maze_large, "CAR1"), max_iterations=10)
+        HybridAStar(cell_size=1e-6).solve(problem_for(maze_large, "CAR1"), max_iterations=10)
 
 
 def test_in_place_turn_sets_have_a_heuristic():
@@ -218,3 +222,34 @@ def test_in_place_turn_sets_have_a_heuristic():
     problem = mprrt.Problem(world, spin, [2, 2, 0], [8, 2], robot=mprrt.Robot.disc(0.3))
     result = plan_and_validate(problem, "lattice")
     assert result.found and result.path.cost == pytest.approx(6.0)
+
+
+@pytest.mark.parametrize("world_name", ["maze_small", "maze_large"])
+def test_anytime_lattice_ends_at_the_plain_lattice_optimum(world_name, request):
+    """ARA* (``epsilon=3``): a first path within 3 of the optimum, costs that only fall, then
+    the plain search's optimum, proven (epsilon 1) with the budget to spare. TURTLE3 is
+    lattice-aligned at the default cell, so nothing is pruned and both are the true optimum."""
+    problem = problem_for(request.getfixturevalue(world_name), "TURTLE3")
+    plain = plan_and_validate(problem, "lattice")
+    anytime = plan_and_validate(problem, "lattice", epsilon=3.0, time_limit=60)
+    assert plain.found and anytime.found and anytime.termination is Termination.CONVERGED
+    trace, details = anytime.trace, anytime.stats.details
+    assert len(trace) >= 1 and np.all(np.diff(trace.costs) < 0)
+    assert trace.costs[0] <= 3.0 * plain.path.cost + 1e-9
+    assert anytime.path.cost == pytest.approx(plain.path.cost, rel=1e-9)
+    assert details["epsilon"] == 1.0 and details["optimal_s"] <= anytime.stats.time_s
+    eps = [r["epsilon"] for r in details["rounds"]]
+    assert eps[0] == 3.0 and eps[-1] == 1.0 and all(a > b for a, b in itertools.pairwise(eps))
+    # Every round's proven bound holds: its path is within that factor of the optimum.
+    assert all(1.0 <= r["bound"] <= r["epsilon"] for r in details["rounds"])
+    assert details["pruned"] == 0 and plain.stats.details["epsilon"] == 1.0
+
+
+def test_anytime_lattice_is_deterministic_and_records_its_epsilon(maze_small):
+    problem = problem_for(maze_small, "CAR1")
+    a = plan_and_validate(problem, "lattice", epsilon=2.0, max_iterations=200_000)
+    b = plan_and_validate(problem_for(maze_small, "CAR1"), "lattice", epsilon=2.0, max_iterations=200_000)
+    assert a.found and np.array_equal(a.path.nodes, b.path.nodes)
+    assert np.array_equal(a.trace.costs, b.trace.costs)
+    doc = path_document(a)
+    assert doc["stats"]["epsilon"] == a.stats.details["epsilon"] >= 1.0

@@ -5,11 +5,12 @@ import math
 import numpy as np
 import pytest
 
+import mprrt
 from mprrt._core import kernels
 from mprrt._core.structs import Heap, Witnesses
 from mprrt.planning._common import QUADTREE_NODE_SPEC, NodeArrays, Quadtree
 from mprrt.planning.aorrt import _Octree
-from naive import naive_grid_dijkstra, se2_metric
+from naive import naive_corner_dijkstra, se2_metric
 
 BOUNDS = np.array([-3.0, 7.0, 0.0, 5.0])
 
@@ -130,13 +131,53 @@ def test_heap_pops_in_key_tie_value_order():
     assert popped == sorted(zip(keys.tolist(), ties.tolist(), range(n), strict=True))
 
 
-@pytest.mark.parametrize("seed", range(3))
-def test_grid_dijkstra_matches_heapq(seed):
+def _corner_problem(seed):
+    """A random field of boxes and a goal, for the cost-to-go kernel."""
     rng = np.random.default_rng(seed)
-    free = rng.random((30, 40)) < 0.75
-    sources = np.zeros_like(free)
-    sources[rng.integers(0, 30, 3), rng.integers(0, 40, 3)] = True
-    got = kernels.grid_dijkstra(free, sources, 0.25)
-    want = naive_grid_dijkstra(free, sources, 0.25)
-    assert np.array_equal(np.isinf(got), np.isinf(want))
+    boxes = []
+    for _ in range(12):
+        x, y = rng.uniform(0.5, 7.0), rng.uniform(0.5, 4.0)
+        w, h = rng.uniform(0.1, 1.5), rng.uniform(0.1, 1.5)
+        boxes.append([[x, y], [x + w, y], [x + w, y + h], [x, y + h]])
+    world = mprrt.World([0, 8, 0, 5], polygons=boxes)
+    goal = rng.uniform([0.5, 0.5], [7.5, 4.5])
+    return mprrt.Problem(world, mprrt.builtin_set("CAR1"), [0.3, 0.3, 0.0], goal, robot=mprrt.Robot.disc(0.4))
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_cost_to_go_search_matches_heapq(seed):
+    """The bucket-queue search from the goal over the grid's corners, against heapq Dijkstra
+    over the same moves and cells; a cell's value is its least corner's distance."""
+    from mprrt.planning.heuristic import DistanceHeuristic
+
+    problem = _corner_problem(seed)
+    h = DistanceHeuristic._build(problem, 0.1)
+    struct = h.struct
+    x0, y0, cell, nx, ny = (float(v) for v in struct.meta[:5])
+    nx, ny = int(nx), int(ny)
+    centres = np.stack(np.meshgrid(x0 + (np.arange(nx) + 0.5) * cell, y0 + (np.arange(ny) + 0.5) * cell), -1)
+    passes = problem.world.collision_index(h.margin).is_clear(centres.reshape(-1, 2)).reshape(ny, nx)
+    assert 0.05 < passes.mean() < 0.95
+    want = naive_corner_dijkstra(passes, np.flatnonzero(struct.dist == 0.0), cell)
+    h.complete()
+    got = np.where(struct.cstate == 1, struct.dist, np.inf)  # settled corners hold final distances
+    assert np.array_equal(np.isinf(got), np.isinf(want)) and np.isfinite(want).mean() > 0.5
     assert np.allclose(got[np.isfinite(want)], want[np.isfinite(want)], rtol=0, atol=1e-9)
+    corners = want.reshape(ny + 1, nx + 1)
+    least = np.minimum.reduce([corners[:-1, :-1], corners[:-1, 1:], corners[1:, :-1], corners[1:, 1:]])
+    values = np.where(struct.cval < 0, np.inf, struct.cval)
+    assert np.array_equal(np.isinf(values), np.isinf(least))
+    assert np.allclose(values[np.isfinite(least)], least[np.isfinite(least)], rtol=0, atol=1e-9)
+
+
+def test_cost_to_go_answers_do_not_depend_on_the_order_of_questions():
+    """Asked lazily, in any order, a cell gets the value the completed search gives it."""
+    from mprrt.planning.heuristic import DistanceHeuristic
+
+    problem = _corner_problem(4)
+    points = np.random.default_rng(1).uniform([0, 0], [8, 5], (300, 2))
+    forward = DistanceHeuristic._build(problem, 0.1).at(points)
+    backward = DistanceHeuristic._build(problem, 0.1).at(points[::-1])[::-1]
+    full = DistanceHeuristic._build(problem, 0.1).complete().at(points)
+    assert np.array_equal(forward, backward) and np.array_equal(forward, full)
+    assert np.isfinite(full).sum() > 200

@@ -17,8 +17,6 @@ import math
 import numpy as np
 from numba import njit
 
-from .structs import Heap
-
 _MASK32 = np.uint64(0xFFFFFFFF)
 _U1 = np.uint64(1)
 _U5 = np.uint64(5)
@@ -41,7 +39,9 @@ QT_SIZE = 5 + 2 * QT_LEVELS
 # planners return then, so that Python can read the clock); C_WITNESSES, C_FREE_TOP and
 # C_HEAP size SST's witness set, its list of free node rows and the lattice search's heap;
 # C_PRUNED counts the lattice arrivals dropped for a different state already in their cell.
-C_NODES, C_ITER, C_BEST, C_EXHAUSTED, C_CHECKS, C_IMPROVED, C_WITNESSES, C_FREE_TOP, C_HEAP, C_PRUNED = range(10)
+C_NODES, C_ITER, C_BEST, C_EXHAUSTED, C_CHECKS, C_IMPROVED, C_WITNESSES, C_FREE_TOP, C_HEAP, C_PRUNED = range(
+    10
+)
 N_COUNTERS = 10
 
 
@@ -163,8 +163,9 @@ def point_clear(px, py, grid):
     ci = grid.ci
     margin = grid.margin
     # Bitwise, not short-circuit: one branch instead of four hard-to-predict ones.
-    if not ((px - cf[0] >= margin) & (cf[1] - px >= margin)
-            & (py - cf[2] >= margin) & (cf[3] - py >= margin)):
+    if not (
+        (px - cf[0] >= margin) & (cf[1] - px >= margin) & (py - cf[2] >= margin) & (cf[3] - py >= margin)
+    ):
         return False
     nx = int(cf[7])
     ix = min(max(int((px - cf[4]) / cf[6]), 0), nx - 1)
@@ -835,11 +836,17 @@ def se2_distance(ax, ay, at, bx, by, bt, heading_weight):
 
 @njit(cache=True, inline="always")
 def heuristic_at(x, y, cost_to_go):
-    """The cost-to-go lower bound of the cell holding (x, y)."""
+    """The cost-to-go lower bound of the cell holding (x, y) (clamped to the grid), running the
+    Dijkstra from the goal further when the cell has no value yet (:func:`ctg_advance`)."""
     hm = cost_to_go.meta
     ix = min(max(int((x - hm[0]) / hm[2]), 0), int(hm[3]) - 1)
     iy = min(max(int((y - hm[1]) / hm[2]), 0), int(hm[4]) - 1)
-    return cost_to_go.values[iy, ix]
+    d = cost_to_go.cval[iy, ix]
+    if d < 0.0:
+        d = ctg_advance(cost_to_go, ix, iy)
+    if d == np.inf:
+        return np.inf
+    return hm[7] * max(0.0, d / hm[5] - hm[6])
 
 
 @njit(cache=True, inline="always")
@@ -898,7 +905,9 @@ def qt_best_within(qx, qy, qth, radius, heading_weight, poses, node_costs, quad)
             while node >= 0:
                 c = node_costs[node]
                 if c < best_c or (c == best_c and node < best):
-                    d = se2_distance(poses[node, 0], poses[node, 1], poses[node, 2], qx, qy, qth, heading_weight)
+                    d = se2_distance(
+                        poses[node, 0], poses[node, 1], poses[node, 2], qx, qy, qth, heading_weight
+                    )
                     if d <= radius:
                         best = node
                         best_c = c
@@ -1382,7 +1391,9 @@ def aorrt_iterate(max_iteration, settings, prims, body, cost_to_go, tree, quad, 
         qx, qy, qth = sample_state(goal, goal_bias, grid, rng)
         if solved:
             qc = best_cost * rng_uniform(rng)
-            near = ot_nearest(qx, qy, qth, qc, heading_weight, cost_weight, poses, node_costs, octree, order, dists)
+            near = ot_nearest(
+                qx, qy, qth, qc, heading_weight, cost_weight, poses, node_costs, octree, order, dists
+            )
         else:
             near = qt_nearest_se2(qx, qy, qth, heading_weight, poses, quad, order, dists)
         if near < 0:
@@ -1437,10 +1448,7 @@ def aorrt_iterate(max_iteration, settings, prims, body, cost_to_go, tree, quad, 
 
 
 @njit(cache=True, inline="always")
-def _heap_less(heap, a, b):
-    hk = heap.keys
-    ht = heap.ties
-    hv = heap.values
+def _hless(hk, ht, hv, a, b):
     if hk[a] != hk[b]:
         return hk[a] < hk[b]
     if ht[a] != ht[b]:
@@ -1449,10 +1457,7 @@ def _heap_less(heap, a, b):
 
 
 @njit(cache=True, inline="always")
-def _heap_swap(heap, a, b):
-    hk = heap.keys
-    ht = heap.ties
-    hv = heap.values
+def _hswap(hk, ht, hv, a, b):
     k = hk[a]
     hk[a] = hk[b]
     hk[b] = k
@@ -1464,31 +1469,26 @@ def _heap_swap(heap, a, b):
     hv[b] = v
 
 
-@njit(cache=True)
-def heap_push(heap, size, key, tie, value):
-    """Push onto a heap of ``size`` entries; returns the new size."""
-    hk = heap.keys
-    ht = heap.ties
-    hv = heap.values
+@njit(cache=True, inline="always")
+def heap_push_arrays(hk, ht, hv, size, key, tie, value):
+    """:func:`heap_push` on the heap's arrays (a kernel's hot loop passes arrays, not the
+    struct, whose every call would count references to its arrays)."""
     i = size
     hk[i] = key
     ht[i] = tie
     hv[i] = value
     while i > 0:
         up = (i - 1) >> 1
-        if not _heap_less(heap, i, up):
+        if not _hless(hk, ht, hv, i, up):
             break
-        _heap_swap(heap, i, up)
+        _hswap(hk, ht, hv, i, up)
         i = up
     return size + 1
 
 
-@njit(cache=True)
-def heap_pop(heap, size):
-    """Remove the least entry; returns (key, tie, value, new size). ``size`` must be > 0."""
-    hk = heap.keys
-    ht = heap.ties
-    hv = heap.values
+@njit(cache=True, inline="always")
+def heap_pop_arrays(hk, ht, hv, size):
+    """:func:`heap_pop` on the heap's arrays."""
     key = hk[0]
     tie = ht[0]
     value = hv[0]
@@ -1503,71 +1503,177 @@ def heap_pop(heap, size):
             if a >= size:
                 break
             b = a + 1
-            if b < size and _heap_less(heap, b, a):
+            if b < size and _hless(hk, ht, hv, b, a):
                 a = b
-            if not _heap_less(heap, a, i):
+            if not _hless(hk, ht, hv, a, i):
                 break
-            _heap_swap(heap, i, a)
+            _hswap(hk, ht, hv, i, a)
             i = a
     return key, tie, value, size
 
 
-# --- the obstacle-aware 2-D distance to the goal ------------------------------------------------------
+@njit(cache=True)
+def heap_push(heap, size, key, tie, value):
+    """Push onto a heap of ``size`` entries; returns the new size."""
+    return heap_push_arrays(heap.keys, heap.ties, heap.values, size, key, tie, value)
 
 
 @njit(cache=True)
-def _grown(heap):
-    """The heap at twice the size, contents kept."""
-    n = heap.keys.shape[0]
-    k = np.empty(2 * n)
-    t = np.empty(2 * n)
-    v = np.empty(2 * n, dtype=np.int64)
-    k[:n] = heap.keys
-    t[:n] = heap.ties
-    v[:n] = heap.values
-    return Heap(k, t, v)
+def heap_pop(heap, size):
+    """Remove the least entry; returns (key, tie, value, new size). ``size`` must be > 0."""
+    return heap_pop_arrays(heap.keys, heap.ties, heap.values, size)
+
+
+# --- the obstacle-aware 2-D distance to the goal, computed as far as it is asked for ---------------
+#
+# A bucket queue (Dial's): bucket ``b`` holds the open corners whose distance is in [b h, (b+1) h),
+# ``h`` the cell, the shortest move. A corner of the current bucket cannot be improved by
+# another of it (that would add a move of at least ``h``), so the bucket's corners are settled
+# in any order, and a move (at most sqrt(5) h) lands at most three buckets on: four in a ring.
+# Each bucket is a doubly linked list through ``ctg.heap`` (next) and ``ctg.hpos`` (previous);
+# ``cstate`` is 0 for a corner not yet seen, 1 once settled, 2 + slot while open.
+# ``counters`` is [current bucket, open corners, settled corners, exhausted, head of slot 0..3].
+
+_CTG_HEAD = 4
+
+
+@njit(cache=True, inline="always")
+def _ctg_unlink(nxt, prv, cnt, u, slot):
+    a = nxt[u]
+    p = prv[u]
+    if p >= 0:
+        nxt[p] = a
+    else:
+        cnt[_CTG_HEAD + slot] = a
+    if a >= 0:
+        prv[a] = p
+
+
+@njit(cache=True, inline="always")
+def _ctg_link(nxt, prv, cnt, cstate, u, slot):
+    head = cnt[_CTG_HEAD + slot]
+    nxt[u] = head
+    prv[u] = -1
+    if head >= 0:
+        prv[head] = u
+    cnt[_CTG_HEAD + slot] = u
+    cstate[u] = 2 + slot
 
 
 @njit(cache=True)
-def grid_dijkstra(free, sources, cell):
-    """Shortest 8-connected distances (centre to centre) from the ``sources`` cells through ``free``
-    cells; inf where unreachable. ``free`` and ``sources`` are (ny, nx) bool."""
-    ny, nx = free.shape
-    dist = np.full((ny, nx), np.inf)
-    done = np.zeros((ny, nx), dtype=np.bool_)
-    cap = 4 * (ny + nx) + 64  # the open list is a front, far smaller than the grid; it grows
-    heap = Heap(np.empty(cap), np.zeros(cap), np.empty(cap, dtype=np.int64))
-    size = 0
-    for iy in range(ny):
-        for ix in range(nx):
-            if sources[iy, ix] and free[iy, ix]:
-                dist[iy, ix] = 0.0
-                if size == heap.keys.shape[0]:
-                    heap = _grown(heap)
-                size = heap_push(heap, size, 0.0, 0.0, iy * nx + ix)
-    diag = cell * math.sqrt(2.0)
-    while size > 0:
-        d, _, v, size = heap_pop(heap, size)
-        iy = v // nx
-        ix = v % nx
-        if done[iy, ix]:
+def _ctg_test_cell(ci, cj, meta, ctest, grid):
+    """1 when cell (ci, cj)'s centre is clear in ``grid``, else 2, remembered in ``ctest`` (not
+    inlined: it runs once a cell)."""
+    t = 1 if point_clear(meta[0] + (ci + 0.5) * meta[2], meta[1] + (cj + 0.5) * meta[2], grid) else 2
+    ctest[cj, ci] = t
+    return t
+
+
+@njit(cache=True)
+def ctg_advance(ctg, ix, iy):
+    """Settle grid corners in order of distance from the goal until cell (ix, iy) has a value;
+    returns it (inf when the search is exhausted first: no corner of the cell is reachable).
+    ``ix < 0`` runs the search to the end.
+
+    A cell's value is the least distance of its four corners. It is known once a corner is
+    settled and the bucket holding it is finished (every corner nearer than the bucket's end is
+    then settled), so the search always stops between buckets, and what it returns does not
+    depend on the order questions come in. Each settled corner relaxes its moves
+    (``ctg.moves``) whose crossed cells pass. Resumable: its state lives in ``ctg``'s arrays.
+    """
+    meta = ctg.meta
+    cval = ctg.cval
+    ctest = ctg.ctest
+    grid = ctg.grid
+    dist = ctg.dist
+    cstate = ctg.cstate
+    nxt = ctg.heap
+    prv = ctg.hpos
+    cnt = ctg.counters
+    moves = ctg.moves
+    mcost = ctg.mcost
+    n_moves = moves.shape[0]
+    width = meta[2]
+    ny, nx = cval.shape
+    ncx = nx + 1
+    b = cnt[0]
+    n_open = cnt[1]
+    settled = cnt[2]
+    while True:
+        slot = b & 3
+        u = cnt[_CTG_HEAD + slot]
+        if u < 0:  # the bucket is finished
+            if ix >= 0 and cval[iy, ix] >= 0.0:
+                break
+            if n_open == 0:
+                cnt[3] = 1
+                break
+            b += 1
             continue
-        done[iy, ix] = True
-        for dy in range(-1, 2):
-            for dx in range(-1, 2):
-                if dx == 0 and dy == 0:
+        _ctg_unlink(nxt, prv, cnt, u, slot)
+        cstate[u] = 1
+        n_open -= 1
+        settled += 1
+        du = dist[u]
+        i = u % ncx
+        j = u // ncx
+        for cj in range(max(j - 1, 0), min(j + 1, ny)):
+            for ci in range(max(i - 1, 0), min(i + 1, nx)):
+                if cval[cj, ci] < 0.0 or du < cval[cj, ci]:
+                    cval[cj, ci] = du
+        for k in range(n_moves):
+            vi = i + moves[k, 0]
+            vj = j + moves[k, 1]
+            if vi < 0 or vj < 0 or vi > nx or vj > ny:
+                continue
+            v = vj * ncx + vi
+            state = cstate[v]
+            if state == 1:
+                continue
+            nd = du + mcost[k]
+            if not nd < dist[v]:
+                continue
+            # The crossed cells must pass; a cell outside the grid passes (a lower bound may only
+            # be too permissive), and a cell not yet asked is asked once. Written out here, not
+            # in a helper taking ``grid``: passing the struct on costs reference counting.
+            blocked = False
+            for c in range(2):
+                ci = i + moves[k, 2 + 2 * c]
+                cj = j + moves[k, 3 + 2 * c]
+                if ci < 0 or cj < 0 or ci >= nx or cj >= ny:
                     continue
-                jy = iy + dy
-                jx = ix + dx
-                if jy < 0 or jy >= ny or jx < 0 or jx >= nx or not free[jy, jx] or done[jy, jx]:
-                    continue
-                step = cell if dx == 0 or dy == 0 else diag
-                if d + step < dist[jy, jx]:
-                    dist[jy, jx] = d + step
-                    if size == heap.keys.shape[0]:
-                        heap = _grown(heap)
-                    size = heap_push(heap, size, d + step, 0.0, jy * nx + jx)
-    return dist
+                t = ctest[cj, ci]
+                if t == 0:
+                    t = _ctg_test_cell(ci, cj, meta, ctest, grid)
+                if t != 1:
+                    blocked = True
+                    break
+            if blocked:
+                continue
+            dist[v] = nd
+            if state >= 2:
+                _ctg_unlink(nxt, prv, cnt, v, state - 2)
+            else:
+                n_open += 1
+            # At least one bucket on (rounding can never put it back in this one), at most three.
+            nb = min(max(b + 1, int(nd / width)), b + 3)
+            _ctg_link(nxt, prv, cnt, cstate, v, nb & 3)
+    cnt[0] = b
+    cnt[1] = n_open
+    cnt[2] = settled
+    if ix < 0:
+        return np.inf
+    d = cval[iy, ix]
+    return d if d >= 0.0 else np.inf
+
+
+@njit(cache=True)
+def ctg_at_points(points, ctg):
+    """:func:`heuristic_at` at each of ``points`` (M, 2)."""
+    out = np.empty(points.shape[0])
+    for k in range(points.shape[0]):
+        out[k] = heuristic_at(points[k, 0], points[k, 1], ctg)
+    return out
 
 
 # --- Hybrid A* over (x, y, heading) cells (Dolgov, Thrun, Montemerlo and Diebel, 2008) -------------
@@ -1613,24 +1719,70 @@ def lattice_cell(x, y, th, direction, lmeta, lyaws):
 @njit(cache=True, inline="always")
 def _same_pose(x, y, th, poses, m):
     """True when node ``m`` holds the state (x, y, th), to within rounding (1e-9)."""
-    return (abs(x - poses[m, 0]) <= 1e-9 and abs(y - poses[m, 1]) <= 1e-9
-            and abs(wrap(th - poses[m, 2])) <= 1e-9)
+    return (
+        abs(x - poses[m, 0]) <= 1e-9 and abs(y - poses[m, 1]) <= 1e-9 and abs(wrap(th - poses[m, 2])) <= 1e-9
+    )
+
+
+# The lattice's (x, y, heading) cells are keys of an open-addressing hash table (linear probing,
+# a power-of-two size kept at most half full), so that memory grows with the states the search
+# reaches, not with the map's area times its headings.
+
+
+# 2**64 / golden ratio, as a signed 64-bit integer (an unsigned one would make numba's product a
+# float).
+_FIB_HASH = -7046029254386353131
+
+
+@njit(cache=True, inline="always")
+def cell_slot(ckeys, key):
+    """The slot of ``key`` in the table, or of the empty slot where it would go."""
+    mask = ckeys.shape[0] - 1
+    i = (key * _FIB_HASH) & mask  # Fibonacci hashing; int64 products wrap
+    while ckeys[i] != -1 and ckeys[i] != key:
+        i = (i + 1) & mask
+    return i
+
+
+@njit(cache=True)
+def cell_insert(ckeys, cvals, key, node):
+    """Map cell ``key`` to ``node``."""
+    i = cell_slot(ckeys, key)
+    ckeys[i] = key
+    cvals[i] = node
+
+
+@njit(cache=True)
+def cells_rehash(ckeys, cvals, new_keys, new_vals):
+    """Copy a table into a larger, empty one."""
+    for i in range(ckeys.shape[0]):
+        if ckeys[i] != -1:
+            cell_insert(new_keys, new_vals, ckeys[i], cvals[i])
 
 
 @njit(cache=True)
 def lattice_expand(max_iteration, settings, prims, body, cost_to_go, nodes, heap, counters):
-    """Expand Hybrid A* nodes until ``counters[C_ITER] == max_iteration``, a node in the goal is
-    expanded (``counters[C_BEST]``) or the open list empties (``counters[C_EXHAUSTED]``).
+    """Expand Hybrid A* nodes until ``counters[C_ITER] == max_iteration``, or the round ends
+    (``counters[C_EXHAUSTED]``): a node in the goal is expanded (``counters[C_BEST]``,
+    ``C_IMPROVED``), the open list empties, or its least key is no less than the incumbent.
 
-    ``cells`` maps each cell to its node (-1 for none). A cell keeps one continuous state, the
+    Keys are ``g + epsilon * h`` (``settings.search``). A cell keeps one continuous state, the
     cheapest to arrive while it is open; a cheaper arrival at an expanded cell opens a new node
-    there (the old one keeps its children), so an admissible heuristic finds the cheapest chain
-    over the cell-pruned graph. The arrays must have room for the remaining expansions' nodes
-    and heap entries (``n_primitives`` per expansion).
+    there (the old one keeps its children), so with ``epsilon = 1`` an admissible heuristic
+    finds the cheapest chain over the cell-pruned graph. With ``epsilon > 1`` (ARA*: Likhachev,
+    Gordon and Thrun, 2003) a cell expanded in this round is not expanded again in it: its
+    cheaper arrival waits for the next round (``nodes.incons``), so the round's path costs at
+    most ``epsilon`` times the optimum. A successor whose cost plus bound reaches the incumbent
+    cannot lead to a cheaper path and is dropped. The arrays must have room for the remaining
+    expansions' nodes, heap entries and table slots (``n_primitives`` per expansion).
     """
     goal = settings.goal
     lmeta = settings.lmeta
     lyaws = settings.lyaws
+    search = settings.search
+    eps = search[0]
+    incumbent = search[1]
+    rnd = int(search[2])
     ends = prims.ends
     directions = prims.directions
     grid = body.outer
@@ -1639,22 +1791,38 @@ def lattice_expand(max_iteration, settings, prims, body, cost_to_go, nodes, heap
     node_prims = nodes.prims
     g = nodes.g
     closed = nodes.closed
-    cells = nodes.cells
+    node_h = nodes.h
+    incons = nodes.incons
+    ckeys = nodes.ckeys
+    cvals = nodes.cvals
+    hk = heap.keys
+    ht = heap.ties
+    hv = heap.values
+    hmeta = cost_to_go.meta
+    hval = cost_to_go.cval
+    hnx = int(hmeta[3])
+    hny = int(hmeta[4])
     size = counters[C_HEAP]
+    counters[C_IMPROVED] = 0
     while counters[C_ITER] < max_iteration:
-        if size == 0:
+        if size == 0 or hk[0] >= incumbent:
             counters[C_EXHAUSTED] = 1
             break
-        _, neg_g, node, size = heap_pop(heap, size)
-        if closed[node] or -neg_g > g[node]:
+        _, neg_g, node, size = heap_pop_arrays(hk, ht, hv, size)
+        if closed[node] > 0 or -neg_g > g[node]:
             continue  # expanded already, or replaced in its cell by a cheaper state
-        closed[node] = True
+        closed[node] = rnd
         counters[C_ITER] += 1
         x = poses[node, 0]
         y = poses[node, 1]
         th = poses[node, 2]
         if in_goal(x, y, th, goal):
-            counters[C_BEST] = node
+            # Every other key is at least this node's (g, its bound being 0): the round is over.
+            if g[node] < incumbent:
+                search[1] = g[node]
+                counters[C_BEST] = node
+                counters[C_IMPROVED] = 1
+            counters[C_EXHAUSTED] = 1
             break
         clear = surely_clear_within(x, y, prims.reach, grid)
         c = math.cos(th)
@@ -1668,30 +1836,47 @@ def lattice_expand(max_iteration, settings, prims, body, cost_to_go, nodes, heap
             if key < 0:
                 continue
             gn = g[node] + step_cost(node_prims[node], p, prims)
-            m = cells[key]
+            slot = cell_slot(ckeys, key)
+            m = cvals[slot] if ckeys[slot] == key else -1
             if m >= 0 and gn >= g[m] - 1e-9:
                 if not _same_pose(ex, ey, et, poses, m):
                     counters[C_PRUNED] += 1  # a different state: a chain through it may be lost
                 continue
-            h = heuristic_at(ex, ey, cost_to_go)
-            if h == np.inf:
+            # The cost-to-go bound (heuristic_at, written out: passing the struct on would count
+            # references to its arrays at every successor).
+            ix = min(max(int((ex - hmeta[0]) / hmeta[2]), 0), hnx - 1)
+            iy = min(max(int((ey - hmeta[1]) / hmeta[2]), 0), hny - 1)
+            d = hval[iy, ix]
+            if d < 0.0:
+                d = ctg_advance(cost_to_go, ix, iy)
+            if d == np.inf:
+                continue
+            h = hmeta[7] * max(0.0, d / hmeta[5] - hmeta[6])
+            if gn + h >= incumbent:
                 continue
             counters[C_CHECKS] += 1
             if not clear and not primitive_free(x, y, th, p, prims, body):
                 continue
-            if m >= 0 and not closed[m] and not _same_pose(ex, ey, et, poses, m):
+            if m >= 0 and closed[m] == 0 and not _same_pose(ex, ey, et, poses, m):
                 counters[C_PRUNED] += 1  # the open state it replaces is dropped
-            if m < 0 or closed[m]:
+            # ARA*: an arrival at a cell expanded in this round waits for the next.
+            waits = eps > 1.0 and m >= 0 and (closed[m] == rnd or (closed[m] == 0 and incons[m]))
+            if m < 0 or closed[m] > 0:
                 m = counters[C_NODES]
                 counters[C_NODES] = m + 1
-                cells[key] = m
-                closed[m] = False
+                ckeys[slot] = key
+                cvals[slot] = m
+                closed[m] = 0
             poses[m, 0] = ex
             poses[m, 1] = ey
             poses[m, 2] = et
             parents[m] = node
             node_prims[m] = p
             g[m] = gn
-            # Ties on f go to the deeper node (larger g): it is nearer the goal.
-            size = heap_push(heap, size, gn + h, -gn, m)
+            node_h[m] = h
+            if waits:
+                incons[m] = True
+            else:
+                # Ties on f go to the deeper node (larger g): it is nearer the goal.
+                size = heap_push_arrays(hk, ht, hv, size, gn + eps * h, -gn, m)
     counters[C_HEAP] = size

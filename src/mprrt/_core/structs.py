@@ -105,11 +105,31 @@ class Body(NamedTuple):
 
 
 class CostToGo(NamedTuple):
-    """A lower bound of the cost to the goal per grid cell: ``values`` (ny, nx) and ``meta``
-    ``[x0, y0, cell, nx, ny]``."""
+    """A lower bound of the cost to the goal per grid cell, computed as far as it is asked for.
 
-    values: np.ndarray
+    ``meta`` is ``[x0, y0, cell, nx, ny, stretch, offset, cost_per_length]``: the grid's
+    lower-left corner, cell size and shape, and how a corner's distance ``d`` becomes the bound,
+    ``cost_per_length * max(0, d / stretch - offset)``. ``cval`` (ny, nx) holds each cell's
+    least corner distance once known (-1 before). The Dijkstra from the goal over the grid's
+    corners runs on demand (:func:`mprrt._core.kernels.ctg_advance`): ``dist`` (the corners'
+    tentative distances), ``cstate`` (0 unseen, 1 settled, 2 + bucket slot while open), the
+    bucket lists' links ``heap`` (next) and ``hpos`` (previous), and ``counters`` (layout in
+    the kernel). ``moves``
+    (M, 6) int64 are the corner moves ``[dx, dy, cell1 dx, cell1 dy, cell2 dx, cell2 dy]`` with
+    the cells each must cross, of lengths ``mcost``; a cell passes when its centre is clear in
+    ``grid`` (``ctest``: 0 not yet asked, 1 passes, 2 fails)."""
+
     meta: np.ndarray
+    cval: np.ndarray
+    ctest: np.ndarray
+    grid: CollisionGrid
+    moves: np.ndarray
+    mcost: np.ndarray
+    dist: np.ndarray
+    cstate: np.ndarray
+    heap: np.ndarray
+    hpos: np.ndarray
+    counters: np.ndarray
 
 
 class Quadtree(NamedTuple):
@@ -236,23 +256,31 @@ class AORRTTree(NamedTuple):
 class LatticeSettings(NamedTuple):
     """The lattice search's goal array, grid ``lmeta`` ``[x0, y0, cell, nx, ny, bins, yaw0,
     directions]`` and ``lyaws``, the bins' headings when they are a primitive set's (else an
-    array of another length: bins evenly spaced from ``yaw0``)."""
+    array of another length: bins evenly spaced from ``yaw0``), and ``search`` ``[epsilon,
+    incumbent cost, round]``: the heuristic's inflation, the cost of the best path found (inf
+    before), and the anytime round (1 first), which marks the nodes expanded in it."""
 
     goal: np.ndarray
     lmeta: np.ndarray
     lyaws: np.ndarray
+    search: np.ndarray
 
 
 class LatticeNodes(NamedTuple):
-    """The lattice search's nodes (pose, parent, primitive, cost so far ``g``, expanded or not)
-    and ``cells``, the node held by each (x, y, heading) cell (-1 for none)."""
+    """The lattice search's nodes (pose, parent, primitive, cost so far ``g``, the round it was
+    expanded in (0 while open), its cost-to-go bound ``h``, and whether it waits for the next
+    round (``incons``)) and a hash table from (x, y, heading) cell to node: ``ckeys`` (-1 for
+    an empty slot) and ``cvals``, of a power-of-two size."""
 
     poses: np.ndarray
     parents: np.ndarray
     prims: np.ndarray
     g: np.ndarray
     closed: np.ndarray
-    cells: np.ndarray
+    h: np.ndarray
+    incons: np.ndarray
+    ckeys: np.ndarray
+    cvals: np.ndarray
 
 
 class Heap(NamedTuple):

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 import numbers
+import time
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -19,15 +20,16 @@ import numpy as np
 from .._checks import finite_float
 from ..errors import InvalidInputError
 from ._common import NodeArrays, goal_array
-from .anytime import UNREACHABLE, setup_search
+from .anytime import UNREACHABLE, run_anytime, setup_search
 from .base import Planner, Run
 from .problem import Problem, free_start_poses
 from .result import PlanResult, Tree
 
 __all__ = ["HybridAStar"]
 
-# The largest (x, y, heading) grid the search allocates, in cells (a byte-and-int per cell).
-_MAX_CELLS = 200_000_000
+# The largest (x, y, heading) grid the search indexes, in cells: a cell takes memory only once a
+# state reaches it, but a grid this fine is a mistake (far finer than any primitive).
+_MAX_CELLS = 2**40
 # The cell size for sets with no lattice resolution of their own.
 _DEFAULT_CELL = 0.2
 
@@ -92,6 +94,13 @@ class HybridAStar(Planner):
     heuristic_cell: float = field(
         default=0.1, metadata={"help": "cell size of the obstacle-aware cost-to-go lower bound"}
     )
+    epsilon: float = field(
+        default=1.0,
+        metadata={
+            "help": "inflate the heuristic by this much for a fast first path within epsilon of the "
+            "cheapest, then lower it to 1 as the budget allows (ARA*); 1: the cheapest path at once"
+        },
+    )
     name: str = "lattice"
 
     def __post_init__(self) -> None:
@@ -101,6 +110,8 @@ class HybridAStar(Planner):
             )
         if finite_float(self.heuristic_cell, "heuristic cell") <= 0:
             raise InvalidInputError(f"heuristic cell must be greater than 0, got {self.heuristic_cell!r}")
+        if not finite_float(self.epsilon, "epsilon") >= 1.0:
+            raise InvalidInputError(f"epsilon must be at least 1, got {self.epsilon!r}")
         if (
             not isinstance(self.heading_bins, numbers.Integral)
             or isinstance(self.heading_bins, bool)
@@ -123,8 +134,7 @@ class HybridAStar(Planner):
         ny = math.floor((ymax - start[1]) / cell + 0.5) - iy0 + 1
         n_bins = pset.n_bins if pset.heading_dependent else int(self.heading_bins)
         n_dirs = 2 if problem.gear_change_penalty > 0 and (pset.directions < 0).any() else 1
-        n_cells = nx * ny * n_bins * n_dirs
-        if n_cells > _MAX_CELLS:
+        if nx * ny * n_bins * n_dirs > _MAX_CELLS:
             raise InvalidInputError(
                 f"lattice grid of {nx} x {ny} x {n_bins} cells is too fine (at most "
                 f"{_MAX_CELLS:,}): raise cell_size or lower heading_bins"
@@ -136,14 +146,17 @@ class HybridAStar(Planner):
         lyaws = np.array(
             pset.bin_headings if pset.heading_dependent else np.zeros(n_bins + 1), dtype=np.float64
         )
-        cells = np.full(n_cells, -1, dtype=np.int32)
+        epsilon = float(self.epsilon)
+        search = np.array([epsilon, np.inf, 1.0])
         n_prims = pset.max_bin_size
         cap = 4096
         nodes = NodeArrays({"poses": ((3,), np.float64, 0.0), "parents": ((), np.int64, -1),
                             "prims": ((), np.int64, -1), "g": ((), np.float64, np.inf),
-                            "closed": ((), np.bool_, False)}, cap)  # fmt: skip
+                            "closed": ((), np.int32, 0), "h": ((), np.float64, 0.0),
+                            "incons": ((), np.bool_, False)}, cap)  # fmt: skip
         heap = NodeArrays({"keys": ((), np.float64, 0.0), "ties": ((), np.float64, 0.0),
                            "values": ((), np.int64, -1)}, cap)  # fmt: skip
+        table = _CellTable(2 * cap)
         # The roots: the start, or with a free start heading one state per heading bin, at the
         # bin's centre (bin 0 on heading 0), so that every root is a cell centre of its own. They
         # go on the open list in bin order; the kernel checks the goal as it pops each.
@@ -155,33 +168,85 @@ class HybridAStar(Planner):
             roots = problem.clear_roots(free_start_poses(start[:2], n_bins))
         nodes.reserve(len(roots))
         heap.reserve(len(roots))
+        table.reserve(len(roots))
         h0 = float(s.heuristic.at(start[None, :2])[0])
         size = 0
         for k, root in enumerate(roots):
             nodes.poses[k] = root
             nodes.g[k] = 0.0
-            cells[kernels.lattice_cell(root[0], root[1], root[2], 1, lmeta, lyaws)] = k
-            size = kernels.heap_push(heap.struct(Heap), size, h0, 0.0, k)
+            nodes.h[k] = h0
+            kernels.cell_insert(
+                table.keys, table.values, kernels.lattice_cell(root[0], root[1], root[2], 1, lmeta, lyaws), k
+            )
+            size = kernels.heap_push(heap.struct(Heap), size, epsilon * h0, 0.0, k)
         counters = np.zeros(kernels.N_COUNTERS, dtype=np.int64)
         counters[kernels.C_NODES] = len(roots)
         counters[kernels.C_BEST] = -1
         counters[kernels.C_HEAP] = size
-        settings = LatticeSettings(goal_array(problem.goal), lmeta, lyaws)
+        settings = LatticeSettings(goal_array(problem.goal), lmeta, lyaws, search)
 
         def step(target: int) -> None:
             room = (target - int(counters[kernels.C_ITER])) * n_prims
             nodes.reserve(int(counters[kernels.C_NODES]) + room)
             heap.reserve(int(counters[kernels.C_HEAP]) + room)
-            kernels.lattice_expand(target, settings, s.prims, s.body, s.cost_to_go, nodes.struct(LatticeNodes, cells=cells),
+            table.reserve(int(counters[kernels.C_NODES]) + room)
+            kernels.lattice_expand(target, settings, s.prims, s.body, s.cost_to_go,
+                                   nodes.struct(LatticeNodes, ckeys=table.keys, cvals=table.values),
                                    heap.struct(Heap), counters)  # fmt: skip
 
-        termination = run.loop(step, counters, stop_at_goal=True)
+        rounds: list[dict] = []
+        if epsilon == 1.0:
+            termination = run.loop(step, counters, stop_at_goal=True)
+            trace = None
+            if counters[kernels.C_BEST] >= 0:
+                rounds.append({"epsilon": 1.0, "bound": 1.0, "time_s": time.perf_counter() - run.t0})
+        else:
+
+            def next_round() -> bool:
+                """ARA*'s next round: the suboptimality bound the round proved, then a smaller
+                epsilon over the open and waiting nodes, re-keyed; False when done."""
+                incumbent = float(search[1])
+                if not math.isfinite(incumbent):
+                    return False  # the open list ran out: no path at all
+                n = int(counters[kernels.C_NODES])
+                open_ = nodes.closed[:n] == 0
+                f = nodes.g[:n][open_] + nodes.h[:n][open_]
+                least = float(f.min()) if len(f) else np.inf
+                bound = min(float(search[0]), incumbent / least) if least > 0 else float(search[0])
+                bound = max(1.0, bound)
+                rounds.append(
+                    {"epsilon": float(search[0]), "bound": bound, "time_s": time.perf_counter() - run.t0}
+                )
+                if search[0] <= 1.0 or bound <= 1.0 + 1e-12:
+                    rounds[-1]["bound"] = 1.0
+                    return False
+                search[0] = _next_epsilon(float(search[0]), bound)
+                search[2] += 1.0
+                keep = np.flatnonzero(open_ & (nodes.g[:n] + nodes.h[:n] < incumbent))
+                keys = nodes.g[keep] + search[0] * nodes.h[keep]
+                order = np.lexsort((keep, -nodes.g[keep], keys))  # sorted: already a heap
+                heap.reserve(len(keep) + 1)
+                heap.keys[: len(keep)] = keys[order]
+                heap.ties[: len(keep)] = -nodes.g[keep][order]
+                heap.values[: len(keep)] = keep[order]
+                counters[kernels.C_HEAP] = len(keep)
+                nodes.incons[:n] = False
+                return True
+
+            trace, termination = run_anytime(step, counters, lambda: nodes.g, run, on_exhausted=next_round)
         n = int(counters[kernels.C_NODES])
         tree = Tree(
             nodes.poses[:n].copy(), nodes.parents[:n].copy(), nodes.prims[:n].copy(), nodes.g[:n].copy()
         )
         pruned = int(counters[kernels.C_PRUNED])
         run.stats.details["pruned"] = pruned
+        if rounds:
+            # The suboptimality bound reached (1: the cheapest over the cell-pruned graph), and
+            # when each round ended.
+            run.stats.details["epsilon"] = rounds[-1]["bound"]
+            run.stats.details["rounds"] = rounds
+            if rounds[-1]["bound"] <= 1.0:
+                run.stats.details["optimal_s"] = rounds[-1]["time_s"]
         if s.start_unreachable:
             why = UNREACHABLE
         elif pruned == 0:
@@ -195,6 +260,32 @@ class HybridAStar(Planner):
                 f"may still exist: try a smaller cell size (now {cell:g}) or more heading bins "
                 f"(now {n_bins}), or --planner rrt"
             )
-        return run.finish(
-            problem, tree, int(counters[kernels.C_BEST]), counters, termination, exhausted_why=why
-        )
+        return run.finish(problem, tree, int(counters[kernels.C_BEST]), counters, termination,
+                          exhausted_why=why, trace=trace, converges=epsilon > 1.0)  # fmt: skip
+
+
+def _next_epsilon(epsilon: float, bound: float) -> float:
+    """The next round's inflation: half the way to 1 from the smaller of this round's epsilon and
+    the bound it proved, and 1 once that is within 0.1 of it (3, 2, 1.5, 1.25, 1.125, 1)."""
+    e = 1.0 + 0.5 * (min(epsilon, bound) - 1.0)
+    return 1.0 if e < 1.1 else e
+
+
+class _CellTable:
+    """The hash table from lattice cell to node (see :func:`mprrt._core.kernels.cell_slot`),
+    kept at most half full."""
+
+    def __init__(self, size: int) -> None:
+        size = 1 << max(4, int(size - 1).bit_length())
+        self.keys = np.full(size, -1, dtype=np.int64)
+        self.values = np.full(size, -1, dtype=np.int64)
+
+    def reserve(self, n: int) -> None:
+        """Make room for ``n`` cells."""
+        from .._core import kernels
+
+        if 2 * n <= len(self.keys):
+            return
+        grown = _CellTable(max(2 * n, 2 * len(self.keys)))
+        kernels.cells_rehash(self.keys, self.values, grown.keys, grown.values)
+        self.keys, self.values = grown.keys, grown.values

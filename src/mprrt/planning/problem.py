@@ -338,10 +338,11 @@ class Problem:
 
         That is the collision index at the checker's margin and, unless ``heuristic_cell`` is
         None, the cost-to-go bound on cells of that size (the one ``sst``, ``ao-rrt`` and
-        ``lattice`` use with their default ``heuristic_cell``). Both are kept in the world's
-        bounded caches (:attr:`World.indexes`, :attr:`World.heuristics`), so later runs on the
-        same world, robot and goal find them ready. Planners call this themselves and report
-        the seconds it took in ``stats.details["prepare_s"]``.
+        ``lattice`` use with their default ``heuristic_cell``), computed over the whole map.
+        Both are kept in the world's bounded caches (:attr:`World.indexes`,
+        :attr:`World.heuristics`), so later runs on the same world, robot and goal find them
+        ready. Planners set them up themselves, reporting the seconds in
+        ``stats.details["prepare_s"]``, and compute the bound only as far as they need it.
 
         Returns
         -------
@@ -356,7 +357,12 @@ class Problem:
         >>> sorted(p.prepare())
         ['heuristic_s', 'index_s']
         """
-        return self._prepare(heuristic_cell)[2]
+        index, heuristic, seconds = self._prepare(heuristic_cell)
+        if heuristic is not None:
+            t0 = time.perf_counter()
+            heuristic.complete()
+            seconds["heuristic_s"] += time.perf_counter() - t0
+        return seconds
 
     def _prepare(self, heuristic_cell: float | None):
         """:meth:`prepare`, returning also what it built: ``(index, heuristic or None, seconds)``,

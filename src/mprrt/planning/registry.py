@@ -13,7 +13,7 @@ Examples
 >>> REGISTRY["sst"].budget, REGISTRY["sst"].anytime, REGISTRY["rrt-faithful"].kernels
 ((300000, None), True, 'rrt')
 >>> REGISTRY["lattice"].options
-('cell_size', 'heading_bins', 'heuristic_cell')
+('cell_size', 'heading_bins', 'heuristic_cell', 'epsilon')
 """
 
 from __future__ import annotations
