@@ -17,52 +17,11 @@ from __future__ import annotations
 import argparse
 import time
 
-import numpy as np
-
 import mprrt
-from mprrt.world import Wall, World
+from mazes import perfect_maze
+from mprrt.world import World
 
 CELL = 4.0  # corridor width, metres: room for CAR1 (turning radius 1, robot radius 0.5) to turn round
-HALF_WIDTH = 0.1
-
-
-def perfect_maze(size_m: float, seed: int = 0) -> World:
-    """A perfect maze of ``CELL``-metre cells filling a square ``size_m`` across."""
-    n = round(size_m / CELL)
-    rng = np.random.default_rng(seed)
-    # east[i, j]: wall between (i, j) and (i + 1, j); north[i, j]: between (i, j) and (i, j + 1).
-    east = np.ones((n, n), dtype=bool)
-    north = np.ones((n, n), dtype=bool)
-    seen = np.zeros((n, n), dtype=bool)
-    stack = [(0, 0)]
-    seen[0, 0] = True
-    while stack:
-        i, j = stack[-1]
-        options = [(i + di, j + dj) for di, dj in ((1, 0), (-1, 0), (0, 1), (0, -1))
-                   if 0 <= i + di < n and 0 <= j + dj < n and not seen[i + di, j + dj]]  # fmt: skip
-        if not options:
-            stack.pop()
-            continue
-        a, b = options[rng.integers(len(options))]
-        if a != i:
-            east[min(a, i), j] = False
-        else:
-            north[i, min(b, j)] = False
-        seen[a, b] = True
-        stack.append((a, b))
-    side = n * CELL
-    walls = [Wall([[0, 0], [side, 0], [side, side], [0, side], [0, 0]], HALF_WIDTH)]
-    for i in range(n):
-        for j in range(n):
-            x, y = i * CELL, j * CELL
-            if east[i, j] and i < n - 1:
-                walls.append(Wall([[x + CELL, y], [x + CELL, y + CELL]], HALF_WIDTH))
-            if north[i, j] and j < n - 1:
-                walls.append(Wall([[x, y + CELL], [x + CELL, y + CELL]], HALF_WIDTH))
-    centre = CELL / 2
-    heading = 0.0 if not east[0, 0] else np.pi / 2  # face the start cell's opening
-    return World([0, side, 0, side], walls, name=f"maze{int(side)}", start=[centre, centre, heading],
-                 goal=[side - centre, side - centre])  # fmt: skip
 
 
 def run(world: World, **budget) -> tuple[str, int, float, str]:
@@ -85,7 +44,7 @@ def main() -> None:
     print("| maze | seed | budget | status | termination | iterations | seconds |")
     print("|---|---|---|---|---|---|---|")
     for size in (float(s) for s in args.sizes.split(",")):
-        world = perfect_maze(size)
+        world = perfect_maze(size, cell=CELL)
         # The collision index is built once per map, as for every planner, and kept by the world.
         mprrt.Problem(world, mprrt.builtin_set("CAR1"), world.start, world.goal).prepare(heuristic_cell=None)
         for seed in range(args.seeds):

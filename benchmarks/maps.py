@@ -30,20 +30,15 @@ import statistics
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
 
 import mprrt
+from mazes import MAZE, MAZE_CELL, movingai_maze_scenarios
 from mprrt import Problem, Robot, builtin_set, load_map, plan, validate
 from mprrt.world import World
-from mprrt.world.movingai import load_scenarios
 
-ROOT = Path(__file__).resolve().parents[1]
-DATA = ROOT / "tests" / "data" / "maps"
-MAZE = DATA / "maze512-32-9.map"
-DEPOT = DATA / "depot.yaml"
-MAZE_CELL = 0.25
+DEPOT = MAZE.with_name("depot.yaml")
 # Two free points near opposite corners of the depot floor (metres), found once by hand.
 DEPOT_START, DEPOT_GOAL = (1.0, 1.2, 0.0), (28.9, 14.0)
 
@@ -110,18 +105,9 @@ def maze_table(seeds: int, count: int) -> None:
     rect_world.collision_index(margin)
     rect_index_s = time.perf_counter() - t0
 
-    scenarios, skipped = [], 0
-    for k, sc in enumerate(load_scenarios(MAZE.with_name(MAZE.name + ".scen"))):
-        if sc.bucket < 80:
-            continue
-        start, goal = sc.start_point(grid_world), sc.goal_point(grid_world)
-        problem = Problem(grid_world, pset, start, goal, robot=robot)
-        if problem.check()[0] is not None:  # a cell by a wall: the robot does not fit there
-            skipped += 1
-            continue
-        scenarios.append((k, sc, start, goal))
-        if len(scenarios) == count:
-            break
+    taken, skipped = movingai_maze_scenarios(grid_world, pset, robot, count)
+    # A scenario's start is a point (its heading free): plan from it, not from the problem's pose.
+    scenarios = [(k, sc, sc.start_point(grid_world), sc.goal_point(grid_world)) for k, sc, _ in taken]
 
     print(f"\n## {MAZE.name} at {MAZE_CELL} m a cell (128 x 128 m), CAR1, robot disc {robot.reach} m")
     print(
