@@ -35,8 +35,9 @@ so planning stays deterministic; the search is resumed, not restarted, by later 
 later plans to the same goal.
 
 Compared with an 8-connected grid (which must divide by ``1 / cos(22.5 deg)``, 8 % off along
-the diagonals), the 16 moves are within 2.75 % in every direction: on a 128 m maze the lattice
-search expands a tenth of the states (``benchmarks/scaling.py``).
+the diagonals), the 16 moves are within 2.75 % in every direction. On the 128 m MovingAI maze
+with CAR1 the bound at a start rose from 75.5 to 77.3 (the cheapest path costs 83.25) and the
+lattice search expanded about 10 % fewer states.
 """
 
 from __future__ import annotations

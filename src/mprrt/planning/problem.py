@@ -357,7 +357,7 @@ class Problem:
         >>> sorted(p.prepare())
         ['heuristic_s', 'index_s']
         """
-        index, heuristic, seconds = self._prepare(heuristic_cell)
+        _, heuristic, seconds = self._prepare(heuristic_cell)
         if heuristic is not None:
             t0 = time.perf_counter()
             heuristic.complete()

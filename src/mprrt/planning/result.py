@@ -338,4 +338,13 @@ class PlanResult:
         elif self.message:
             head += f": {self.message}"
         ended = "" if s.termination is None else f"; ended: {s.termination.value}"
+        rounds = s.details.get("rounds")
+        if rounds and self.trace is not None and len(self.trace):
+            # The anytime lattice: where it started, and the bound it proved.
+            eps = s.details["epsilon"]
+            proved = "optimal" if eps <= 1.0 else f"within {eps:.3g} of the optimum"
+            ended += (f"; first path {self.trace.times[0]:.3f} s at epsilon {rounds[0]['epsilon']:g}, "
+                      f"proven {proved}")  # fmt: skip
+            if "optimal_s" in s.details:
+                ended += f" at {s.details['optimal_s']:.3f} s"
         return f"{head}; {s.planner}, {s.iterations} iterations, {s.nodes} nodes, {s.time_s:.3f} s{ended}"
