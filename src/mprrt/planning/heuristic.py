@@ -171,7 +171,9 @@ class DistanceHeuristic:
         nx = max(1, math.ceil((xmax - xmin) / cell))
         ny = max(1, math.ceil((ymax - ymin) / cell))
         half_diag = 0.5 * math.sqrt(2.0) * cell
-        margin = problem.robot.inscribed_radius - 3.0 * half_diag - RHO * cell
+        # Less 1e-9: the clearance test rounds only ever towards blocking, and must not block a
+        # cell the proof needs to pass.
+        margin = problem.robot.inscribed_radius - 3.0 * half_diag - RHO * cell - 1e-9
         ctest = np.zeros((ny, nx), dtype=np.int8)
         if margin > 0:
             grid = world.collision_index(margin).struct
@@ -207,7 +209,9 @@ class DistanceHeuristic:
         counters = np.array([0, len(sources), 0, 0, head, -1, -1, -1], dtype=np.int64)
         moving = pset.lengths > 0
         lam = float(np.min(problem.costs[moving] / pset.lengths[moving])) if moving.any() else 0.0
-        meta = np.array([xmin, ymin, cell, float(nx), float(ny), STRETCH, 2.0 * math.sqrt(2.0) * cell, lam])
+        # The offset has 1e-9 more, for the rounding of the distances' sums.
+        offset = 2.0 * math.sqrt(2.0) * cell + 1e-9
+        meta = np.array([xmin, ymin, cell, float(nx), float(ny), STRETCH, offset, lam])
         struct = CostToGo(meta, np.full((ny, nx), -1.0), ctest, grid, _MOVES, _MOVE_CELLS * cell,
                           dist, cstate, nxt, prv, counters)  # fmt: skip
         return cls(struct, lam, float(margin))
