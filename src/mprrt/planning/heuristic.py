@@ -176,7 +176,10 @@ class DistanceHeuristic:
         margin = problem.robot.inscribed_radius - 3.0 * half_diag - RHO * cell - 1e-9
         ctest = np.zeros((ny, nx), dtype=np.int8)
         if margin > 0:
-            grid = world.collision_index(margin).struct
+            # Each cell is asked once: an index of the planner's coarser cells builds several
+            # times faster on a map of many walls than one of cells as small as this margin.
+            main_cell = float(problem.checker.index.grid[2])
+            grid = world.collision_index(margin, min_cell=main_cell).struct
         else:  # every cell passes: the bound is the free-space distance
             ctest[:] = 1
             grid = problem.checker.body.outer

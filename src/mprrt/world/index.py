@@ -190,7 +190,7 @@ def _grid_bounds(grid, lo_x: np.ndarray, lo_y: np.ndarray, cell: float, limit: f
     return bound, covered
 
 
-def build_index(world, margin: float) -> CollisionIndex:
+def build_index(world, margin: float, min_cell: float = 0.0) -> CollisionIndex:
     """Build the edge grid of ``world`` for clearance queries at ``margin``.
 
     Parameters
@@ -198,6 +198,9 @@ def build_index(world, margin: float) -> CollisionIndex:
     world : World
     margin : float
         Clearance the planner requires at every sample (robot radius + half the sample step).
+    min_cell : float
+        The least cell size (by default the margin): coarser cells build faster and answer a
+        little slower, for an index asked once a point (the cost-to-go bound's).
 
     Returns
     -------
@@ -215,7 +218,7 @@ def build_index(world, margin: float) -> CollisionIndex:
     width, height = x1 - x0, y1 - y0
     # Cells as wide as the margin: a thin band of them near walls needs exact tests, and the
     # index builds in tens of milliseconds (finer cells plan a little faster, build slower).
-    cell = max(margin, math.sqrt(width * height / _MAX_CELLS))
+    cell = max(margin, float(min_cell), math.sqrt(width * height / _MAX_CELLS))
     nx, ny = max(1, math.ceil(width / cell)), max(1, math.ceil(height / cell))
     n_cells = nx * ny
     ix, iy = np.meshgrid(np.arange(nx), np.arange(ny))

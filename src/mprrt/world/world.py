@@ -297,9 +297,10 @@ class World:
         # A clearance that could not be computed (a NaN point, an overflow) is a collision.
         return np.where(np.isnan(clear), -np.inf, clear)
 
-    def collision_index(self, margin: float):
+    def collision_index(self, margin: float, min_cell: float = 0.0):
         """The planner's edge grid for clearance queries at ``margin`` (built once, then kept in
-        :attr:`indexes`, a cache of the few most recently used).
+        :attr:`indexes`, a cache of the few most recently used), of cells at least
+        ``min_cell`` wide (see :func:`mprrt.world.index.build_index`).
 
         Returns
         -------
@@ -307,8 +308,8 @@ class World:
         """
         from .index import build_index
 
-        key = float(margin)
-        return self.indexes.get_or_build(key, lambda: build_index(self, key))
+        key = float(margin) if not min_cell else (float(margin), float(min_cell))
+        return self.indexes.get_or_build(key, lambda: build_index(self, float(margin), float(min_cell)))
 
     def to_dict(self) -> dict:
         """The world in the map-file field names (see :func:`mprrt.world.load_map`)."""
