@@ -39,9 +39,8 @@ QT_SIZE = 5 + 2 * QT_LEVELS
 # planners return then, so that Python can read the clock); C_WITNESSES, C_FREE_TOP and
 # C_HEAP size SST's witness set, its list of free node rows and the lattice search's heap;
 # C_PRUNED counts the lattice arrivals dropped for a different state already in their cell.
-C_NODES, C_ITER, C_BEST, C_EXHAUSTED, C_CHECKS, C_IMPROVED, C_WITNESSES, C_FREE_TOP, C_HEAP, C_PRUNED = range(
-    10
-)
+(C_NODES, C_ITER, C_BEST, C_EXHAUSTED, C_CHECKS,
+ C_IMPROVED, C_WITNESSES, C_FREE_TOP, C_HEAP, C_PRUNED) = range(10)  # fmt: skip
 N_COUNTERS = 10
 
 
