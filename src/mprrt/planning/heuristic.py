@@ -163,10 +163,11 @@ class DistanceHeuristic:
         xmin, xmax, ymin, ymax = (float(b) for b in world.bounds)
         # Any cell size gives a valid bound, but walls block it only when the test margin is
         # a good part of a cell: a small robot gets smaller cells (its inscribed radius over
-        # 4 leaves 0.76 cell), and a huge map coarser ones, not a huge grid.
+        # 4 leaves 0.76 cell), down to _MIN_CELL (a robot smaller still keeps the cell asked
+        # for, and gets the free-space distance), and a huge map coarser ones, not a huge grid.
         radius = problem.robot.inscribed_radius
-        if radius < 4.0 * cell:
-            cell = max(radius / 4.0, _MIN_CELL)
+        if _MIN_CELL <= radius / 4.0 < cell:
+            cell = radius / 4.0
         cell = max(float(cell), math.sqrt((xmax - xmin) * (ymax - ymin) / _MAX_CELLS))
         nx = max(1, math.ceil((xmax - xmin) / cell))
         ny = max(1, math.ceil((ymax - ymin) / cell))
