@@ -59,8 +59,11 @@ def test_the_checker_owns_the_margin():
         False,
         False,
     ]
-    # A heuristic cell is free when some point within its half-diagonal could hold the robot.
-    assert checker.cells_free(np.array([[5.45, 3.0], [5.35, 3.0]]), 0.1).tolist() == [True, False]
+    # The cost-to-go bound's test: clear by the inscribed radius less a slack (none when the
+    # slack takes the whole radius).
+    slack_index = checker.inscribed_index(0.1)
+    assert slack_index.is_clear(np.array([[5.45, 3.0], [5.35, 3.0]])).tolist() == [True, False]
+    assert checker.inscribed_index(checker.robot.inscribed_radius) is None
 
 
 def test_prepare_builds_the_index_and_bound_once_and_reports_seconds(monkeypatch):
@@ -80,7 +83,7 @@ def test_prepare_builds_the_index_and_bound_once_and_reports_seconds(monkeypatch
     )
     first = problem.prepare()
     assert set(first) == {"index_s", "heuristic_s"} and min(first.values()) >= 0
-    # Two indexes: the checker's, and the bound's (clearance of the radius less half a cell's diagonal).
+    # Two indexes: the checker's, and the bound's (clearance of the radius less its slack).
     assert sorted(built) == ["bound", "index", "index"]
     assert len(world.indexes) == 2 and len(world.heuristics) == 1
     index = problem.checker.index

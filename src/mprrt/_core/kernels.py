@@ -834,18 +834,31 @@ def se2_distance(ax, ay, at, bx, by, bt, heading_weight):
 
 
 @njit(cache=True, inline="always")
+def ctg_cell(x, y, hmeta):
+    """The cost-to-go grid's cell (ix, iy) holding (x, y), clamped to the grid."""
+    ix = min(max(int((x - hmeta[0]) / hmeta[2]), 0), int(hmeta[3]) - 1)
+    iy = min(max(int((y - hmeta[1]) / hmeta[2]), 0), int(hmeta[4]) - 1)
+    return ix, iy
+
+
+@njit(cache=True, inline="always")
+def ctg_bound(d, hmeta):
+    """The bound of a cell whose least corner distance is ``d`` (inf: unreachable)."""
+    if d == np.inf:
+        return np.inf
+    return hmeta[7] * max(0.0, d / hmeta[5] - hmeta[6])
+
+
+@njit(cache=True, inline="always")
 def heuristic_at(x, y, cost_to_go):
     """The cost-to-go lower bound of the cell holding (x, y) (clamped to the grid), running the
     Dijkstra from the goal further when the cell has no value yet (:func:`ctg_advance`)."""
-    hm = cost_to_go.meta
-    ix = min(max(int((x - hm[0]) / hm[2]), 0), int(hm[3]) - 1)
-    iy = min(max(int((y - hm[1]) / hm[2]), 0), int(hm[4]) - 1)
+    hmeta = cost_to_go.meta
+    ix, iy = ctg_cell(x, y, hmeta)
     d = cost_to_go.cval[iy, ix]
     if d < 0.0:
         d = ctg_advance(cost_to_go, ix, iy)
-    if d == np.inf:
-        return np.inf
-    return hm[7] * max(0.0, d / hm[5] - hm[6])
+    return ctg_bound(d, hmeta)
 
 
 @njit(cache=True, inline="always")
@@ -1799,8 +1812,6 @@ def lattice_expand(max_iteration, settings, prims, body, cost_to_go, nodes, heap
     hv = heap.values
     hmeta = cost_to_go.meta
     hval = cost_to_go.cval
-    hnx = int(hmeta[3])
-    hny = int(hmeta[4])
     size = counters[C_HEAP]
     counters[C_IMPROVED] = 0
     while counters[C_ITER] < max_iteration:
@@ -1841,16 +1852,15 @@ def lattice_expand(max_iteration, settings, prims, body, cost_to_go, nodes, heap
                 if not _same_pose(ex, ey, et, poses, m):
                     counters[C_PRUNED] += 1  # a different state: a chain through it may be lost
                 continue
-            # The cost-to-go bound (heuristic_at, written out: passing the struct on would count
-            # references to its arrays at every successor).
-            ix = min(max(int((ex - hmeta[0]) / hmeta[2]), 0), hnx - 1)
-            iy = min(max(int((ey - hmeta[1]) / hmeta[2]), 0), hny - 1)
+            # The cost-to-go bound (heuristic_at, its struct passed on only when the cell has no
+            # value yet: passing it on counts references to its arrays).
+            ix, iy = ctg_cell(ex, ey, hmeta)
             d = hval[iy, ix]
             if d < 0.0:
                 d = ctg_advance(cost_to_go, ix, iy)
-            if d == np.inf:
+            h = ctg_bound(d, hmeta)
+            if h == np.inf:
                 continue
-            h = hmeta[7] * max(0.0, d / hmeta[5] - hmeta[6])
             if gn + h >= incumbent:
                 continue
             counters[C_CHECKS] += 1

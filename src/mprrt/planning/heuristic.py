@@ -172,15 +172,15 @@ class DistanceHeuristic:
         nx = max(1, math.ceil((xmax - xmin) / cell))
         ny = max(1, math.ceil((ymax - ymin) / cell))
         half_diag = 0.5 * math.sqrt(2.0) * cell
-        # Less 1e-9: the clearance test rounds only ever towards blocking, and must not block a
-        # cell the proof needs to pass.
-        margin = problem.robot.inscribed_radius - 3.0 * half_diag - RHO * cell - 1e-9
+        # The crossed cells' test, at the inscribed radius less 3 hd + RHO h, and 1e-9 less: the
+        # clearance test rounds only ever towards blocking, and must not block a cell the proof
+        # needs to pass. Each cell is asked once: an index of the planner's coarser cells builds
+        # several times faster on a map of many walls than one of cells as small as this margin.
+        slack = 3.0 * half_diag + RHO * cell + 1e-9
+        index = problem.checker.inscribed_index(slack, min_cell=float(problem.checker.index.grid[2]))
         ctest = np.zeros((ny, nx), dtype=np.int8)
-        if margin > 0:
-            # Each cell is asked once: an index of the planner's coarser cells builds several
-            # times faster on a map of many walls than one of cells as small as this margin.
-            main_cell = float(problem.checker.index.grid[2])
-            grid = world.collision_index(margin, min_cell=main_cell).struct
+        if index is not None:
+            grid = index.struct
         else:  # every cell passes: the bound is the free-space distance
             ctest[:] = 1
             grid = problem.checker.body.outer
@@ -218,7 +218,7 @@ class DistanceHeuristic:
         meta = np.array([xmin, ymin, cell, float(nx), float(ny), STRETCH, offset, lam])
         struct = CostToGo(meta, np.full((ny, nx), -1.0), ctest, grid, _MOVES, _MOVE_CELLS * cell,
                           dist, cstate, nxt, prv, counters)  # fmt: skip
-        return cls(struct, lam, float(margin))
+        return cls(struct, lam, problem.robot.inscribed_radius - slack)
 
     def at(self, points: np.ndarray) -> np.ndarray:
         """The bound at each of ``points`` (M, 2) (clamped to the grid), shape (M,)."""

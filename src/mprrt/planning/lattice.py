@@ -210,8 +210,8 @@ class HybridAStar(Planner):
                     return False  # the open list ran out: no path at all
                 n = int(counters[kernels.C_NODES])
                 open_ = nodes.closed[:n] == 0
-                f = nodes.g[:n][open_] + nodes.h[:n][open_]
-                least = float(f.min()) if len(f) else np.inf
+                f = nodes.g[:n] + nodes.h[:n]
+                least = float(f[open_].min()) if open_.any() else np.inf
                 bound = min(float(search[0]), incumbent / least) if least > 0 else float(search[0])
                 bound = max(1.0, bound)
                 rounds.append(
@@ -222,7 +222,7 @@ class HybridAStar(Planner):
                     return False
                 search[0] = _next_epsilon(float(search[0]), bound)
                 search[2] += 1.0
-                keep = np.flatnonzero(open_ & (nodes.g[:n] + nodes.h[:n] < incumbent))
+                keep = np.flatnonzero(open_ & (f < incumbent))
                 keys = nodes.g[keep] + search[0] * nodes.h[keep]
                 order = np.lexsort((keep, -nodes.g[keep], keys))  # sorted: already a heap
                 heap.reserve(len(keep) + 1)

@@ -205,18 +205,18 @@ class ValidityChecker:
         local = np.column_stack([c * d[:, 0] + s * d[:, 1], -s * d[:, 0] + c * d[:, 1]])
         return bool(self.robot.contains(local).any())
 
-    def cells_free(self, centres: np.ndarray, half_diagonal: float) -> np.ndarray:
-        """For the cost-to-go bound: True for each cell (centre, shape (M, 2)) where some
-        position within ``half_diagonal`` of its centre might hold the robot clear.
+    def inscribed_index(self, slack: float, min_cell: float = 0.0):
+        """For the cost-to-go bound: the compiled index answering "is this point clear by the
+        robot's inscribed radius less ``slack``?" (every position of the robot is clear by the
+        inscribed radius), of cells at least ``min_cell`` wide; None when that margin is not
+        positive, so that every point would pass.
 
-        A cell is free when its centre's clearance is at least the robot's inscribed radius
-        less the half-diagonal, so no cell the robot can be in is ever marked blocked. Fails
-        closed on NaN (a clearance that cannot be computed blocks the cell).
+        Returns
+        -------
+        mprrt.world.index.CollisionIndex or None
         """
-        need = self.robot.inscribed_radius - float(half_diagonal)
-        if need > 0:  # the compiled edge grid answers exactly what numpy would, much faster
-            return np.asarray(self.world.collision_index(need).is_clear(centres), dtype=np.bool_)
-        return np.asarray(self.clearance(centres) >= need, dtype=np.bool_)
+        need = self.robot.inscribed_radius - float(slack)
+        return self.world.collision_index(need, min_cell) if need > 0 else None
 
 
 def _strict(margin: float) -> float:
