@@ -253,3 +253,20 @@ def test_anytime_lattice_is_deterministic_and_records_its_epsilon(maze_small):
     assert np.array_equal(a.trace.costs, b.trace.costs)
     doc = path_document(a)
     assert doc["stats"]["epsilon"] == a.stats.details["epsilon"] >= 1.0
+
+
+@pytest.mark.parametrize("epsilon", [1.0, 3.0])
+def test_lattice_asks_the_bound_only_as_far_as_its_search_goes(epsilon):
+    """Motions along a solid block end inside it, in cells the search from the goal never
+    reaches. The lattice checks such a motion before asking the bound there, so the bound is
+    not run to its end: it settles a small part of the corners that reach the goal."""
+    block = [[8.0, 5.0], [30.0, 5.0], [30.0, 35.0], [8.0, 35.0]]
+    world = World([0, 40, 0, 40], [], [block])
+    goal = mprrt.Goal([6.5, 30.0], 0.5)
+    problem = mprrt.Problem(world, mprrt.builtin_set("CAR1"), [6.5, 20.0, math.pi / 2], goal)
+    result = plan_and_validate(problem, "lattice", epsilon=epsilon)
+    assert result.found
+    bound = DistanceHeuristic.of(problem)
+    asked = bound.settled
+    reaching = bound.complete().settled
+    assert asked < 0.3 * reaching

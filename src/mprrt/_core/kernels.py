@@ -1853,18 +1853,21 @@ def lattice_expand(max_iteration, settings, prims, body, cost_to_go, nodes, heap
                     counters[C_PRUNED] += 1  # a different state: a chain through it may be lost
                 continue
             # The cost-to-go bound (heuristic_at, its struct passed on only when the cell has no
-            # value yet: passing it on counts references to its arrays).
+            # value yet: passing it on counts references to its arrays). A known bound prunes
+            # before the collision check; an unknown one is asked only after it, since a motion
+            # into a wall can end in a cell the search from the goal never reaches, and asking
+            # there runs that search to its end.
             ix, iy = ctg_cell(ex, ey, hmeta)
             d = hval[iy, ix]
-            if d < 0.0:
-                d = ctg_advance(cost_to_go, ix, iy)
-            h = ctg_bound(d, hmeta)
-            if h == np.inf:
-                continue
-            if gn + h >= incumbent:
+            if d >= 0.0 and not gn + ctg_bound(d, hmeta) < incumbent:
                 continue
             counters[C_CHECKS] += 1
             if not clear and not primitive_free(x, y, th, p, prims, body):
+                continue
+            if d < 0.0:
+                d = ctg_advance(cost_to_go, ix, iy)
+            h = ctg_bound(d, hmeta)
+            if not gn + h < incumbent:  # inf: nothing joins the cell to the goal
                 continue
             if m >= 0 and closed[m] == 0 and not _same_pose(ex, ey, et, poses, m):
                 counters[C_PRUNED] += 1  # the open state it replaces is dropped
