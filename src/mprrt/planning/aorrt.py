@@ -20,7 +20,7 @@ from ..errors import InvalidInputError
 from ._common import QUADTREE_NODE_SPEC, NodeArrays, Quadtree, first_in_goal, goal_array, rng_state
 from .anytime import UNREACHABLE, run_anytime, setup_search
 from .base import Planner, Run
-from .problem import Problem
+from .problem import DEFAULT_HEURISTIC_CELL, Problem
 from .result import PlanResult, Tree
 
 __all__ = ["AORRT"]
@@ -40,8 +40,9 @@ class AORRT(Planner):
     goal_bias : float
         Probability, in [0, 1), of sampling at the goal.
     heuristic_cell : float
-        Cell size of the cost-to-go lower bound used to prune nodes that cannot beat the best
-        path (:class:`~mprrt.planning.heuristic.DistanceHeuristic`).
+        Largest cell of the cost-to-go lower bound used to prune nodes that cannot beat the best
+        path (:class:`~mprrt.planning.heuristic.DistanceHeuristic`; a quarter of the robot's
+        inscribed radius when that is smaller).
 
     Notes
     -----
@@ -71,7 +72,11 @@ class AORRT(Planner):
     )
     goal_bias: float = field(default=0.05, metadata={"help": "probability, in [0, 1), of sampling the goal"})
     heuristic_cell: float = field(
-        default=0.1, metadata={"help": "cell size of the obstacle-aware cost-to-go lower bound"}
+        default=DEFAULT_HEURISTIC_CELL,
+        metadata={
+            "help": "largest cell of the obstacle-aware cost-to-go lower bound (smaller: a quarter of the "
+            "robot's inscribed radius)"
+        },
     )
     name: str = "ao-rrt"
 

@@ -48,7 +48,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .problem import Problem
+from .problem import DEFAULT_HEURISTIC_CELL, Problem
 
 __all__ = ["RHO", "STRETCH", "DistanceHeuristic"]
 
@@ -59,7 +59,7 @@ STRETCH = 1.0 / math.cos(math.atan(0.5) / 2.0)
 RHO = 1.0 / math.cos(math.atan(0.5))
 
 # The most cells the grid may have (a coarser cell is used past it): about 26 bytes a cell, so
-# at most 420 MB, for a 400 m square map at the default 0.1 m.
+# at most 420 MB, for a 500 m square map at the default robot's 0.125 m.
 _MAX_CELLS = 16_000_000
 # The finest cell a small robot gets, in metres.
 _MIN_CELL = 0.02
@@ -143,7 +143,7 @@ class DistanceHeuristic:
         return int(self.struct.dist.shape[0])
 
     @classmethod
-    def of(cls, problem: Problem, cell: float = 0.1) -> DistanceHeuristic:
+    def of(cls, problem: Problem, cell: float = DEFAULT_HEURISTIC_CELL) -> DistanceHeuristic:
         """The heuristic for ``problem`` on a grid of ``cell``, kept in the world's bounded cache
         (:attr:`World.heuristics`) by cell, robot, goal and primitive costs, so that plans to
         the same goal reuse what earlier ones computed.
@@ -162,9 +162,10 @@ class DistanceHeuristic:
         world, goal, pset = problem.world, problem.goal, problem.primitives
         xmin, xmax, ymin, ymax = (float(b) for b in world.bounds)
         # Any cell size gives a valid bound, but walls block it only when the test margin is
-        # a good part of a cell: a small robot gets smaller cells (its inscribed radius over
-        # 4 leaves 0.76 cell), down to _MIN_CELL (a robot smaller still keeps the cell asked
-        # for, and gets the free-space distance), and a huge map coarser ones, not a huge grid.
+        # a good part of a cell: a robot whose inscribed radius is under 4 cells gets cells of
+        # a quarter of it (leaving a margin of 0.76 cell; the default robot's 0.125 m), down
+        # to _MIN_CELL (a robot smaller still keeps the cell asked for, and gets the free-space
+        # distance), and a huge map coarser ones, not a huge grid.
         radius = problem.robot.inscribed_radius
         if _MIN_CELL <= radius / 4.0 < cell:
             cell = radius / 4.0

@@ -22,7 +22,7 @@ from ..errors import InvalidInputError
 from ._common import NodeArrays, goal_array
 from .anytime import UNREACHABLE, run_anytime, setup_search
 from .base import Planner, Run
-from .problem import Problem, free_start_poses
+from .problem import DEFAULT_HEURISTIC_CELL, Problem, free_start_poses
 from .result import PlanResult, Tree
 
 __all__ = ["HybridAStar"]
@@ -49,8 +49,9 @@ class HybridAStar(Planner):
         heading 0 for a free start heading, which seeds the search with one root per bin). A
         heading-dependent primitive set brings its own bins, which are used instead.
     heuristic_cell : float
-        Cell size of the obstacle-aware distance heuristic
-        (:class:`~mprrt.planning.heuristic.DistanceHeuristic`).
+        Largest cell of the obstacle-aware distance heuristic
+        (:class:`~mprrt.planning.heuristic.DistanceHeuristic`; a quarter of the robot's
+        inscribed radius when that is smaller).
 
     Notes
     -----
@@ -92,7 +93,11 @@ class HybridAStar(Planner):
         default=72, metadata={"help": "heading cells per full turn; bin 0 is centred on the start heading"}
     )
     heuristic_cell: float = field(
-        default=0.1, metadata={"help": "cell size of the obstacle-aware cost-to-go lower bound"}
+        default=DEFAULT_HEURISTIC_CELL,
+        metadata={
+            "help": "largest cell of the obstacle-aware cost-to-go lower bound (smaller: a quarter of the "
+            "robot's inscribed radius)"
+        },
     )
     epsilon: float = field(
         default=1.0,

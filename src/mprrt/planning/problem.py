@@ -21,7 +21,9 @@ from .validity import ValidityChecker
 __all__ = ["DEFAULT_HEADING_TOLERANCE", "FREE_START_HEADINGS", "MAX_START_HEADINGS", "Goal", "Problem"]
 
 #: Cell size of the cost-to-go bound that :meth:`Problem.prepare` builds: the planners' default.
-DEFAULT_HEURISTIC_CELL = 0.1
+#: It is the largest cell: a robot of inscribed radius under 1 m gets a quarter of its radius
+#: (:class:`~mprrt.planning.heuristic.DistanceHeuristic`), 0.125 m for the default robot.
+DEFAULT_HEURISTIC_CELL = 0.25
 
 #: Heading tolerance used when a goal heading is given without one, radians (15 degrees).
 DEFAULT_HEADING_TOLERANCE = math.radians(15.0)

@@ -24,7 +24,7 @@ from ..errors import InvalidInputError
 from ._common import QUADTREE_NODE_SPEC, NodeArrays, Quadtree, first_in_goal, goal_array, rng_state
 from .anytime import UNREACHABLE, run_anytime, setup_search
 from .base import Planner, Run
-from .problem import Problem
+from .problem import DEFAULT_HEURISTIC_CELL, Problem
 from .result import PlanResult, Tree
 
 __all__ = ["StableSparseRRT"]
@@ -50,9 +50,11 @@ class StableSparseRRT(Planner):
     goal_bias : float
         Probability, in [0, 1), of sampling at the goal.
     heuristic_cell : float
-        Cell size of the cost-to-go lower bound (:class:`~mprrt.planning.heuristic.DistanceHeuristic`)
-        used to prune: a node whose cost plus the bound is no better than the best path is
-        never expanded or added. Pruning so removes only nodes that cannot improve the path.
+        Largest cell of the cost-to-go lower bound
+        (:class:`~mprrt.planning.heuristic.DistanceHeuristic`; a quarter of the robot's
+        inscribed radius when that is smaller) used to prune: a node whose cost plus the bound
+        is no better than the best path is never expanded or added. Pruning so removes only
+        nodes that cannot improve the path.
     shrink : float
         When the search at the current radii has nothing left to try (every selectable node has
         tried every primitive), both radii are multiplied by this, in (0, 1), and the search
@@ -92,7 +94,11 @@ class StableSparseRRT(Planner):
     )
     goal_bias: float = field(default=0.05, metadata={"help": "probability, in [0, 1), of sampling the goal"})
     heuristic_cell: float = field(
-        default=0.1, metadata={"help": "cell size of the obstacle-aware cost-to-go lower bound"}
+        default=DEFAULT_HEURISTIC_CELL,
+        metadata={
+            "help": "largest cell of the obstacle-aware cost-to-go lower bound (smaller: a quarter of the "
+            "robot's inscribed radius)"
+        },
     )
     shrink: float = field(
         default=0.5,
