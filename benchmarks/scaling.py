@@ -3,7 +3,8 @@
 Maps: perfect mazes (:func:`mazes.perfect_maze`) of 6 m cells, 24 to 384 m across (the side
 doubling each step), corner cell to opposite corner cell, CAR1 and the default robot; one
 maze per seed 0..N-1. Then ``maze512-32-9.map`` (MovingAI) at 0.25 m a cell, a 128 m maze, over
-its first N scenarios of bucket 80 and above that hold the robot. Planners:
+its first N scenarios of bucket 80 and above that hold the robot, with the start heading free,
+and again from heading 0 for the lattice planners. Planners:
 
 - ``rrt``: time to its first path (the wall time of :func:`mprrt.plan`) and success rate;
 - ``lattice``: its wall time, the cost-to-go bound built inside it (a fresh bound per instance:
@@ -83,6 +84,9 @@ def _instances(group: dict):
     centre = [0.5 * MOVINGAI_SIDE, 0.5 * MOVINGAI_SIDE]
     index_s = mprrt.Problem(world, pset, [*centre, 0.0], centre, robot=robot).prepare(heuristic_cell=None)
     for n, (label, problem) in enumerate(movingai_maze_problems(group["count"], pset, robot, world)):
+        if group.get("heading") is not None:  # the scenario's start, at a given heading
+            start = [*problem.start[:2], group["heading"]]
+            problem = mprrt.Problem(world, pset, start, problem.goal, robot=robot)
         problem.prepare(heuristic_cell=None)  # finds the index built
         yield label, problem, index_s["index_s"] if n == 0 else None
 
@@ -215,6 +219,11 @@ def exponent(points: list[tuple[float, float]]) -> float:
     return float(np.polyfit(area, seconds, 1)[0])
 
 
+def _marker(group: dict) -> str:
+    """A star for the MovingAI maze with a free start heading, a diamond from a given one."""
+    return "*" if group.get("heading") is None else "D"
+
+
 def figure(groups: list[dict], rows: dict, planners: list[str], path: str) -> None:
     from matplotlib.figure import Figure
 
@@ -231,10 +240,14 @@ def figure(groups: list[dict], rows: dict, planners: list[str], path: str) -> No
             if g["kind"] == "movingai" and (g["name"], planner) in rows:
                 s = rows[g["name"], planner]["first_s"]
                 if math.isfinite(s):
-                    ax.plot([g["area"]], [s], "*", color=colour, markersize=13, markeredgecolor="black")
+                    ax.plot(
+                        [g["area"]], [s], _marker(g), color=colour, markersize=10, markeredgecolor="black"
+                    )
     for g in groups:
-        if g["kind"] == "movingai":  # one legend entry for the stars
-            ax.plot([], [], "*", color="white", markersize=13, markeredgecolor="black", label=g["name"])
+        if g["kind"] == "movingai":  # one legend entry for each group's markers
+            ax.plot(
+                [], [], _marker(g), color="white", markersize=10, markeredgecolor="black", label=g["name"]
+            )
     ax.set(xscale="log", yscale="log", xlabel="map area, m²", ylabel="median time to first path, s",
            title=f"Time to a first path ({SET}): perfect mazes of {CELL:g} m cells (lines)")  # fmt: skip
     ax.grid(True, which="both", alpha=0.3)
@@ -303,14 +316,19 @@ def main() -> None:
     if scenarios > 0:
         groups.append({"kind": "movingai", "count": scenarios, "name": f"maze512 ({MOVINGAI_SIDE:g} m)",
                        "side": MOVINGAI_SIDE, "area": MOVINGAI_SIDE**2, "cells": "512² grid"})  # fmt: skip
+        # The same scenarios from heading 0: one root, not one per heading bin (the lattices only).
+        given = [p for p in planners if p.startswith("lattice")]
+        if given:
+            groups.append({**groups[-1], "name": f"maze512 ({MOVINGAI_SIDE:g} m), heading 0", "heading": 0.0,
+                           "planners": given})  # fmt: skip
 
     t_start = time.perf_counter()
     raw, rows = [], {}
     for g in groups:
         reference = None
-        for planner in jobs:
+        for planner in [p for p in jobs if p in g.get("planners", jobs)]:
             budget = t_any if planner in ANYTIME else args.time_limit
-            job = {"group": {k: g[k] for k in ("kind", "size", "count") if k in g}, "planner": planner,
+            job = {"group": {k: g[k] for k in ("kind", "size", "count", "heading") if k in g}, "planner": planner,
                    "time_limit": args.time_limit, "t_any": t_any}  # fmt: skip
             t0 = time.perf_counter()
             out = spawn(job, timeout=g["count"] * (1.5 * budget + 120) + 300)
@@ -354,7 +372,7 @@ def main() -> None:
     print("\n| " + " | ".join(head) + " |")
     print("|" + "---|" * len(head))
     for g in groups:
-        for planner in planners:
+        for planner in g.get("planners", planners):
             row = rows.get((g["name"], planner))
             if row is None:
                 print(f"| {g['name']} | {g['side']:g} | {g['area']:,.0f} | {planner} | worker failed |")
@@ -401,7 +419,7 @@ def main() -> None:
     if reference_only:
         print("lattice (not asked for) was run for the reference costs only")
     for g in groups:
-        for planner in planners:
+        for planner in g.get("planners", planners):
             row = rows.get((g["name"], planner))
             for err in row["errors"] if row else []:
                 notes.append(f"{g['name']} {planner}: {err}")
