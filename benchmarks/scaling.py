@@ -14,7 +14,9 @@ and again from heading 0 for the lattice planners. Planners:
   when the planner does not take the option; time to its first path, cost after each
   ``--at`` time, the ε it reached and when it reached ε = 1;
 - ``sst``, ``ao-rrt``: time to the first path and cost after each ``--at`` time, read off the
-  cost trace of one run of the largest ``--at`` per instance.
+  cost trace of one run of the largest ``--at`` per instance;
+- ``sst-seed``, ``ao-rrt-seed``: the same with ``lattice_seed=True``, the tree started from the
+  anytime lattice's first path (:mod:`mprrt.planning.seeding`), its time inside the run's.
 
 Costs are divided by the instance's lattice cost (the lattice on CAR1, not lattice aligned, is
 an upper bound of the optimum: a ratio a little below 1 is possible). Stochastic planners use
@@ -28,7 +30,7 @@ planner) runs in a fresh process, so that its peak resident memory is its own. L
 planner, the least-squares exponent k of time ∝ area^k over the perfect mazes.
 
 Usage: python benchmarks/scaling.py [--sizes 24,48,96,192,384] [--seeds 10] [--scenarios 10]
-                                    [--planners rrt,lattice,lattice-eps3,sst,ao-rrt]
+                                    [--planners rrt,lattice,lattice-eps3,sst,ao-rrt,sst-seed,ao-rrt-seed]
                                     [--at 1,5,20] [--time-limit 60] [--json PATH]
                                     [--figure PATH] [--quick]
 
@@ -56,10 +58,12 @@ from mazes import MAZE_CELL, load_movingai_maze, movingai_maze_problems, perfect
 
 CELL = 6.0  # maze corridor width, metres: CAR1 turns round with room to spare
 SET = "CAR1"
-PLANNERS = ("rrt", "lattice", "lattice-eps3", "sst", "ao-rrt")
-ANYTIME = ("lattice-eps3", "sst", "ao-rrt")  # costs against the lattice's
-KERNELS = {"lattice-eps3": "lattice"}  # the warmup name, when not the planner's own
 EPSILON = 3.0
+PLANNERS = ("rrt", "lattice", "lattice-eps3", "sst", "ao-rrt", "sst-seed", "ao-rrt-seed")
+ANYTIME = ("lattice-eps3", "sst", "ao-rrt", "sst-seed", "ao-rrt-seed")  # costs against the lattice's
+# The planner each benchmark name runs (the warmup name too), and the options it adds.
+RUNS = {"lattice-eps3": ("lattice", {"epsilon": EPSILON}), "sst-seed": ("sst", {"lattice_seed": True}),
+        "ao-rrt-seed": ("ao-rrt", {"lattice_seed": True})}  # fmt: skip
 MOVINGAI_SIDE = 512 * MAZE_CELL
 
 
@@ -93,15 +97,16 @@ def _instances(group: dict):
 
 def _run_one(problem: mprrt.Problem, planner: str, k: int, job: dict) -> dict:
     """One timed plan; the collision index and the compiled kernels are ready before it."""
+    name, extra = RUNS.get(planner, (planner, {}))
     if planner == "rrt":
         call = {"seed": k, "time_limit": job["time_limit"]}
     elif planner == "lattice":
         call = {"time_limit": job["time_limit"]}
-    elif planner == "lattice-eps3":
-        call = {"epsilon": EPSILON, "time_limit": job["t_any"]}
+    elif name == "lattice":
+        call = {"time_limit": job["t_any"]}
     else:
         call = {"seed": k, "time_limit": job["t_any"]}
-    name = "lattice" if planner == "lattice-eps3" else planner
+    call.update(extra)
     # The bound is per goal and the MovingAI scenarios share a world: drop any left from the last
     # instance, so that every run builds its own inside its time.
     problem.world.heuristics.clear()
@@ -134,7 +139,8 @@ def worker(job: dict) -> dict:
     """Plan every instance of ``job["group"]`` with ``job["planner"]``; the raw numbers and the
     process's peak resident memory."""
     planner = job["planner"]
-    warmup_s = mprrt.warmup(KERNELS.get(planner, planner))
+    name, extra = RUNS.get(planner, (planner, {}))
+    warmup_s = mprrt.warmup(name, *(["lattice"] if extra.get("lattice_seed") else []))
     baseline = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     runs = []
     for k, (label, problem, index_s) in enumerate(_instances(job["group"])):

@@ -270,3 +270,43 @@ def test_lattice_asks_the_bound_only_as_far_as_its_search_goes(epsilon):
     asked = bound.settled
     reaching = bound.complete().settled
     assert asked < 0.3 * reaching
+
+
+@pytest.mark.parametrize("planner", ["sst", "ao-rrt"])
+def test_a_lattice_seed_starts_the_tree_at_a_near_optimal_path(planner, maze_large):
+    """``lattice_seed``: the anytime lattice's first path goes into the tree as nodes, its cost
+    is the trace's first point (within 3 of the lattice optimum, and in practice within a few
+    per cent), and the planner only improves on it; over seeds, with an iteration budget."""
+    problem = problem_for(maze_large, "CAR1")
+    best = plan_and_validate(problem, "lattice").path.cost
+    for seed in range(3):
+        result = plan_and_validate(problem, planner, seed=seed, max_iterations=20_000, lattice_seed=True)
+        info = result.stats.details["seed"]
+        assert result.found and info["found"] and info["planner"] == "lattice" and info["epsilon"] == 3.0
+        trace = result.trace
+        assert trace.costs[0] == pytest.approx(info["cost"], rel=1e-12) and trace.iterations[0] == 0
+        assert info["cost"] <= 3.0 * best and info["cost"] <= info["bound"] * best * (1 + 1e-9)
+        assert np.all(np.diff(trace.costs) < 0) and result.path.cost <= info["cost"] * (1 + 1e-12)
+        assert result.path.cost <= 1.1 * best
+
+
+@pytest.mark.parametrize("planner", ["sst", "ao-rrt"])
+def test_a_lattice_seed_is_deterministic_and_works_from_a_free_start_heading(planner, maze_small):
+    problem = mprrt.Problem(maze_small, mprrt.builtin_set("CAR1"), maze_small.start[:2], maze_small.goal)
+    runs = [
+        plan_and_validate(problem, planner, seed=4, max_iterations=5000, lattice_seed=True) for _ in range(2)
+    ]
+    assert all(r.found and r.stats.details["seed"]["found"] for r in runs)
+    assert np.array_equal(runs[0].path.nodes, runs[1].path.nodes)
+    assert np.array_equal(runs[0].trace.costs, runs[1].trace.costs)
+
+
+def test_a_lattice_seed_that_finds_nothing_leaves_the_planner_to_its_own_search():
+    box = [[5, 5], [7, 5], [7, 7], [5, 7]]
+    walls = [mprrt.Wall([box[i], box[(i + 1) % 4]], 0.05) for i in range(4)]
+    problem = mprrt.Problem(World([0, 12, 0, 12], walls), mprrt.builtin_set("TURTLE3"), [2, 2, 0], [6, 6],
+                            robot=mprrt.Robot.disc(0.3))  # fmt: skip
+    for planner in ("sst", "ao-rrt"):
+        result = plan_and_validate(problem, planner, max_iterations=10**6, lattice_seed=True)
+        assert result.status is Status.NOT_FOUND and result.termination is Termination.EXHAUSTED
+        assert result.stats.details["seed"]["found"] is False and len(result.trace) == 0

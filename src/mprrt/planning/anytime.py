@@ -66,13 +66,15 @@ def run_anytime(
     run: Run,
     *,
     on_exhausted: Callable[[], bool] | None = None,
+    seeded_at: float | None = None,
 ) -> tuple[CostTrace, Termination]:
     """Run an anytime search through :meth:`Run.loop`, recording the cost trace.
 
     ``step`` runs the kernel up to the target iteration; the kernel returns early, with
     ``C_IMPROVED`` set, whenever the best path improves, so that the trace's times are exact.
     When the kernel reports exhaustion, ``on_exhausted()`` may refine the search and return True
-    to go on.
+    to go on. A tree seeded with a path before the run (``counters[C_BEST]`` set; see
+    :mod:`~mprrt.planning.seeding`) starts the trace with it, at ``seeded_at`` seconds.
 
     Returns
     -------
@@ -90,6 +92,10 @@ def run_anytime(
         iterations.append(int(counters[kernels.C_ITER]))
         costs.append(float(node_costs()[counters[kernels.C_BEST]]))
 
+    if seeded_at is not None and counters[kernels.C_BEST] >= 0:
+        times.append(seeded_at)
+        iterations.append(int(counters[kernels.C_ITER]))
+        costs.append(float(node_costs()[counters[kernels.C_BEST]]))
     termination = run.loop(
         step, counters, stop_at_goal=False, on_improved=improved, on_exhausted=on_exhausted
     )

@@ -22,6 +22,7 @@ from .anytime import UNREACHABLE, run_anytime, setup_search
 from .base import Planner, Run
 from .problem import DEFAULT_HEURISTIC_CELL, Problem
 from .result import PlanResult, Tree
+from .seeding import lattice_seed
 
 __all__ = ["AORRT"]
 
@@ -43,6 +44,11 @@ class AORRT(Planner):
         Largest cell of the cost-to-go lower bound used to prune nodes that cannot beat the best
         path (:class:`~mprrt.planning.heuristic.DistanceHeuristic`; a quarter of the robot's
         inscribed radius when that is smaller).
+    lattice_seed : bool
+        Start the tree with the anytime lattice's first path (:mod:`~mprrt.planning.seeding`),
+        found within at most half the time left (and the iteration budget in expansions): on a
+        large map a first path by sampling takes long, and until there is one nothing is
+        pruned. ``stats.details["seed"]`` says what the lattice did. Off by default.
 
     Notes
     -----
@@ -76,6 +82,13 @@ class AORRT(Planner):
         metadata={
             "help": "largest cell of the obstacle-aware cost-to-go lower bound (smaller: a quarter of the "
             "robot's inscribed radius)"
+        },
+    )
+    lattice_seed: bool = field(
+        default=False,
+        metadata={
+            "help": "start from the anytime lattice's first path (epsilon 3), so that pruning bites at once: "
+            "for large maps"
         },
     )
     name: str = "ao-rrt"
@@ -113,17 +126,50 @@ class AORRT(Planner):
         # The roots: the start, or one per candidate heading of a free start heading. Their
         # headings differ, so the state metric spreads the samples over them.
         roots = s.roots
+
+        def add_node(k: int, pose: np.ndarray, parent: int = -1, prim: int = -1, cost: float = 0.0) -> None:
+            nodes.poses[k] = pose
+            nodes.parents[k] = parent
+            nodes.prims[k] = prim
+            nodes.costs[k] = cost
+            nodes.free_node[k] = kernels.surely_clear_within(pose[0], pose[1], s.prims.reach, s.body.outer)
+            quad.insert(k, pose[0], pose[1], nodes)
+
         for k, root in enumerate(roots):
-            nodes.poses[k] = root
-            nodes.free_node[k] = kernels.surely_clear_within(root[0], root[1], s.prims.reach, s.body.outer)
-            quad.insert(k, root[0], root[1], nodes)
+            add_node(k, root)
+        n_nodes = len(roots)
+        best = first_in_goal(problem.goal, roots)
+        seed = (
+            lattice_seed(problem, run, self.heuristic_cell, s.prims)
+            if self.lattice_seed and best < 0
+            else None
+        )
+        if seed is not None:
+            # The seed's chain, as nodes of the tree from the root it starts at (a root of its
+            # own with a free start heading, when the lattice's heading bin is not a candidate
+            # heading here); its end, in the goal, is the best path so far.
+            at_root = np.flatnonzero(np.all(np.abs(roots - seed.poses[0]) <= 1e-12, axis=1))
+            nodes.reserve(n_nodes + len(seed.prims) + 2)
+            if len(at_root):
+                parent = int(at_root[0])
+            else:
+                parent = n_nodes
+                add_node(parent, seed.poses[0])
+                n_nodes += 1
+            for j, prim in enumerate(seed.prims):
+                add_node(n_nodes, seed.poses[j + 1], parent, int(prim), float(seed.costs[j + 1]))
+                parent = n_nodes
+                n_nodes += 1
+            best = parent
         counters = np.zeros(kernels.N_COUNTERS, dtype=np.int64)
-        counters[kernels.C_NODES] = len(roots)
-        counters[kernels.C_BEST] = first_in_goal(problem.goal, roots)
+        counters[kernels.C_NODES] = n_nodes
+        counters[kernels.C_BEST] = best
         settings = AORRTSettings(goal_array(problem.goal), float(self.goal_bias), float(self.heading_weight),
                                  float(self.cost_weight))  # fmt: skip
         rng = rng_state(run.seed)
         octree = _Octree(s.bounds, quad.depth)
+        if seed is not None:  # a path from the start: the search goes on in (x, y, cost) space
+            octree.rebuild(nodes, n_nodes, float(nodes.costs[best]), s)
 
         def step(target: int) -> None:
             n_nodes = int(counters[kernels.C_NODES])
@@ -139,7 +185,8 @@ class AORRT(Planner):
                     nodes, int(counters[kernels.C_NODES]), float(nodes.costs[counters[kernels.C_BEST]]), s
                 )
 
-        trace, termination = run_anytime(step, counters, lambda: nodes.costs, run)
+        seeded_at = None if seed is None else seed.details["time_s"]
+        trace, termination = run_anytime(step, counters, lambda: nodes.costs, run, seeded_at=seeded_at)
         n = int(counters[kernels.C_NODES])
         tree = Tree(
             nodes.poses[:n].copy(), nodes.parents[:n].copy(), nodes.prims[:n].copy(), nodes.costs[:n].copy()

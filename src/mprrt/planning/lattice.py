@@ -124,7 +124,13 @@ class HybridAStar(Planner):
         ):
             raise InvalidInputError(f"heading bins must be a positive integer, got {self.heading_bins!r}")
 
-    def _search(self, problem: Problem, run: Run) -> PlanResult:
+    def first_round(self, problem: Problem, run: Run) -> PlanResult:
+        """The search's first round only: with ``epsilon > 1``, its first path, within
+        ``epsilon`` of the optimum, and the bound that round proved (the seed of
+        :mod:`~mprrt.planning.seeding`). ``problem``'s start and goal must have been checked."""
+        return self._search(problem, run, first_round=True)
+
+    def _search(self, problem: Problem, run: Run, *, first_round: bool = False) -> PlanResult:
         from .._core import kernels
         from .._core.structs import Heap, LatticeNodes, LatticeSettings
 
@@ -224,6 +230,8 @@ class HybridAStar(Planner):
                 )
                 if search[0] <= 1.0 or bound <= 1.0 + 1e-12:
                     rounds[-1]["bound"] = 1.0
+                    return False
+                if first_round:
                     return False
                 search[0] = _next_epsilon(float(search[0]), bound)
                 search[2] += 1.0

@@ -347,4 +347,8 @@ class PlanResult:
                       f"proven {proved}")  # fmt: skip
             if "optimal_s" in s.details:
                 ended += f" at {s.details['optimal_s']:.3f} s"
+        seed = s.details.get("seed")
+        if seed is not None:  # sst or ao-rrt started from the anytime lattice's first path
+            ended += (f"; seeded by the lattice's first path, cost {seed['cost']:.3f} at {seed['time_s']:.3f} s"
+                      if seed["found"] else "; the lattice found no seed path")  # fmt: skip
         return f"{head}; {s.planner}, {s.iterations} iterations, {s.nodes} nodes, {s.time_s:.3f} s{ended}"

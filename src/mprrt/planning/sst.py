@@ -26,6 +26,7 @@ from .anytime import UNREACHABLE, run_anytime, setup_search
 from .base import Planner, Run
 from .problem import DEFAULT_HEURISTIC_CELL, Problem
 from .result import PlanResult, Tree
+from .seeding import lattice_seed
 
 __all__ = ["StableSparseRRT"]
 
@@ -62,6 +63,11 @@ class StableSparseRRT(Planner):
     min_delta_s : float
         Radii stop shrinking below this witness radius; the run then ends early: ``converged``
         with a path, ``exhausted`` without one.
+    lattice_seed : bool
+        Start the tree with the anytime lattice's first path (:mod:`~mprrt.planning.seeding`),
+        found within at most half the time left (and the iteration budget in expansions): on a
+        large map a first path by sampling takes long, and until there is one nothing is
+        pruned. ``stats.details["seed"]`` says what the lattice did. Off by default.
 
     Notes
     -----
@@ -109,6 +115,13 @@ class StableSparseRRT(Planner):
     min_delta_s: float = field(
         default=0.01,
         metadata={"help": "smallest witness radius: the radii stop shrinking there and the run ends"},
+    )
+    lattice_seed: bool = field(
+        default=False,
+        metadata={
+            "help": "start from the anytime lattice's first path (epsilon 3), so that pruning bites at once: "
+            "for large maps"
+        },
     )
     name: str = "sst"
 
@@ -166,21 +179,59 @@ class StableSparseRRT(Planner):
         # links them.
         roots = s.roots
         wnx, wny = int(wmeta[3]), int(wmeta[4])
-        for k, root in enumerate(roots):
-            nodes.poses[k] = root
+
+        def add_node(k: int, pose: np.ndarray, parent: int = -1, prim: int = -1, cost: float = 0.0) -> None:
+            """Node ``k``, active, the representative of a witness of its own (witness ``k``)."""
+            nodes.poses[k] = pose
+            nodes.parents[k] = parent
+            nodes.prims[k] = prim
+            nodes.costs[k] = cost
             nodes.alive[k] = 1
-            nodes.free_node[k] = kernels.surely_clear_within(root[0], root[1], s.prims.reach, s.body.outer)
-            quad.insert(k, root[0], root[1], nodes)
-            witnesses.wpos[k] = root
+            if parent >= 0:
+                nodes.children[parent] += 1
+            nodes.free_node[k] = kernels.surely_clear_within(pose[0], pose[1], s.prims.reach, s.body.outer)
+            quad.insert(k, pose[0], pose[1], nodes)
+            witnesses.wpos[k] = pose
             witnesses.wrep[k] = k
-            wx = min(max(int((root[0] - wmeta[0]) / wmeta[2]), 0), wnx - 1)
-            wy = min(max(int((root[1] - wmeta[1]) / wmeta[2]), 0), wny - 1)
+            wx = min(max(int((pose[0] - wmeta[0]) / wmeta[2]), 0), wnx - 1)
+            wy = min(max(int((pose[1] - wmeta[1]) / wmeta[2]), 0), wny - 1)
             witnesses.wnext[k] = grid[0][wy * wnx + wx]
             grid[0][wy * wnx + wx] = k
+
+        for k, root in enumerate(roots):
+            add_node(k, root)
+        n_nodes = len(roots)
+        best = first_in_goal(problem.goal, roots)
+        seed = (
+            lattice_seed(problem, run, self.heuristic_cell, s.prims)
+            if self.lattice_seed and best < 0
+            else None
+        )
+        if seed is not None:
+            # The seed's chain, as nodes of the tree from the root it starts at (a root of its
+            # own with a free start heading, when the lattice's heading bin is not a candidate
+            # heading here); each is the representative of its own witness, as a new node far
+            # from every other is. Its end, in the goal, is the best path so far.
+            at_root = np.flatnonzero(np.all(np.abs(roots - seed.poses[0]) <= 1e-12, axis=1))
+            n_new = len(seed.prims) + (0 if len(at_root) else 1)
+            nodes.reserve(n_nodes + n_new + 1)
+            witnesses.reserve(n_nodes + n_new + 1)
+            if len(at_root):
+                parent = int(at_root[0])
+            else:
+                parent = n_nodes
+                add_node(parent, seed.poses[0])
+                n_nodes += 1
+            for j, prim in enumerate(seed.prims):
+                add_node(n_nodes, seed.poses[j + 1], parent, int(prim), float(seed.costs[j + 1]))
+                parent = n_nodes
+                n_nodes += 1
+            nodes.pinned[parent] = True  # the best path's end is never pruned away
+            best = parent
         counters = np.zeros(kernels.N_COUNTERS, dtype=np.int64)
-        counters[kernels.C_NODES] = len(roots)
-        counters[kernels.C_WITNESSES] = len(roots)
-        counters[kernels.C_BEST] = first_in_goal(problem.goal, roots)
+        counters[kernels.C_NODES] = n_nodes
+        counters[kernels.C_WITNESSES] = n_nodes
+        counters[kernels.C_BEST] = best
         goal = goal_array(problem.goal)
         rng = rng_state(run.seed)
 
@@ -213,7 +264,9 @@ class StableSparseRRT(Planner):
             stats.details["epochs"] += 1
             return True
 
-        trace, termination = run_anytime(step, counters, lambda: nodes.costs, run, on_exhausted=refine)
+        seeded_at = None if seed is None else seed.details["time_s"]
+        trace, termination = run_anytime(step, counters, lambda: nodes.costs, run, on_exhausted=refine,
+                                         seeded_at=seeded_at)  # fmt: skip
         tree, best = _alive_tree(nodes, int(counters[kernels.C_NODES]), int(counters[kernels.C_BEST]))
         why = (
             UNREACHABLE

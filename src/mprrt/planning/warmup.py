@@ -93,9 +93,15 @@ def warmup(*planners: str) -> float:
 
 def warmup_for(planner) -> float:
     """:func:`warmup` for a planner object, by its registry entry (nothing for a planner class
-    the registry does not know)."""
+    the registry does not know); with the lattice's too for one seeded by the lattice
+    (``lattice_seed``)."""
     entry = entry_for(planner)
-    return 0.0 if entry is None or entry.kernels in _ready else _compile({entry.kernels})
+    if entry is None:
+        return 0.0
+    groups = {entry.kernels} | (
+        {REGISTRY["lattice"].kernels} if getattr(planner, "lattice_seed", False) else set()
+    )
+    return _compile(groups - _ready)
 
 
 def _compile(groups: set[str]) -> float:

@@ -1,0 +1,88 @@
+"""A first path from the anytime lattice, to seed the tree of an optimising planner.
+
+On a large map ``sst`` and ``ao-rrt`` spend most of their budget finding a first path by
+sampling, and then improve it slowly: every node whose cost plus the cost-to-go bound cannot
+beat the best path is pruned, but until a good path exists almost nothing is. The anytime
+lattice's first round (ARA* at ``epsilon = 3``) finds a path within 3 of the lattice optimum,
+and in practice within a few per cent of it, in a small part of that time. Its chain of
+primitives goes into the planner's tree as ordinary nodes, so the planner starts with a good
+incumbent, prunes hard from the first iteration, and improves on the chain as it would on one
+of its own.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from .base import Run
+from .problem import Problem
+from .result import PlanStats
+
+__all__ = ["SEED_EPSILON", "SEED_SHARE", "Seed", "lattice_seed"]
+
+#: The anytime lattice's inflation for the seed: a first path fast, within this of its optimum.
+SEED_EPSILON = 3.0
+#: The most of the remaining time limit the seed may take; the planner keeps the rest.
+SEED_SHARE = 0.5
+
+
+@dataclass(frozen=True, eq=False)
+class Seed:
+    """A lattice path to put into a tree.
+
+    Attributes
+    ----------
+    poses : numpy.ndarray, shape (K + 1, 3)
+        The root the chain starts at, then each primitive's end.
+    prims : numpy.ndarray of int, shape (K,)
+        The primitive of each step.
+    costs : numpy.ndarray, shape (K + 1,)
+        The cost from the root to each pose (the problem's costs, gear changes included).
+    details : dict
+        What the seed's search did, for the run's ``stats.details["seed"]``.
+    """
+
+    poses: np.ndarray
+    prims: np.ndarray
+    costs: np.ndarray
+    details: dict
+
+
+def lattice_seed(problem: Problem, run: Run, heuristic_cell: float, prims) -> Seed | None:
+    """The anytime lattice's first path for ``problem``, searched inside ``run``'s budget.
+
+    The search gets at most :data:`SEED_SHARE` of the time left and at most the run's iteration
+    budget in expansions, and shares the planner's cost-to-go bound (the same cell, so the same
+    cached bound). ``prims`` is the planner's primitive table, for the chain's costs.
+
+    Returns
+    -------
+    Seed or None
+        None when the lattice found no path within that budget; ``run.stats.details["seed"]``
+        says what the search did either way.
+    """
+    from .lattice import HybridAStar
+
+    now = time.perf_counter()
+    limit = None if run.deadline is None else max(0.0, SEED_SHARE * (run.deadline - now))
+    stats = PlanStats("lattice", None, max_iterations=run.max_iterations, time_limit=limit)
+    sub = Run(run.max_iterations, limit, False, run.seed, now, stats)
+    result = HybridAStar(heuristic_cell=heuristic_cell, epsilon=SEED_EPSILON).first_round(problem, sub)
+    details = {"planner": "lattice", "epsilon": SEED_EPSILON, "found": result.found,
+               "expansions": stats.iterations, "time_s": time.perf_counter() - run.t0}  # fmt: skip
+    run.stats.details["seed"] = details
+    if not result.found:
+        return None
+    path = result.path
+    prims_idx = np.asarray(path.indices, dtype=np.int64)
+    steps = prims.costs[prims_idx].astype(np.float64)
+    if len(prims_idx) > 1:  # the gear-change penalty, as the kernels' step cost adds it
+        changes = prims.directions[prims_idx[1:]] != prims.directions[prims_idx[:-1]]
+        steps[1:] += np.where(changes, prims.gear, 0.0)
+    costs = np.concatenate([[0.0], np.cumsum(steps)])
+    details["cost"] = float(costs[-1])
+    details["bound"] = float(stats.details.get("epsilon", SEED_EPSILON))
+    return Seed(np.asarray(path.nodes, dtype=np.float64), prims_idx, costs, details)
