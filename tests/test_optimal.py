@@ -280,7 +280,7 @@ def test_a_lattice_seed_starts_the_tree_at_a_near_optimal_path(planner, maze_lar
     problem = problem_for(maze_large, "CAR1")
     best = plan_and_validate(problem, "lattice").path.cost
     for seed in range(3):
-        result = plan_and_validate(problem, planner, seed=seed, max_iterations=20_000, lattice_seed=True)
+        result = plan_and_validate(problem, planner, seed=seed, max_iterations=5000, lattice_seed=True)
         info = result.stats.details["seed"]
         assert result.found and info["found"] and info["planner"] == "lattice" and info["epsilon"] == 3.0
         trace = result.trace

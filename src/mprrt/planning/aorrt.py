@@ -17,12 +17,12 @@ import numpy as np
 
 from .._checks import finite_float
 from ..errors import InvalidInputError
-from ._common import QUADTREE_NODE_SPEC, NodeArrays, Quadtree, first_in_goal, goal_array, rng_state
+from ._common import QUADTREE_NODE_SPEC, NodeArrays, Quadtree, goal_array, rng_state
 from .anytime import UNREACHABLE, run_anytime, setup_search
 from .base import Planner, Run
 from .problem import DEFAULT_HEURISTIC_CELL, Problem
 from .result import PlanResult, Tree
-from .seeding import lattice_seed
+from .seeding import plant
 
 __all__ = ["AORRT"]
 
@@ -135,32 +135,8 @@ class AORRT(Planner):
             nodes.free_node[k] = kernels.surely_clear_within(pose[0], pose[1], s.prims.reach, s.body.outer)
             quad.insert(k, pose[0], pose[1], nodes)
 
-        for k, root in enumerate(roots):
-            add_node(k, root)
-        n_nodes = len(roots)
-        best = first_in_goal(problem.goal, roots)
-        seed = (
-            lattice_seed(problem, run, self.heuristic_cell, s.prims)
-            if self.lattice_seed and best < 0
-            else None
-        )
-        if seed is not None:
-            # The seed's chain, as nodes of the tree from the root it starts at (a root of its
-            # own with a free start heading, when the lattice's heading bin is not a candidate
-            # heading here); its end, in the goal, is the best path so far.
-            at_root = np.flatnonzero(np.all(np.abs(roots - seed.poses[0]) <= 1e-12, axis=1))
-            nodes.reserve(n_nodes + len(seed.prims) + 2)
-            if len(at_root):
-                parent = int(at_root[0])
-            else:
-                parent = n_nodes
-                add_node(parent, seed.poses[0])
-                n_nodes += 1
-            for j, prim in enumerate(seed.prims):
-                add_node(n_nodes, seed.poses[j + 1], parent, int(prim), float(seed.costs[j + 1]))
-                parent = n_nodes
-                n_nodes += 1
-            best = parent
+        # The seed's chain, if asked for, goes in as nodes; its end is the best path so far.
+        n_nodes, best, seed = plant(problem, run, self, roots, s.prims, add_node, nodes.reserve)
         counters = np.zeros(kernels.N_COUNTERS, dtype=np.int64)
         counters[kernels.C_NODES] = n_nodes
         counters[kernels.C_BEST] = best

@@ -17,11 +17,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ._common import first_in_goal
 from .base import Run
 from .problem import Problem
 from .result import PlanStats
 
-__all__ = ["SEED_EPSILON", "SEED_SHARE", "Seed", "lattice_seed"]
+__all__ = ["SEED_EPSILON", "SEED_SHARE", "Seed", "graft", "lattice_seed", "plant"]
 
 #: The anytime lattice's inflation for the seed: a first path fast, within this of its optimum.
 SEED_EPSILON = 3.0
@@ -86,3 +87,57 @@ def lattice_seed(problem: Problem, run: Run, heuristic_cell: float, prims) -> Se
     details["cost"] = float(costs[-1])
     details["bound"] = float(stats.details.get("epsilon", SEED_EPSILON))
     return Seed(np.asarray(path.nodes, dtype=np.float64), prims_idx, costs, details)
+
+
+def graft(seed: Seed, roots: np.ndarray, n_rows: int, add_node) -> tuple[int, int]:
+    """Put ``seed``'s chain into a tree of ``n_rows`` rows whose first rows are ``roots``.
+
+    The chain hangs from the root it starts at, or, with a free start heading whose candidate
+    headings miss the lattice's heading bin, from a root of its own added first. Each pose
+    goes in through ``add_node(row, pose, parent, primitive, cost)``, the planner's own.
+
+    Returns
+    -------
+    (int, int)
+        The rows in use after it, and the chain's end: the best node, in the goal.
+    """
+    at_root = np.flatnonzero(np.all(np.abs(roots - seed.poses[0]) <= 1e-12, axis=1))
+    if len(at_root):
+        parent = int(at_root[0])
+    else:
+        parent = n_rows
+        add_node(parent, seed.poses[0], -1, -1, 0.0)
+        n_rows += 1
+    for j, prim in enumerate(seed.prims):
+        add_node(n_rows, seed.poses[j + 1], parent, int(prim), float(seed.costs[j + 1]))
+        parent = n_rows
+        n_rows += 1
+    return n_rows, parent
+
+
+def plant(
+    problem: Problem, run: Run, planner, roots: np.ndarray, prims, add_node, reserve
+) -> tuple[int, int, Seed | None]:
+    """The first rows of an optimising planner's tree: its ``roots``, then, when the planner
+    asks for it (``planner.lattice_seed``) and no root is in the goal already, the lattice's
+    seed chain (:func:`lattice_seed`, :func:`graft`).
+
+    ``add_node(row, pose, parent, primitive, cost)`` puts a node in, the planner's own way;
+    ``reserve(rows)`` makes room for that many rows.
+
+    Returns
+    -------
+    (int, int, Seed or None)
+        The rows in use, the best node (-1 for none) and the seed.
+    """
+    for k, root in enumerate(roots):
+        add_node(k, root, -1, -1, 0.0)
+    best = first_in_goal(problem.goal, roots)
+    seed = None
+    if planner.lattice_seed and best < 0:
+        seed = lattice_seed(problem, run, planner.heuristic_cell, prims)
+    if seed is None:
+        return len(roots), best, None
+    reserve(len(roots) + len(seed.prims) + 2)
+    n_rows, best = graft(seed, roots, len(roots), add_node)
+    return n_rows, best, seed
