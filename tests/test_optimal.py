@@ -198,6 +198,8 @@ def test_start_in_collision_is_a_status(planner, maze_small):
         ("sst", {"cell_size": 0.1}, "has no option 'cell_size'"),
         ("ao-rrt", {"cost_weight": -1.0}, "cost weight"),
         ("ao-rrt", {"goal_bias": 1.0}, "goal bias"),
+        ("sst", {"lattice_seed": "no"}, "lattice_seed"),
+        ("ao-rrt", {"lattice_seed": 1}, "lattice_seed"),
         ("lattice", {"heading_bins": 0}, "heading bins"),
         ("lattice", {"cell_size": -0.2}, "cell size"),
         ("lattice", {"goal_bias": 0.1}, "its options are cell_size, heading_bins, heuristic_cell"),
@@ -310,3 +312,14 @@ def test_a_lattice_seed_that_finds_nothing_leaves_the_planner_to_its_own_search(
         result = plan_and_validate(problem, planner, max_iterations=10**6, lattice_seed=True)
         assert result.status is Status.NOT_FOUND and result.termination is Termination.EXHAUSTED
         assert result.stats.details["seed"]["found"] is False and len(result.trace) == 0
+
+
+def test_a_map_too_large_for_the_lattice_leaves_sst_unseeded(maze_small, monkeypatch):
+    import mprrt.planning.lattice as lattice_module
+
+    mprrt.warmup("sst", "lattice")  # compiling plans a small lattice problem of its own
+    monkeypatch.setattr(lattice_module, "_MAX_CELLS", 10)
+    result = plan_and_validate(problem_for(maze_small, "CAR1"), "sst", max_iterations=3000, lattice_seed=True)
+    info = result.stats.details["seed"]
+    assert info["found"] is False and "too fine" in info["error"]
+    assert "the lattice found no seed path" in result.summary()

@@ -22,7 +22,7 @@ from .anytime import UNREACHABLE, run_anytime, setup_search
 from .base import Planner, Run
 from .problem import DEFAULT_HEURISTIC_CELL, Problem
 from .result import PlanResult, Tree
-from .seeding import plant
+from .seeding import check_seed_option, plant
 
 __all__ = ["AORRT"]
 
@@ -102,6 +102,7 @@ class AORRT(Planner):
         bias = finite_float(self.goal_bias, "goal bias")
         if not 0.0 <= bias < 1.0:
             raise InvalidInputError(f"goal bias must be in [0, 1), got {self.goal_bias!r}")
+        check_seed_option(self.lattice_seed)
 
     def _search(self, problem: Problem, run: Run) -> PlanResult:
         from .._core import kernels

@@ -17,12 +17,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import InvalidInputError
 from ._common import first_in_goal
 from .base import Run
 from .problem import Problem
 from .result import PlanStats
 
-__all__ = ["SEED_EPSILON", "SEED_SHARE", "Seed", "graft", "lattice_seed", "plant"]
+__all__ = ["SEED_EPSILON", "SEED_SHARE", "Seed", "check_seed_option", "graft", "lattice_seed", "plant"]
 
 #: The anytime lattice's inflation for the seed: a first path fast, within this of its optimum.
 SEED_EPSILON = 3.0
@@ -62,8 +63,9 @@ def lattice_seed(problem: Problem, run: Run, heuristic_cell: float, prims) -> Se
     Returns
     -------
     Seed or None
-        None when the lattice found no path within that budget; ``run.stats.details["seed"]``
-        says what the search did either way.
+        None when the lattice found no path within that budget, or refused the map (a grid
+        too fine for it: then ``"error"`` says why); ``run.stats.details["seed"]`` says what
+        the search did either way.
     """
     from .lattice import HybridAStar
 
@@ -71,10 +73,14 @@ def lattice_seed(problem: Problem, run: Run, heuristic_cell: float, prims) -> Se
     limit = None if run.deadline is None else max(0.0, SEED_SHARE * (run.deadline - now))
     stats = PlanStats("lattice", None, max_iterations=run.max_iterations, time_limit=limit)
     sub = Run(run.max_iterations, limit, False, run.seed, now, stats)
-    result = HybridAStar(heuristic_cell=heuristic_cell, epsilon=SEED_EPSILON).first_round(problem, sub)
-    details = {"planner": "lattice", "epsilon": SEED_EPSILON, "found": result.found,
-               "expansions": stats.iterations, "time_s": time.perf_counter() - run.t0}  # fmt: skip
+    details = {"planner": "lattice", "epsilon": SEED_EPSILON, "found": False}
     run.stats.details["seed"] = details
+    try:
+        result = HybridAStar(heuristic_cell=heuristic_cell, epsilon=SEED_EPSILON).first_round(problem, sub)
+    except InvalidInputError as exc:  # a map too large for the lattice's grid: plan unseeded
+        details.update(error=str(exc), time_s=time.perf_counter() - run.t0)
+        return None
+    details.update(found=result.found, expansions=stats.iterations, time_s=time.perf_counter() - run.t0)
     if not result.found:
         return None
     path = result.path
@@ -113,6 +119,12 @@ def graft(seed: Seed, roots: np.ndarray, n_rows: int, add_node) -> tuple[int, in
         parent = n_rows
         n_rows += 1
     return n_rows, parent
+
+
+def check_seed_option(value) -> None:
+    """Refuse a ``lattice_seed`` that is not a bool: a string such as ``"no"`` would be true."""
+    if not isinstance(value, bool | np.bool_):
+        raise InvalidInputError(f"lattice seed (lattice_seed) must be True or False, got {value!r}")
 
 
 def plant(

@@ -26,7 +26,7 @@ from .anytime import UNREACHABLE, run_anytime, setup_search
 from .base import Planner, Run
 from .problem import DEFAULT_HEURISTIC_CELL, Problem
 from .result import PlanResult, Tree
-from .seeding import plant
+from .seeding import check_seed_option, plant
 
 __all__ = ["StableSparseRRT"]
 
@@ -136,6 +136,7 @@ class StableSparseRRT(Planner):
             raise InvalidInputError(f"heading weight must be >= 0, got {self.heading_weight!r}")
         if not 0.0 < finite_float(self.shrink, "shrink factor") < 1.0:
             raise InvalidInputError(f"shrink factor must be in (0, 1), got {self.shrink!r}")
+        check_seed_option(self.lattice_seed)
         if finite_float(self.min_delta_s, "smallest witness radius") <= 0:
             raise InvalidInputError(f"smallest witness radius must be > 0, got {self.min_delta_s!r}")
         bias = finite_float(self.goal_bias, "goal bias")
