@@ -144,7 +144,8 @@ class DistanceHeuristic:
 
     @classmethod
     def of(cls, problem: Problem, cell: float = DEFAULT_HEURISTIC_CELL) -> DistanceHeuristic:
-        """The heuristic for ``problem`` on a grid of ``cell``, kept in the world's bounded cache
+        """The heuristic for ``problem`` on a grid of at most ``cell`` (a quarter of the robot's
+        inscribed radius when that is smaller), kept in the world's bounded cache
         (:attr:`World.heuristics`) by cell, robot, goal and primitive costs, so that plans to
         the same goal reuse what earlier ones computed.
 
