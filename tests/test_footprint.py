@@ -89,6 +89,28 @@ def test_an_obstacle_wholly_inside_the_footprint_blocks_the_start():
     assert status == "invalid_start" and "footprint" in message and "hold no obstacle inside" in message
 
 
+@pytest.mark.parametrize("vertices", [None, RECT, L_SHAPE], ids=["disc", "rect", "l-shape"])
+def test_a_motion_is_free_exactly_when_the_pose_test_passes_at_each_of_its_samples(vertices):
+    """primitive_free writes pose_clear out per sample (see its docstring): the two must agree,
+    motion by motion, on random maps, both where the disc decides and where the footprint must."""
+    rng = np.random.default_rng(21)
+    robot = mprrt.Robot.disc(0.35) if vertices is None else _polygon(vertices)
+    agree = {True: 0, False: 0}
+    for set_name in ("CAR1", "TURTLE2"):
+        pset = mprrt.builtin_set(set_name)
+        world = random_world(rng)
+        problem = mprrt.Problem(world, pset, [6, 6, 0], [7, 7], robot=robot)
+        prims, body = mprrt.planning._common.primitive_table(problem), problem.checker.body
+        for _ in range(150):
+            start = np.array([*rng.uniform(0.5, 11.5, 2), rng.uniform(-np.pi, np.pi)])
+            for p, prim in enumerate(pset):
+                free = kernels.primitive_free(start[0], start[1], start[2], p, prims, body)
+                each = kernels.clear_poses(compose(start, prim.samples), body)
+                assert free == bool(each.all()), (set_name, start, p)
+                agree[free] += 1
+    assert agree[True] > 300 and agree[False] > 300
+
+
 @pytest.mark.parametrize("vertices", [RECT, L_SHAPE, OFFSET], ids=["rect", "l-shape", "offset"])
 def test_certified_motions_never_overlap_an_obstacle_between_samples(vertices):
     """Every primitive the compiled check passes, from a start it accepts, keeps the footprint

@@ -334,15 +334,26 @@ def footprint_clear(x, y, th, body):
 
 @njit(cache=True, inline="always")
 def primitive_free(x, y, th, p, prims, body):
-    """True when the body at every sample of primitive ``p`` applied at (x, y, th) is clear."""
+    """True when the body at every sample of primitive ``p`` applied at (x, y, th) is clear.
+
+    The test of each sample is :func:`pose_clear`'s, written out: the circumscribed disc, then
+    the footprint (a polygon's only). Calling ``pose_clear`` once a sample made numba count
+    references to every array of ``body`` at each call, which cost four times the test itself.
+    """
     samples = prims.samples
+    outer = body.outer
+    disc = body.centres.shape[0] == 0
     c = math.cos(th)
     s = math.sin(th)
     # From the end backwards: the far end is where a motion usually meets a wall.
     for k in range(prims.counts[p] - 1, -1, -1):
         lx = samples[p, k, 0]
         ly = samples[p, k, 1]
-        if not pose_clear(x + c * lx - s * ly, y + s * lx + c * ly, th + samples[p, k, 2], body):
+        px = x + c * lx - s * ly
+        py = y + s * lx + c * ly
+        if point_clear(px, py, outer):
+            continue
+        if disc or not footprint_clear(px, py, th + samples[p, k, 2], body):
             return False
     return True
 
