@@ -131,6 +131,37 @@ def test_heap_pops_in_key_tie_value_order():
     assert popped == sorted(zip(keys.tolist(), ties.tolist(), range(n), strict=True))
 
 
+def test_node_arrays_keep_their_rows_and_fills_as_they_grow():
+    spec = {"a": ((3,), np.float64, 0.0), "b": ((), np.int64, -1), "c": ((), np.float64, np.inf),
+            "d": ((), np.bool_, False)}  # fmt: skip
+    arrays = NodeArrays(spec, 4)
+    arrays.a[:4] = np.arange(12).reshape(4, 3)
+    arrays.b[:4] = [7, 8, 9, 10]
+    assert not arrays.reserve(4) and arrays.reserve(5) and arrays.capacity == 8
+    assert arrays.reserve(100) and arrays.capacity == 100
+    assert np.array_equal(arrays.a[:4], np.arange(12).reshape(4, 3)) and not arrays.a[4:].any()
+    assert arrays.b[:4].tolist() == [7, 8, 9, 10] and (arrays.b[4:] == -1).all()
+    assert np.isinf(arrays.c).all() and not arrays.d.any()
+    assert [arrays.a.dtype, arrays.b.dtype, arrays.d.dtype] == [np.float64, np.int64, np.bool_]
+
+
+def test_the_lattice_cell_table_finds_every_cell_and_stays_three_quarters_full_at_most():
+    from mprrt.planning.lattice import _CellTable
+
+    rng = np.random.default_rng(3)
+    table = _CellTable(16)
+    keys = rng.choice(10**9, size=5000, replace=False)
+    for done, key in enumerate(keys.tolist()):
+        table.reserve(done + 1)
+        kernels.cell_insert(table.keys, table.values, key, done)
+        assert 4 * (done + 1) <= 3 * len(table.keys)
+    assert len(table.keys) == 8192  # the least power of two holding 5000 at three quarters full
+    for node, key in enumerate(keys.tolist()):
+        slot = kernels.cell_slot(table.keys, key)
+        assert table.keys[slot] == key and table.values[slot] == node
+    assert table.keys[kernels.cell_slot(table.keys, 10**9 + 1)] == -1
+
+
 def _corner_problem(seed):
     """A random field of boxes and a goal, for the cost-to-go kernel."""
     rng = np.random.default_rng(seed)

@@ -1748,8 +1748,8 @@ def _same_pose(x, y, th, poses, m):
 
 
 # The lattice's (x, y, heading) cells are keys of an open-addressing hash table (linear probing,
-# a power-of-two size kept at most half full), so that memory grows with the states the search
-# reaches, not with the map's area times its headings.
+# a power-of-two size kept at most three quarters full), so that memory grows with the states the
+# search reaches, not with the map's area times its headings.
 
 
 # 2**64 / golden ratio, as a signed 64-bit integer (an unsigned one would make numba's product a

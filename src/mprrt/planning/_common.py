@@ -110,13 +110,14 @@ class NodeArrays:
     """Per-node arrays that grow together: ``spec`` maps a name to (trailing shape, dtype, fill).
 
     The arrays are attributes by name; :meth:`reserve` grows every one of them, keeping the
-    rows in use.
+    rows in use. An array whose fill is zero comes from ``np.zeros``, whose pages the system
+    hands out untouched: room reserved but not yet used then costs no memory.
     """
 
     def __init__(self, spec: dict[str, tuple[tuple, type, object]], capacity: int) -> None:
         self._spec = spec
         for name, (shape, dtype, fill) in spec.items():
-            setattr(self, name, np.full((capacity, *shape), fill, dtype=dtype))
+            setattr(self, name, _filled((capacity, *shape), dtype, fill))
 
     def struct(self, kind, **others):
         """The arrays as the named tuple ``kind`` (fields by name), with ``others`` added."""
@@ -135,10 +136,15 @@ class NodeArrays:
             return False
         new_cap = max(n, 2 * cap)
         for name, (shape, dtype, fill) in self._spec.items():
-            grown = np.full((new_cap, *shape), fill, dtype=dtype)
+            grown = _filled((new_cap, *shape), dtype, fill)
             grown[:cap] = getattr(self, name)
             setattr(self, name, grown)
         return True
+
+
+def _filled(shape: tuple, dtype, fill) -> np.ndarray:
+    """``np.full(shape, fill, dtype)``, lazily (``np.zeros``) when ``fill`` is zero."""
+    return np.zeros(shape, dtype=dtype) if fill == 0 else np.full(shape, fill, dtype=dtype)
 
 
 #: The per-node arrays of a quadtree over the nodes (see :class:`Quadtree`).

@@ -161,12 +161,15 @@ class HybridAStar(Planner):
         search = np.array([epsilon, np.inf, 1.0])
         n_prims = pset.max_bin_size
         cap = 4096
-        nodes = NodeArrays({"poses": ((3,), np.float64, 0.0), "parents": ((), np.int64, -1),
-                            "prims": ((), np.int64, -1), "g": ((), np.float64, np.inf),
+        # Every row is written when its node is made (the roots below, the others in the kernel)
+        # and every heap entry when it is pushed, so the fills are zeros: room reserved but not
+        # yet used costs no memory (see NodeArrays), which on a 384 m maze is hundreds of MB.
+        nodes = NodeArrays({"poses": ((3,), np.float64, 0.0), "parents": ((), np.int64, 0),
+                            "prims": ((), np.int64, 0), "g": ((), np.float64, 0.0),
                             "closed": ((), np.int32, 0), "h": ((), np.float64, 0.0),
                             "incons": ((), np.bool_, False)}, cap)  # fmt: skip
         heap = NodeArrays({"keys": ((), np.float64, 0.0), "ties": ((), np.float64, 0.0),
-                           "values": ((), np.int64, -1)}, cap)  # fmt: skip
+                           "values": ((), np.int64, 0)}, cap)  # fmt: skip
         table = _CellTable(2 * cap)
         # The roots: the start, or with a free start heading one state per heading bin, at the
         # bin's centre (bin 0 on heading 0), so that every root is a cell centre of its own. They
@@ -184,6 +187,8 @@ class HybridAStar(Planner):
         size = 0
         for k, root in enumerate(roots):
             nodes.poses[k] = root
+            nodes.parents[k] = -1
+            nodes.prims[k] = -1
             nodes.g[k] = 0.0
             nodes.h[k] = h0
             kernels.cell_insert(
@@ -248,9 +253,9 @@ class HybridAStar(Planner):
 
             trace, termination = run_anytime(step, counters, lambda: nodes.g, run, on_exhausted=next_round)
         n = int(counters[kernels.C_NODES])
-        tree = Tree(
-            nodes.poses[:n].copy(), nodes.parents[:n].copy(), nodes.prims[:n].copy(), nodes.g[:n].copy()
-        )
+        # Views, not copies: a copy made while the heap and the cell table still live would
+        # raise the peak by a third. The rows past n were never touched (zero fills).
+        tree = Tree(nodes.poses[:n], nodes.parents[:n], nodes.prims[:n], nodes.g[:n])
         pruned = int(counters[kernels.C_PRUNED])
         run.stats.details["pruned"] = pruned
         if rounds:
@@ -286,7 +291,9 @@ def _next_epsilon(epsilon: float, bound: float) -> float:
 
 class _CellTable:
     """The hash table from lattice cell to node (see :func:`mprrt._core.kernels.cell_slot`),
-    kept at most half full."""
+    kept at most three quarters full. Linear probing then reads about eight slots for a missing
+    cell when the table is fullest (Knuth's estimate), in one or two cache lines; and on a 384 m
+    maze the table is hundreds of MB smaller than at half full."""
 
     def __init__(self, size: int) -> None:
         size = 1 << max(4, int(size - 1).bit_length())
@@ -297,8 +304,8 @@ class _CellTable:
         """Make room for ``n`` cells."""
         from .._core import kernels
 
-        if 2 * n <= len(self.keys):
+        if 4 * n <= 3 * len(self.keys):
             return
-        grown = _CellTable(max(2 * n, 2 * len(self.keys)))
+        grown = _CellTable(max(4 * n // 3 + 1, 2 * len(self.keys)))
         kernels.cells_rehash(self.keys, self.values, grown.keys, grown.values)
         self.keys, self.values = grown.keys, grown.values
