@@ -338,7 +338,8 @@ def primitive_free(x, y, th, p, prims, body):
 
     The test of each sample is :func:`pose_clear`'s, written out: the circumscribed disc, then
     the footprint (a polygon's only). Calling ``pose_clear`` once a sample made numba count
-    references to every array of ``body`` at each call, which cost four times the test itself.
+    references to every array of ``body`` at each call: a motion's test took four times as long
+    (5.3 against 1.35 microseconds on the 128 m MovingAI maze).
     """
     samples = prims.samples
     outer = body.outer

@@ -253,8 +253,8 @@ class HybridAStar(Planner):
 
             trace, termination = run_anytime(step, counters, lambda: nodes.g, run, on_exhausted=next_round)
         n = int(counters[kernels.C_NODES])
-        # Views, not copies: a copy made while the heap and the cell table still live would
-        # raise the peak by a third. The rows past n were never touched (zero fills).
+        # Views, not copies: copies, made while the heap and the cell table still live, would add
+        # 48 bytes a node to the peak. The rows past n were never touched (zero fills).
         tree = Tree(nodes.poses[:n], nodes.parents[:n], nodes.prims[:n], nodes.g[:n])
         pruned = int(counters[kernels.C_PRUNED])
         run.stats.details["pruned"] = pruned
