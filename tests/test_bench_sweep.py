@@ -12,10 +12,13 @@ import signal
 import subprocess
 import sys
 import time
+from concurrent.futures import Future
+from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 
 import pytest
 
+from mprrt.bench import executors as executors_module
 from mprrt.bench.config import config_from_dict, load_config
 from mprrt.bench.executors import LocalPool, Serial
 from mprrt.bench.runner import deterministic_view
@@ -165,6 +168,44 @@ def test_a_run_that_kills_its_worker_is_recorded_as_crashed_and_the_sweep_goes_o
                       retry_failed=True)  # fmt: skip
     assert (again.ran, again.skipped) == (1, 9)
     assert read_runs(tmp_path / "runs.jsonl")[by_seed[1]["key"]]["status"] == "found"
+
+
+class _PoolThatBreaksBeforeASubmit:
+    """Stands in for the local pool: the first pool breaks just before its fourth run is handed over.
+
+    This is the race in which a worker dies between the pool's last finished run and the next
+    submission, which a real pool meets only by chance.
+    """
+
+    made = 0
+
+    def __init__(self, workers):
+        type(self).made += 1
+        self.first = type(self).made == 1
+        self.submitted = 0
+        self.pool = self
+
+    def submit(self, fn, item, *args):
+        self.submitted += 1
+        if self.first and self.submitted == 4:
+            raise BrokenProcessPool("a child process terminated abruptly")
+        future = Future()
+        future.set_result(fn(item, *args))
+        return future
+
+    def shutdown(self, *args, **kwargs):
+        pass
+
+    def stop(self):
+        pass
+
+
+def test_a_pool_that_breaks_between_runs_loses_none_and_runs_none_twice(monkeypatch):
+    monkeypatch.setattr(executors_module, "_Pool", _PoolThatBreaksBeforeASubmit)
+    monkeypatch.setattr(_PoolThatBreaksBeforeASubmit, "made", 0)
+    results = list(LocalPool(2).imap_unordered(lambda x: 10 * x, range(9)))
+    assert sorted(results) == [(i, 10 * i) for i in range(9)]
+    assert _PoolThatBreaksBeforeASubmit.made == 2  # the sweep went on in a new pool
 
 
 @pytest.mark.parametrize("executor", ["serial", "pool"])

@@ -163,12 +163,21 @@ class LocalPool(SweepExecutor):
         while queue:
             pool = _Pool(self.workers)
             suspects: list = []
+            broken = False
             try:
                 held: dict[Future, Any] = {}
                 while queue or held:
                     while queue and len(held) < window:
                         item = queue.popleft()
-                        held[pool.pool.submit(fn, item, *args)] = item
+                        try:
+                            future = pool.pool.submit(fn, item, *args)
+                        except BrokenProcessPool:
+                            # A worker died after the last wait returned: this run never
+                            # started, so it is no suspect; it waits for the next pool.
+                            queue.appendleft(item)
+                            broken = True
+                            break
+                        held[future] = item
                     done, _ = wait(held, return_when=FIRST_COMPLETED)
                     for future in done:
                         item = held.pop(future)
@@ -178,10 +187,10 @@ class LocalPool(SweepExecutor):
                             suspects.append(item)
                             continue
                         yield item, result
-                    if suspects:  # the pool is broken: what it still holds fails the same way
+                    if suspects or broken:  # the pool is broken: what it still holds fails the same way
                         suspects.extend(held.values())
                         break
-                if suspects:
+                if suspects or broken:
                     pool.stop()
                 else:
                     pool.pool.shutdown()
