@@ -16,7 +16,7 @@ from mprrt._core import kernels
 from mprrt.planning.validity import boundary_pieces
 from mprrt.robot import FootprintWarning
 from mprrt.se2 import compose, wrap_angle
-from mprrt.world import World
+from mprrt.world import OccupancyGrid, World
 
 RECT = [[-0.6, -0.3], [0.6, -0.3], [0.6, 0.3], [-0.6, 0.3]]  # 1.2 x 0.6, centred
 L_SHAPE = [[-0.4, -0.4], [0.8, -0.4], [0.8, 0.0], [0.1, 0.0], [0.1, 0.6], [-0.4, 0.6]]
@@ -89,16 +89,27 @@ def test_an_obstacle_wholly_inside_the_footprint_blocks_the_start():
     assert status == "invalid_start" and "footprint" in message and "hold no obstacle inside" in message
 
 
+def _with_grid(world: World, rng: np.random.Generator) -> World:
+    """The world with an occupancy grid added: 0.25 m cells, about one in 70 occupied."""
+    occupied = rng.random((48, 48)) < 0.015
+    grid = OccupancyGrid(occupied, 0.25, [0.0, 0.0])
+    return World([0, 12, 0, 12], world.walls, world.polygons, grid=grid)
+
+
+@pytest.mark.parametrize("grid", [False, True], ids=["no-grid", "grid"])
 @pytest.mark.parametrize("vertices", [None, RECT, L_SHAPE], ids=["disc", "rect", "l-shape"])
-def test_a_motion_is_free_exactly_when_the_pose_test_passes_at_each_of_its_samples(vertices):
-    """primitive_free writes pose_clear out per sample (see its docstring): the two must agree,
-    motion by motion, on random maps, both where the disc decides and where the footprint must."""
+def test_a_motion_is_free_exactly_when_the_pose_test_passes_at_each_of_its_samples(vertices, grid):
+    """primitive_free writes pose_clear out per sample (see its docstring), in a loop of its own
+    for a disc without an occupancy grid: it must agree with pose_clear, motion by motion, on
+    random maps, where the disc decides, where the footprint must, and where the grid does."""
     rng = np.random.default_rng(21)
     robot = mprrt.Robot.disc(0.35) if vertices is None else _polygon(vertices)
     agree = {True: 0, False: 0}
     for set_name in ("CAR1", "TURTLE2"):
         pset = mprrt.builtin_set(set_name)
         world = random_world(rng)
+        if grid:
+            world = _with_grid(world, rng)
         problem = mprrt.Problem(world, pset, [6, 6, 0], [7, 7], robot=robot)
         prims, body = mprrt.planning._common.primitive_table(problem), problem.checker.body
         for _ in range(150):

@@ -147,34 +147,51 @@ def point_in_polygon(px, py, cf, base, first, last):
     return inside
 
 
+# What :func:`index_clear` answers.
+BLOCKED = 0
+CLEAR = 1
+ASK_GRID = 2  # clear of the edges and polygons; the occupancy grid has the last word
+
+
 @njit(cache=True, inline="always")
 def point_clear(px, py, grid):
-    """True when the clearance at (px, py) is at least ``margin`` (exact, like World.is_clear).
+    """True when the clearance at (px, py) is at least ``margin`` (exact, like World.is_clear):
+    the collision index's answer (:func:`index_clear`), then the occupancy grid's where the
+    index defers to it (:func:`grid_clear`).
+
+    Fails closed: every test is written so that a NaN fails it.
+    """
+    answer = index_clear(px, py, grid.cf, grid.ci, grid.margin)
+    if answer == ASK_GRID:
+        return grid_clear(px, py, grid.margin, grid.gmeta, grid.rows)
+    return answer == CLEAR
+
+
+@njit(cache=True, inline="always")
+def index_clear(px, py, cf, ci, margin):
+    """The collision index's part of :func:`point_clear`: BLOCKED, CLEAR, or ASK_GRID.
 
     A cell's state is 0 when it is clear everywhere (most of a map: one lookup), 1 when it is
     blocked everywhere, 2 when points in it need the exact tests below against its listed edges
-    and polygons, 3 when they need those and the occupancy grid's (:func:`grid_clear`).
+    and polygons, 3 when they need those and the occupancy grid's (ASK_GRID when they pass).
 
     Fails closed: every test is written so that a NaN fails it. The bounds come first, so that a
     NaN or infinite point (or margin) is blocked before ``int()`` would make a cell of it.
     """
-    cf = grid.cf
-    ci = grid.ci
-    margin = grid.margin
     # Bitwise, not short-circuit: one branch instead of four hard-to-predict ones.
     if not (
         (px - cf[0] >= margin) & (cf[1] - px >= margin) & (py - cf[2] >= margin) & (cf[3] - py >= margin)
     ):
-        return False
+        return BLOCKED
     nx = int(cf[7])
     ix = min(max(int((px - cf[4]) / cf[6]), 0), nx - 1)
     iy = min(max(int((py - cf[5]) / cf[6]), 0), int(cf[8]) - 1)
     cell = iy * nx + ix
     state = ci[ci[I_CELL_STATE] + cell]
     if state == 0:
-        return True
+        return CLEAR
     if state == 1:
-        return False
+        return BLOCKED
     n_edges = ci[I_NEDGES]
     offsets = F_EDGES + 4 * n_edges
     starts = ci[I_CELL_START]
@@ -184,17 +201,15 @@ def point_clear(px, py, grid):
         j = F_EDGES + 4 * e
         d = point_segment_distance(px, py, cf[j], cf[j + 1], cf[j + 2], cf[j + 3]) - cf[offsets + e]
         if not d >= margin:  # a NaN distance is a collision
-            return False
+            return BLOCKED
     starts = ci[I_CELL_POLY_START]
     listed = ci[I_CELL_POLYS]
     poly_start = ci[I_POLY_START]
     for k in range(ci[starts + cell], ci[starts + cell + 1]):
         p = ci[listed + k]
         if point_in_polygon(px, py, cf, offsets + n_edges, ci[poly_start + p], ci[poly_start + p + 1]):
-            return False
-    if state == 3:
-        return grid_clear(px, py, margin, grid.gmeta, grid.rows)
-    return True
+            return BLOCKED
+    return ASK_GRID if state == 3 else CLEAR
 
 
 @njit(cache=True, inline="always")
@@ -343,9 +358,23 @@ def primitive_free(x, y, th, p, prims, body):
     """
     samples = prims.samples
     outer = body.outer
-    disc = body.centres.shape[0] == 0
     c = math.cos(th)
     s = math.sin(th)
+    if body.centres.shape[0] == 0 and outer.gmeta[3] == 0.0:
+        # A disc in a world without an occupancy grid, the common case, in a loop of its own:
+        # the grid's and the footprint's tests, present in the loop though never run, made the
+        # rrt loop 1.5 times as long (0.24 against 0.15 s for 10^5 iterations on maze_large).
+        cf = outer.cf
+        ci = outer.ci
+        margin = outer.margin
+        for k in range(prims.counts[p] - 1, -1, -1):
+            lx = samples[p, k, 0]
+            ly = samples[p, k, 1]
+            # Without a grid no cell defers to one: ASK_GRID cannot come, and would block.
+            if index_clear(x + c * lx - s * ly, y + s * lx + c * ly, cf, ci, margin) != CLEAR:
+                return False
+        return True
+    disc = body.centres.shape[0] == 0
     # From the end backwards: the far end is where a motion usually meets a wall.
     for k in range(prims.counts[p] - 1, -1, -1):
         lx = samples[p, k, 0]
