@@ -4,7 +4,8 @@ Maps: perfect mazes (:func:`mazes.perfect_maze`) of 6 m cells, 24 to 384 m acros
 doubling each step), corner cell to opposite corner cell, CAR1 and the default robot; one
 maze per seed 0..N-1. Then ``maze512-32-9.map`` (MovingAI) at 0.25 m a cell, a 128 m maze, over
 its first N scenarios of bucket 80 and above that hold the robot, with the start heading free,
-and again from heading 0 for the lattice planners. Planners:
+and again, for the lattice planners, from a start heading drawn for each scenario (uniform, seeded
+by its index), as Smac is always given one. Planners:
 
 - ``rrt``: time to its first path (the wall time of :func:`mprrt.plan`) and success rate;
 - ``lattice``: its wall time, the cost-to-go bound built inside it (a fresh bound per instance:
@@ -89,7 +90,9 @@ def _instances(group: dict):
     index_s = mprrt.Problem(world, pset, [*centre, 0.0], centre, robot=robot).prepare(heuristic_cell=None)
     for n, (label, problem) in enumerate(movingai_maze_problems(group["count"], pset, robot, world)):
         if group.get("heading") is not None:  # the scenario's start, at a given heading
-            start = [*problem.start[:2], group["heading"]]
+            # MovingAI scenarios have no heading: each gets one of its own, drawn from its index,
+            # so that no heading the maze's axis-aligned corridors favour is chosen for it.
+            start = [*problem.start[:2], float(np.random.default_rng(n).uniform(0.0, 2.0 * math.pi))]
             problem = mprrt.Problem(world, pset, start, problem.goal, robot=robot)
         problem.prepare(heuristic_cell=None)  # finds the index built
         yield label, problem, index_s["index_s"] if n == 0 else None
@@ -322,11 +325,12 @@ def main() -> None:
     if scenarios > 0:
         groups.append({"kind": "movingai", "count": scenarios, "name": f"maze512 ({MOVINGAI_SIDE:g} m)",
                        "side": MOVINGAI_SIDE, "area": MOVINGAI_SIDE**2, "cells": "512² grid"})  # fmt: skip
-        # The same scenarios from heading 0: one root, not one per heading bin (the lattices only).
+        # The same scenarios from a given start heading, as Smac is asked: one root, not one per
+        # heading bin (the lattices only).
         given = [p for p in planners if p.startswith("lattice")]
         if given:
-            groups.append({**groups[-1], "name": f"maze512 ({MOVINGAI_SIDE:g} m), heading 0", "heading": 0.0,
-                           "planners": given})  # fmt: skip
+            groups.append({**groups[-1], "name": f"maze512 ({MOVINGAI_SIDE:g} m), given heading",
+                           "heading": "drawn", "planners": given})  # fmt: skip
 
     t_start = time.perf_counter()
     raw, rows = [], {}
