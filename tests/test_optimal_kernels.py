@@ -120,7 +120,7 @@ def test_heap_pops_in_key_tie_value_order():
     n = 2000
     keys = np.round(rng.uniform(0, 10, n), 1)
     ties = rng.integers(0, 3, n).astype(float)
-    heap = Heap(np.empty(n), np.empty(n), np.empty(n, dtype=np.int64))
+    heap = Heap(np.empty(n), np.empty(n), np.empty(n, dtype=np.int32))  # as the lattice has it
     size = 0
     for i in range(n):
         size = kernels.heap_push(heap, size, keys[i], ties[i], i)
@@ -160,6 +160,20 @@ def test_the_lattice_cell_table_finds_every_cell_and_stays_three_quarters_full_a
         slot = kernels.cell_slot(table.keys, key)
         assert table.keys[slot] == key and table.values[slot] == node
     assert table.keys[kernels.cell_slot(table.keys, 10**9 + 1)] == -1
+
+
+def test_a_lattice_search_stops_with_a_clear_error_before_its_node_indices_overflow(monkeypatch):
+    """Node indices are int32: a search that would pass the limit (here lowered to 500) is
+    refused with what to change, not left to wrap round."""
+    import mprrt.planning.lattice as lattice
+
+    world = mprrt.load_map("maze_small")
+    problem = mprrt.Problem(world, mprrt.builtin_set("CAR1"), world.start, world.goal)
+    result = mprrt.plan(problem, "lattice")
+    assert result.found and mprrt.validate(result).ok and len(result.tree) > 500
+    monkeypatch.setattr(lattice, "_MAX_NODES", 500)
+    with pytest.raises(mprrt.InvalidInputError, match=r"would pass 500 nodes .* raise cell_size"):
+        mprrt.plan(problem, "lattice")
 
 
 def _corner_problem(seed):

@@ -30,6 +30,8 @@ __all__ = ["HybridAStar"]
 # The largest (x, y, heading) grid the search indexes, in cells: a cell takes memory only once a
 # state reaches it, but a grid this fine is a mistake (far finer than any primitive).
 _MAX_CELLS = 2**40
+# The most nodes a search makes: its node indices are int32.
+_MAX_NODES = 2**31 - 1
 # The cell size for sets with no lattice resolution of their own.
 _DEFAULT_CELL = 0.2
 
@@ -164,12 +166,14 @@ class HybridAStar(Planner):
         # Every row is written when its node is made (the roots below, the others in the kernel)
         # and every heap entry when it is pushed, so the fills are zeros: room reserved but not
         # yet used costs no memory (see NodeArrays), which on a 384 m maze is hundreds of MB.
-        nodes = NodeArrays({"poses": ((3,), np.float64, 0.0), "parents": ((), np.int64, 0),
-                            "prims": ((), np.int64, 0), "g": ((), np.float64, 0.0),
+        # Node indices are int32 (the search stops short of _MAX_NODES): on a 384 m maze, 12.6 M
+        # nodes, that is about 330 MB less at the peak, the cell table's doubling.
+        nodes = NodeArrays({"poses": ((3,), np.float64, 0.0), "parents": ((), np.int32, 0),
+                            "prims": ((), np.int32, 0), "g": ((), np.float64, 0.0),
                             "closed": ((), np.int32, 0), "h": ((), np.float64, 0.0),
                             "incons": ((), np.bool_, False)}, cap)  # fmt: skip
         heap = NodeArrays({"keys": ((), np.float64, 0.0), "ties": ((), np.float64, 0.0),
-                           "values": ((), np.int64, 0)}, cap)  # fmt: skip
+                           "values": ((), np.int32, 0)}, cap)  # fmt: skip
         table = _CellTable(2 * cap)
         # The roots: the start, or with a free start heading one state per heading bin, at the
         # bin's centre (bin 0 on heading 0), so that every root is a cell centre of its own. They
@@ -203,6 +207,12 @@ class HybridAStar(Planner):
 
         def step(target: int) -> None:
             room = (target - int(counters[kernels.C_ITER])) * n_prims
+            if int(counters[kernels.C_NODES]) + room > _MAX_NODES:
+                raise InvalidInputError(
+                    f"the lattice search would pass {_MAX_NODES:,} nodes (about 200 GB): raise "
+                    f"cell_size (now {cell:g}) or lower heading_bins (now {n_bins}), or give it a "
+                    "time limit"
+                )
             nodes.reserve(int(counters[kernels.C_NODES]) + room)
             heap.reserve(int(counters[kernels.C_HEAP]) + room)
             table.reserve(int(counters[kernels.C_NODES]) + room)
@@ -298,7 +308,7 @@ class _CellTable:
     def __init__(self, size: int) -> None:
         size = 1 << max(4, int(size - 1).bit_length())
         self.keys = np.full(size, -1, dtype=np.int64)
-        self.values = np.full(size, -1, dtype=np.int64)
+        self.values = np.zeros(size, dtype=np.int32)  # read only where the key is set
 
     def reserve(self, n: int) -> None:
         """Make room for ``n`` cells."""
