@@ -190,3 +190,29 @@ def test_output_set_removes_the_folders_it_made(tmp_path):
     assert list(tmp_path.iterdir()) == []
     with pytest.raises(ValueError, match="not one of"):
         outputs.stage(tmp_path / "three.txt").__enter__()
+
+
+@pytest.mark.parametrize("before", ["default", "custom", "ignored"])
+def test_a_ctrl_c_held_back_during_the_renames_is_dealt_with_as_the_handler_before_would(before):
+    """The Ctrl-C is held while the body runs and then handled as the handler in place before
+    would have handled it, before the block has ended: a KeyboardInterrupt by default."""
+    from mprrt._atomic import _sigint_deferred
+
+    calls = []
+    handlers = {"default": signal.default_int_handler, "custom": lambda signum, frame: calls.append(signum),
+                "ignored": signal.SIG_IGN}  # fmt: skip
+    previous = signal.signal(signal.SIGINT, handlers[before])
+    ran = []
+    try:
+        raised = False
+        try:
+            with _sigint_deferred():
+                signal.raise_signal(signal.SIGINT)
+                ran.append("the rest of the body")
+        except KeyboardInterrupt:
+            raised = True
+        assert ran == ["the rest of the body"]
+        assert raised == (before == "default") and calls == ([signal.SIGINT] if before == "custom" else [])
+        assert signal.getsignal(signal.SIGINT) is handlers[before]
+    finally:
+        signal.signal(signal.SIGINT, previous)

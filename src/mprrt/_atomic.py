@@ -162,9 +162,26 @@ def _sigint_deferred() -> Iterator[None]:
         yield
     finally:
         # (None: a handler set outside Python, which cannot be put back; the default then)
-        signal.signal(signal.SIGINT, signal.default_int_handler if previous is None else previous)
+        handler = signal.default_int_handler if previous is None else previous
+        signal.signal(signal.SIGINT, handler)
         if received:
-            signal.raise_signal(signal.SIGINT)
+            _deliver_sigint(handler)
+
+
+def _deliver_sigint(handler) -> None:
+    """Do now what ``handler`` would have done with a Ctrl-C.
+
+    Not by raising the signal again: Python runs a signal's handler at the next check its loop
+    makes, which can fall inside a finaliser or a weakref callback, where the KeyboardInterrupt
+    is printed and dropped (the test suite saw a deferred Ctrl-C end a run with status 0).
+    """
+    if handler is signal.default_int_handler:
+        raise KeyboardInterrupt
+    if callable(handler):
+        handler(signal.SIGINT, None)
+    elif handler == signal.SIG_DFL:
+        signal.raise_signal(signal.SIGINT)  # the process ends, as Ctrl-C would have ended it
+    # SIG_IGN: Ctrl-C was ignored before the renames, and is now
 
 
 class OutputSet:
