@@ -103,7 +103,20 @@ def test_ctrl_c_while_writing_leaves_the_earlier_run_as_it_was(
     assert snapshot(out) == before  # no temporary file either
 
 
-def test_ctrl_c_while_renaming_waits_until_the_set_is_in_place(tmp_path, capsys, monkeypatch, earlier_run):
+@pytest.fixture
+def fresh_sigint():
+    """Ctrl-C as a freshly started program has it: the default handler, not blocked. What an
+    earlier test in this process left (the full suite once ran this test with Ctrl-C somehow not
+    reaching the handler) is put back afterwards, and said in the failure message."""
+    found = (signal.getsignal(signal.SIGINT), signal.pthread_sigmask(signal.SIG_UNBLOCK, [signal.SIGINT]))
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield f"found SIGINT handler {found[0]!r}, blocked signals {sorted(found[1])}"
+    signal.signal(signal.SIGINT, previous)
+    signal.pthread_sigmask(signal.SIG_SETMASK, found[1])
+
+
+def test_ctrl_c_while_renaming_waits_until_the_set_is_in_place(tmp_path, capsys, monkeypatch, earlier_run,
+                                                                fresh_sigint):  # fmt: skip
     out = tmp_path / "out"
     shutil.copytree(earlier_run, out)
     before = snapshot(out)
@@ -117,7 +130,7 @@ def test_ctrl_c_while_renaming_waits_until_the_set_is_in_place(tmp_path, capsys,
     monkeypatch.setattr(os, "replace", replace)
     code, stdout, err = run(capsys, "plan", "--map", "maze_small", "--primitives", "CAR1", "--seed", "7",
                             "--out", out)  # fmt: skip
-    assert code == 130 and stdout == "" and err == "mprrt: interrupted\n"
+    assert (code, stdout, err) == (130, "", "mprrt: interrupted\n"), fresh_sigint
     after = snapshot(out)
     assert sorted(after) == sorted(before) == ["path.json", "plan.png", "robot.gif"]
     # the new run's path file and figure, both; this run draws no robot.gif
