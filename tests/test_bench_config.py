@@ -610,7 +610,7 @@ def test_hostile_config_files(tmp_path):
         refused(lambda path=path: load_config(path), str(path), part)
         assert time.perf_counter() - t0 < 2.0, name
     refused(lambda: load_config(tmp_path / "absent.yaml"), str(tmp_path / "absent.yaml"), "cannot read")
-    refused(lambda: load_config(tmp_path), str(tmp_path), "cannot read")
+    refused(lambda: load_config(tmp_path), str(tmp_path), "is a directory, not a regular file")
     refused(lambda: load_config(3), "benchmark config", "3")
 
 

@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 import mprrt
+import mprrt._inputs
 import mprrt._yamlfile as yamlfile
 from mprrt._yamlfile import MAX_ALIAS_NODES, MAX_ALIASES, MAX_DEPTH, _PyParser, limited_loader
 from mprrt.cli import main
@@ -567,7 +568,7 @@ def test_integers_past_the_float_range_in_documents():
 
 
 def test_endless_input_is_cut_at_the_file_limit(monkeypatch, tmp_path):
-    monkeypatch.setattr(yamlfile, "MAX_FILE_BYTES", 1000)
+    monkeypatch.setattr(mprrt._inputs, "MAX_FILE_BYTES", 1000)
     f = write(tmp_path, "big.yaml", "bounds: [0, 1, 0, 1]\n" + "# padding\n" * 200)
     with pytest.raises(MapFormatError, match=r"big\.yaml: map file is larger than the limit of 1000 bytes"):
         load_map(f)

@@ -18,6 +18,7 @@ import threading
 from collections.abc import Iterable, Iterator
 from pathlib import Path
 
+from ._guard import check_output
 from .errors import InvalidInputError, MprrtError
 
 # Temporary files this process has made and not yet renamed or removed, with the pid that made
@@ -99,9 +100,11 @@ def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
     """Yield a temporary path beside ``path``; on success it replaces ``path`` in one rename.
 
     If the body raises (KeyboardInterrupt included), the temporary file is removed and ``path``
-    is left untouched. Errors name ``path``, not the temporary file.
+    is left untouched. Errors name ``path``, not the temporary file. Within a command, ``path``
+    is checked first as :func:`check_writable` does (never an input, never a file not named).
     """
     target = Path(path)
+    check_output(target)
     target.parent.mkdir(parents=True, exist_ok=True)
     tmp_path: Path | None = None
     try:
@@ -127,7 +130,8 @@ def check_writable(path: str | os.PathLike) -> Path:
     """Check that a file could be written at ``path`` now, without writing anything.
 
     ``path`` must not be a directory; its nearest existing ancestor must be a directory this
-    process may create files (and directories) in.
+    process may create files (and directories) in. Within a command (:mod:`mprrt._guard`),
+    ``path`` must not be one of its inputs, nor an existing file the user did not name.
 
     Raises
     ------
@@ -135,6 +139,7 @@ def check_writable(path: str | os.PathLike) -> Path:
         Naming ``path``, and the ancestor at fault if that is the problem.
     """
     target = Path(path)
+    check_output(target)
     if target.is_dir():
         raise InvalidInputError(f"cannot write {str(target)!r}: it is a directory")
     parent = target.parent

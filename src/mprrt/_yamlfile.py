@@ -23,6 +23,9 @@ from yaml.reader import Reader, ReaderError
 from yaml.resolver import Resolver
 from yaml.scanner import Scanner
 
+from ._inputs import MAX_FILE_BYTES
+from ._inputs import read_bytes as _read_bytes
+
 __all__ = [
     "MAX_ALIASES",
     "MAX_ALIAS_NODES",
@@ -39,8 +42,6 @@ __all__ = [
     "short_repr",
 ]
 
-#: Largest input file read, in bytes: a bound on what ``--map /dev/zero`` can take.
-MAX_FILE_BYTES = 256 * 2**20
 #: Deepest nesting of lists and mappings accepted in an input file; the formats need about 6.
 MAX_DEPTH = 100
 #: Most alias uses (``*name``) in one YAML document.
@@ -193,6 +194,8 @@ def input_path(value: object, what: str, error: type[Exception]) -> Path:
         raise error(f"{what} must be a file path (str or os.PathLike), got {short_repr(value)}")
     if "\x00" in text:  # the system refuses such names with a ValueError, not an OSError
         raise error(f"{what} {text!r} contains a NUL character")
+    if not text.strip():  # Path("") is ".", the current folder: never what was meant
+        raise error(f"{what} is empty: give a file path")
     return Path(text)
 
 
@@ -203,21 +206,9 @@ def short_repr(value: object, limit: int = 60) -> str:
 
 
 def read_bytes(path: Path, kind: str, error: type[Exception]) -> bytes:
-    """The bytes of ``path``, at most ``MAX_FILE_BYTES``; ``error`` names the file if it cannot
-    be read or is larger."""
-    chunks: list[bytes] = []
-    size = 0
-    try:
-        with path.open("rb") as stream:
-            # In chunks: read(MAX_FILE_BYTES) would reserve the whole limit for a small file.
-            while chunk := stream.read(1 << 20):
-                size += len(chunk)
-                if size > MAX_FILE_BYTES:
-                    raise error(f"{path}: {kind} is larger than the limit of {MAX_FILE_BYTES} bytes")
-                chunks.append(chunk)
-    except OSError as exc:
-        raise error(f"{path}: cannot read {kind} ({exc.strerror or exc})") from None
-    return b"".join(chunks)
+    """The bytes of the regular file ``path``, at most ``MAX_FILE_BYTES``; ``error`` names the file
+    if it cannot be read, is not a regular file (a FIFO, a device) or is larger."""
+    return _read_bytes(path, kind, error)
 
 
 def read_text(path: Path, kind: str, error: type[Exception]) -> str:

@@ -204,6 +204,7 @@ def _build_parser() -> _ArgumentParser:
     p.add_argument(
         "--mp4", action="store_true", help="write the animations as .mp4 (needs ffmpeg on the PATH)"
     )
+    _force_option(p)
     p.set_defaults(planner_options=_planner_options(p))
 
     an = sub.add_parser("animate", help="animate the robot driving a path file")
@@ -212,6 +213,7 @@ def _build_parser() -> _ArgumentParser:
     an.add_argument("--map", help="the map the path was planned on (default: the file's 'map')")
     _map_options(an)
     _animation_options(an)
+    _force_option(an)
 
     prims = sub.add_parser("primitives", help="list, generate or draw primitive sets")
     psub = prims.add_subparsers(dest="action", required=True, parser_class=_ArgumentParser)
@@ -221,6 +223,7 @@ def _build_parser() -> _ArgumentParser:
         "spec", metavar="NAME|FILE", help="built-in set name or a .yaml, nav2 .json or SBPL .mprim file"
     )
     show.add_argument("--out", required=True, help="output PNG")
+    _force_option(show)
     _generate_options(psub)
 
     maps = sub.add_parser("maps", help="list, export, draw or convert maps")
@@ -230,12 +233,14 @@ def _build_parser() -> _ArgumentParser:
     mshow.add_argument("map", metavar="MAP", help=_MAP_HELP)
     mshow.add_argument("--out", required=True, help="output PNG")
     _map_options(mshow)
+    _force_option(mshow)
     convert = msub.add_parser(
         "convert", help="write any readable map in mprrt's YAML format (a grid as a PNG beside it)"
     )
     convert.add_argument("map", metavar="MAP", help=_MAP_HELP)
     convert.add_argument("--out", required=True, help="output .yaml (a grid goes to a .png of the same name)")
     _map_options(convert)
+    _force_option(convert)
     export = msub.add_parser("export", help="write a map to a file (a .txt vertex file or YAML)")
     export.add_argument("name", metavar="NAME", help="built-in map name (see maps list)")
     export.add_argument("--out", required=True, help="output file")
@@ -245,6 +250,7 @@ def _build_parser() -> _ArgumentParser:
         help="txt: the paper's vertex list (one closed wall only); yaml: the full map "
         "(default: from the --out suffix, .txt, .yaml or .yml)",
     )
+    _force_option(export)
 
     sub.add_parser("warmup", help="compile the planning core now (it is cached for later runs)")
 
@@ -257,6 +263,7 @@ def _build_parser() -> _ArgumentParser:
     rep.add_argument("--maps", help="comma-separated subset of maze_small,maze_large")
     rep.add_argument("--sets", help="comma-separated subset of the built-in sets")
     rep.add_argument("--no-animations", action="store_true", help="skip the animations")
+    _force_option(rep)
 
     bench = sub.add_parser(
         "bench",
@@ -279,6 +286,7 @@ def _build_parser() -> _ArgumentParser:
     )
     bench.add_argument("--times", help="report: comma-separated seconds for the cost quantiles")
     bench.add_argument("--no-progress", action="store_true", help="no progress bar")
+    _force_option(bench)
 
     val = sub.add_parser("validate", help="check a path file against a map, independently of the planner")
     val.add_argument("path_file", metavar="PATH.json")
@@ -325,6 +333,28 @@ def _generate_options(psub) -> None:
     gen.add_argument(
         "--out", required=True, help="output file: .json (nav2), .mprim (SBPL) or .yaml (mprrt's own)"
     )
+    _force_option(gen)
+
+
+def _force_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--force",
+        action="store_true",
+        help="write even over one of the command's inputs, or over an existing file the command "
+        "line does not name (the image beside a map YAML); refused without it",
+    )
+
+
+def _named_outputs(args: argparse.Namespace) -> tuple[list[str], list[str]]:
+    """The output files and the output folders the command line names: what a command may
+    replace (see :mod:`mprrt._guard`)."""
+    out = getattr(args, "out", None)
+    if args.command in ("plan", "reproduce"):
+        return [], [out]
+    if args.command == "bench":
+        folder = out if out is not None else args.folder
+        return [], [] if folder is None else [folder]
+    return ([] if out is None else [out]), []
 
 
 def _animation_options(parser: argparse.ArgumentParser) -> None:
@@ -667,6 +697,8 @@ def _maps(args: argparse.Namespace) -> int:
                 f"--out {args.out!r}: maps convert writes YAML: end the file in .yaml or .yml"
             )
         world = _load_map(args.map, args)
+        if world.grid is not None:
+            _claim_own_image(FilePath(args.out))
         written = save_map(world, args.out)
         image = f", {written.with_suffix('.png')}" if world.grid is not None else ""
         print(f"{world.name}: {_describe_map(world)} -> {written}{image}")
@@ -702,6 +734,18 @@ def _maps(args: argparse.Namespace) -> int:
             f"{w.goal.round(3).tolist()}  {description}"
         )
     return 0
+
+
+def _claim_own_image(out: FilePath) -> None:
+    """Let ``maps convert`` replace the image beside ``--out`` when it is the one the YAML being
+    replaced names (a map converted there before); any other existing image is refused."""
+    from ._guard import name_output
+    from .world.maps import own_grid_image
+
+    image = out.with_suffix(".png")
+    own = own_grid_image(out)
+    if own is not None and os.path.abspath(own) == os.path.abspath(image):
+        name_output(image)
 
 
 def _animate(args: argparse.Namespace) -> int:
@@ -905,7 +949,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         args = _build_parser().parse_args(args_list)
         args.argv = args_list
-        code = _COMMANDS[args.command](args)
+        from ._guard import command_outputs
+
+        named, folders = _named_outputs(args)
+        with command_outputs(named, folders, force=getattr(args, "force", False)):
+            code = _COMMANDS[args.command](args)
         sys.stdout.flush()  # so a closed pipe shows up here, in the handlers below, not at exit
         return code
     except _UsageError as exc:

@@ -42,6 +42,7 @@ from dataclasses import dataclass, field
 from pathlib import Path as FilePath
 from typing import Any
 
+from .._inputs import open_input
 from .._yamlfile import input_path, read_yaml, short_repr
 from ..errors import InvalidInputError
 
@@ -207,9 +208,9 @@ def _finite(value: float) -> bool:
         return False
 
 
-def _sha256(path: FilePath) -> str:
+def _sha256(path: FilePath, kind: str) -> str:
     digest = hashlib.sha256()
-    with open(path, "rb") as f:
+    with open_input(path, f"{kind} file", InvalidInputError) as f:
         for block in iter(lambda: f.read(1 << 20), b""):
             digest.update(block)
     return digest.hexdigest()
@@ -229,10 +230,12 @@ def _file_entry(text: str, base: FilePath, where: str, w: _Where, kind: str) -> 
     if "\x00" in text:  # the system refuses such names with a ValueError, not an OSError
         raise w.error(where, f"{kind} file name {short_repr(text)} contains a NUL character")
     path = (base / text).resolve() if not os.path.isabs(text) else FilePath(text)
+    if not os.path.lexists(path):
+        raise w.error(where, f"{kind} file {text!r} not found (looked for {path})")
     try:
-        if not path.is_file():
-            raise w.error(where, f"{kind} file {text!r} not found (looked for {path})")
-        digest = _sha256(path)
+        digest = _sha256(path, kind)
+    except InvalidInputError as exc:  # not a regular file (a FIFO, /dev/zero), or unreadable
+        raise w.error(where, f"{kind} file {text!r}: {exc}") from None
     except OSError as exc:
         raise w.error(where, f"cannot read {kind} file {text!r} ({exc.strerror or exc})") from None
     return {"source": text, "path": str(path), "sha256": digest}

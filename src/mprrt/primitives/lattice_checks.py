@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from .._checks import finite_float
+from .._inputs import read_bytes
 from .._yamlfile import input_path
 from ..errors import InvalidInputError, PrimitiveError
 from ..se2 import wrap_angle
@@ -64,21 +65,7 @@ def read_lattice_text(path: str | os.PathLike, kind: str) -> tuple[Path, str]:
         Naming the file: not a path, missing or unreadable, too large, not UTF-8.
     """
     p = input_path(path, kind, PrimitiveError)
-    chunks: list[bytes] = []
-    size = 0
-    try:
-        with p.open("rb") as stream:
-            while chunk := stream.read(1 << 20):  # in chunks: /dev/zero stops at the limit
-                size += len(chunk)
-                if size > MAX_LATTICE_FILE_BYTES:
-                    raise PrimitiveError(
-                        f"{p}: {kind} is larger than the limit of {MAX_LATTICE_FILE_BYTES} bytes "
-                        "(MAX_LATTICE_FILE_BYTES)"
-                    )
-                chunks.append(chunk)
-    except OSError as exc:
-        raise PrimitiveError(f"{p}: cannot read {kind} ({exc.strerror or exc})") from None
-    data = b"".join(chunks)
+    data = read_bytes(p, kind, PrimitiveError, limit=MAX_LATTICE_FILE_BYTES, limit_name="MAX_LATTICE_FILE_BYTES")
     try:
         return p, data.decode("utf-8")
     except UnicodeDecodeError as exc:

@@ -34,6 +34,7 @@ import yaml
 
 from .._atomic import OutputSet, atomic_write_text
 from .._checks import no_bools
+from .._inputs import open_input
 from .._yamlfile import input_path, parse_yaml, read_text, read_yaml, short_repr
 from ..errors import InvalidInputError, MapFormatError
 from .grid import OccupancyGrid
@@ -42,7 +43,15 @@ from .movingai import load_movingai_map
 from .ros_map import ROS_KEYS, check_unknown, is_ros_map, load_ros_map
 from .world import Wall, World
 
-__all__ = ["BUILTIN_MAPS", "load_map", "load_vertex_file", "map_from_dict", "save_map", "save_vertex_file"]
+__all__ = [
+    "BUILTIN_MAPS",
+    "load_map",
+    "load_vertex_file",
+    "map_from_dict",
+    "own_grid_image",
+    "save_map",
+    "save_vertex_file",
+]
 
 #: Built-in maps shipped as package data: name -> description.
 BUILTIN_MAPS = {
@@ -81,6 +90,8 @@ def _grid_from_block(block: object, source: str, base_dir: Path | None) -> Occup
     image = block["image"]
     if not isinstance(image, str) or not image.strip():
         raise MapFormatError(f"{source}: field 'grid.image' must be a file name, got {short_repr(image)}")
+    if "\x00" in image:  # the system refuses such names with a ValueError, not an OSError
+        raise MapFormatError(f"{source}: field 'grid.image' {short_repr(image)} contains a NUL character")
     for key in ("resolution", "origin", "size"):
         no_bools(block.get(key), f"{source}: field 'grid.{key}'", error=MapFormatError)
     size = block.get("size")
@@ -382,9 +393,9 @@ def _starts_like_yaml(p: Path) -> bool:
     """Whether a file's first line is YAML's (a ``key:``, ``---`` or a comment), which a MovingAI
     header line (``type octile``) never is. False when it cannot be read: the loader says why."""
     try:
-        with p.open("rb") as stream:
+        with open_input(p, "map file", MapFormatError) as stream:
             head = stream.read(4096).decode("utf-8", errors="replace")
-    except (OSError, ValueError):
+    except (OSError, ValueError, MapFormatError):
         return False
     first = next((line.strip() for line in head.splitlines() if line.strip()), "")
     return first.startswith(("#", "---", "%")) or ":" in first
@@ -403,6 +414,29 @@ def _is_file(p: Path) -> bool:
         return p.exists()
     except (OSError, ValueError):  # a name too long for the system, say: then it is not a file
         return False
+
+
+def own_grid_image(path: str | os.PathLike) -> Path | None:
+    """The image file that the mprrt map YAML at ``path`` names in its ``grid`` block, or None
+    (no such file, not readable, not an mprrt map, no grid).
+
+    What :func:`save_map` would replace along with ``path``: ``mprrt maps convert`` replaces an
+    existing image beside its output only when it is this one. The file is read as an old output,
+    not as an input of the running command.
+    """
+    from .._guard import not_inputs
+
+    p = Path(path)
+    try:
+        with not_inputs():
+            doc = read_yaml(p, "map file", MapFormatError)
+    except (MapFormatError, InvalidInputError, OSError, ValueError):
+        return None
+    grid = doc.get("grid") if isinstance(doc, dict) and "bounds" in doc else None
+    image = grid.get("image") if isinstance(grid, dict) else None
+    if not isinstance(image, str) or not image.strip() or "\x00" in image:
+        return None
+    return Path(image) if Path(image).is_absolute() else p.parent / image
 
 
 def save_map(world: World, path: str | os.PathLike) -> Path:
