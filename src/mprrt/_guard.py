@@ -22,7 +22,15 @@ from pathlib import Path
 
 from .errors import InvalidInputError
 
-__all__ = ["OutputRefused", "check_output", "command_outputs", "inputs", "name_output", "not_inputs", "note_input"]
+__all__ = [
+    "OutputRefused",
+    "check_output",
+    "command_outputs",
+    "inputs",
+    "name_output",
+    "not_inputs",
+    "note_input",
+]
 
 
 class OutputRefused(InvalidInputError):
@@ -72,9 +80,7 @@ def command_outputs(
     force : bool
         ``--force``: replace any file, inputs included.
     """
-    command = _Command(
-        {_absolute(p) for p in named}, tuple(_absolute(d) for d in named_dirs), bool(force)
-    )
+    command = _Command({_absolute(p) for p in named}, tuple(_absolute(d) for d in named_dirs), bool(force))
     _commands.append(command)
     try:
         yield

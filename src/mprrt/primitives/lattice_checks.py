@@ -65,7 +65,9 @@ def read_lattice_text(path: str | os.PathLike, kind: str) -> tuple[Path, str]:
         Naming the file: not a path, missing or unreadable, too large, not UTF-8.
     """
     p = input_path(path, kind, PrimitiveError)
-    data = read_bytes(p, kind, PrimitiveError, limit=MAX_LATTICE_FILE_BYTES, limit_name="MAX_LATTICE_FILE_BYTES")
+    data = read_bytes(
+        p, kind, PrimitiveError, limit=MAX_LATTICE_FILE_BYTES, limit_name="MAX_LATTICE_FILE_BYTES"
+    )
     try:
         return p, data.decode("utf-8")
     except UnicodeDecodeError as exc:
