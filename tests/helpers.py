@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 from pathlib import Path
 
 import numpy as np
@@ -13,6 +14,22 @@ PAPER_SETS = ["FIG1", "CAR1", "CAR2", "CAR3", "CAR4", "TURTLE1", "TURTLE2", "TUR
 # Every file a test reads is in tests/data (a fresh clone has nothing beside the repository).
 DATA = Path(__file__).parent / "data"
 PAPER_DIR = DATA / "paper"
+
+
+def coarse(prim: mprrt.MotionPrimitive, samples=None) -> mprrt.MotionPrimitive:
+    """``prim`` with far fewer samples than any constructor makes: only its end, or ``samples``
+    (local poses, its end last, on its motion).
+
+    No constructor makes samples more than 0.1 apart (they are a path file's poses); these are
+    for tests that a check follows the continuous motion, not the samples, as a buggy planner's
+    primitive would test it. The step is the whole length, so a margin built on it stays certain.
+    """
+    out = copy.copy(prim)
+    kept = np.array(prim.samples[-1:] if samples is None else samples, dtype=np.float64)
+    kept.setflags(write=False)
+    object.__setattr__(out, "samples", kept)
+    object.__setattr__(out, "step", float(prim.length))
+    return out
 
 
 def problem_for(world: mprrt.World, set_name: str, **kw) -> mprrt.Problem:

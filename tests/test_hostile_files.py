@@ -353,11 +353,11 @@ def test_limits_allow_what_they_promise():
 @pytest.mark.parametrize(
     "curvature, length",
     [
-        (MAX_CURVATURE, 1.0),
-        (-MAX_CURVATURE, 0.999),
-        (MAX_CURVATURE, 1e-2),
-        (999_999.0, 0.73),
-        (3e5, 3.3),
+        (MAX_CURVATURE, 1e-3),  # a thousand radians: 10,000 samples
+        (-MAX_CURVATURE, 0.999e-3),
+        (MAX_CURVATURE, 1e-4),
+        (999_999.0, 0.00073),
+        (3e5, 0.0033),
         (1e6, 1e-6),
     ],
 )
@@ -534,7 +534,11 @@ def test_sample_gaps_summing_past_the_float_range(tmp_path):
         "spacing: 1.0e+308\nprimitives:\n"
         "  - {name: x, kind: sampled, samples: [[7.0e+307, 7.0e+307, 0], [0, 0, 0], [1.0e+308, 0, 0]]}\n",
     )
-    with pytest.raises(PrimitiveError, match="'x' length inf is more than the limit"):
+    with pytest.raises(PrimitiveError, match=r"field 'spacing' must be greater than 0 and at most 0\.1"):
+        load_primitive_set(f)
+    # At the default spacing the gaps still sum past the float range: refused, not a crash.
+    f.write_text(f.read_text().replace("spacing: 1.0e+308\n", ""))
+    with pytest.raises(PrimitiveError, match=r"'x'.* inf "):
         load_primitive_set(f)
 
 

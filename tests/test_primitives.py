@@ -71,9 +71,9 @@ def test_turn_then_straight_samples_turn_first():
 
 
 def test_spacing_is_configurable():
-    coarse = car_set([(45, 1.0)], 0.785, spacing=0.2)
+    coarse = car_set([(45, 1.0)], 0.785, spacing=0.1)
     fine = car_set([(45, 1.0)], 0.785, spacing=0.01)
-    assert coarse.max_step <= 0.2 and fine.max_step <= 0.01
+    assert coarse.max_step <= 0.1 and fine.max_step <= 0.01
     assert fine.samples.shape[1] > coarse.samples.shape[1]
 
 

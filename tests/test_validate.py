@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 import shapely
 
+import helpers
 import mprrt
 from mprrt.errors import InvalidInputError
 from mprrt.planning import Goal, Path, Problem
@@ -93,7 +94,7 @@ def test_arc_grazing_a_wall_fails_and_names_the_segment():
 def test_coarse_arc_bulging_into_a_wall_is_caught_between_samples():
     # A half circle sampled only at its end: the start (2, 2) and the end (2, 4) are clear,
     # but the continuous arc passes through (3, 3), where a thin wall stands.
-    coarse = MotionPrimitive.arc("u", 1.0, math.pi, spacing=10.0)
+    coarse = helpers.coarse(MotionPrimitive.arc("u", 1.0, math.pi))
     assert len(coarse.samples) == 1
     pset = PrimitiveSet([coarse])
     world = World([-10, 20, -10, 20], walls=[Wall([[3.0, 2.9], [3.0, 3.1]], 0.01)])
@@ -108,7 +109,8 @@ def test_coarse_arc_bulging_into_a_wall_is_caught_between_samples():
 
 def test_coarse_sampled_chord_crossing_a_thin_wall_is_caught():
     # Two far-apart samples either side of a thin wall; the straight chord between them crosses it.
-    coarse = MotionPrimitive.sampled("hop", [[1.5, 0.5, 0.0], [3.0, 0.0, 0.0]], spacing=5.0)
+    hop = [[1.5, 0.5, 0.0], [3.0, 0.0, 0.0]]
+    coarse = helpers.coarse(MotionPrimitive.sampled("hop", hop), hop)
     assert len(coarse.samples) == 2
     pset = PrimitiveSet([MotionPrimitive.arc("straight", 0.0, 1.0), coarse])
     world = World([-10, 20, -10, 20], walls=[Wall([[4.25, -3.0], [4.25, 3.0]], 0.01)])
@@ -214,7 +216,7 @@ def test_reverse_and_nearly_straight_arcs_chain():
 
 def test_reverse_arc_bulge_is_caught():
     # Reverse half circle of radius 1 from (4, 2) heading 0: it swings back through (3, 3).
-    pset = PrimitiveSet([MotionPrimitive.arc("back_u", 1.0, math.pi, direction=-1, spacing=10.0)])
+    pset = PrimitiveSet([helpers.coarse(MotionPrimitive.arc("back_u", 1.0, math.pi, direction=-1))])
     path = Path.from_indices([4.0, 2.0, 0.0], pset, [0])
     assert path.end[:2] == pytest.approx([4.0, 4.0])
     world = World([-10, 20, -10, 20], walls=[Wall([[2.7, 2.9], [2.7, 3.1]], 0.1)])
@@ -488,8 +490,11 @@ def tamper(doc: dict, edit) -> dict:
             lambda d: d["primitive_set"]["primitives"][4].__setitem__("turn", -math.pi / 2),
             "primitive 4 'spin'",
         ),
-        (lambda d: d["poses"].__setitem__(0, [1.0, 8.01, 0.0]), "'poses' starts"),
-        (lambda d: d["poses"].pop(), "'poses' ends"),
+        (
+            lambda d: d["poses"].__setitem__(0, [1.0, 8.01, 0.0]),
+            "pose 0 [1, 8.01, 0] is off the path's motion",
+        ),
+        (lambda d: d["poses"].pop(), "poses are missing"),
         (lambda d: d.__setitem__("start", [1.0, 7.9, 0.0]), "document start"),
         (lambda d: d.__setitem__("robot_radius", 3.0), "robot radius 3"),
     ],

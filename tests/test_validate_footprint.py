@@ -20,6 +20,7 @@ import shapely
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+import helpers
 import mprrt
 from mprrt.pathfile import path_document, primitive_set_document, read_path_file, write_path_file
 from mprrt.planning import Goal, Path, Problem
@@ -122,8 +123,8 @@ def mixed_set() -> PrimitiveSet:
             MotionPrimitive.arc("back_left", 1.0, 0.6, direction=-1),
             MotionPrimitive.turn_then_straight("spin", 2.0, 0.0),
             MotionPrimitive.turn_then_straight("turn_go", -0.7, 0.6),
-            # Coarse samples: the motion between them is straight, turning at a constant rate.
-            MotionPrimitive.sampled("hop", [[0.5, 0.3, 0.6], [1.0, 0.2, -0.4]], spacing=2.0),
+            # Given by two poses: the motion between them is straight, turning at a constant rate.
+            MotionPrimitive.sampled("hop", [[0.5, 0.3, 0.6], [1.0, 0.2, -0.4]]),
         ],
         name="mixed",
     )
@@ -260,8 +261,8 @@ def test_a_rectangle_sliding_past_a_wall_corner_between_samples_is_caught():
     box = polygon_robot([[-0.5, -0.5], [0.5, -0.5], [0.5, 0.5], [-0.5, 0.5]])
     world = World([-5, 10, -5, 5], walls=[Wall([[2.0, 0.45], [2.0, 3.0]], 0.01)])
     for prim in (
-        MotionPrimitive.arc("long", 0.0, 4.0, spacing=10.0),
-        MotionPrimitive.sampled("hop", [[4.0, 0.0, 0.0]], spacing=10.0),
+        helpers.coarse(MotionPrimitive.arc("long", 0.0, 4.0)),
+        helpers.coarse(MotionPrimitive.sampled("hop", [[4.0, 0.0, 0.0]])),
     ):
         path = Path.from_indices([0.0, 0.0, 0.0], one_set(prim), [0])
         # At the samples (start and end) the body is well clear of the wall.
@@ -273,7 +274,7 @@ def test_a_rectangle_sliding_past_a_wall_corner_between_samples_is_caught():
         assert report.min_clearance == pytest.approx(-0.01, abs=1e-9)
     # Passing 0.07 lower clears the wall's rounded end by 0.01: certified.
     path = Path.from_indices(
-        [0.0, -0.07, 0.0], one_set(MotionPrimitive.arc("long", 0.0, 4.0, spacing=10.0)), [0]
+        [0.0, -0.07, 0.0], one_set(helpers.coarse(MotionPrimitive.arc("long", 0.0, 4.0))), [0]
     )
     report = validate(path, world, box)
     assert report.ok, report.problems
@@ -282,7 +283,7 @@ def test_a_rectangle_sliding_past_a_wall_corner_between_samples_is_caught():
 
 def test_a_long_thin_robot_turning_in_place_into_a_wall_is_caught():
     stick = polygon_robot([[-0.05, -0.05], [2.0, -0.05], [2.0, 0.05], [-0.05, 0.05]])
-    spin = one_set(MotionPrimitive.turn_then_straight("spin", math.pi / 2, 0.0, turn_spacing=math.pi / 2))
+    spin = one_set(helpers.coarse(MotionPrimitive.turn_then_straight("spin", math.pi / 2, 0.0)))
     assert len(spin[0].samples) == 1  # sampled at its end only
     world = World([-5, 5, -5, 5], walls=[Wall([[1.0, 0.5], [1.0, 1.0]], 0.01)])
     path = Path.from_indices([0.0, 0.0, 0.0], spin, [0])
@@ -291,7 +292,7 @@ def test_a_long_thin_robot_turning_in_place_into_a_wall_is_caught():
     report = validate(path, world, stick)
     assert not report.ok and "collides with wall 0" in text(report)
     # Turning the other way sweeps the empty side: certified, the clearance is the tip's.
-    back = one_set(MotionPrimitive.turn_then_straight("spin", -math.pi / 2, 0.0, turn_spacing=math.pi / 2))
+    back = one_set(helpers.coarse(MotionPrimitive.turn_then_straight("spin", -math.pi / 2, 0.0)))
     report = validate(Path.from_indices([0.0, 0.0, 0.0], back, [0]), world, stick)
     assert report.ok, report.problems
     least, _ = dense_clearance(
@@ -342,7 +343,7 @@ def test_a_footprint_away_from_its_reference_point():
     assert not validate(path, world, Robot.disc(0.3)).ok
     # Turning in place swings the body around a circle of radius 1 to 2 through the wall.
     walled = World([-5, 5, -5, 5], walls=[Wall([[-1.5, -0.5], [-1.5, 0.5]], 0.01)])
-    spin = one_set(MotionPrimitive.turn_then_straight("spin", math.pi, 0.0, turn_spacing=math.pi))
+    spin = one_set(helpers.coarse(MotionPrimitive.turn_then_straight("spin", math.pi, 0.0)))
     report = validate(Path.from_indices([0.0, 0.0, 0.0], spin, [0]), walled, ahead)
     assert not report.ok and "collides with wall 0" in text(report)
 
@@ -352,7 +353,7 @@ def test_a_grid_world_names_the_cell():
     cells[20, 30] = True  # the square [3.0, 3.1] x [2.0, 2.1]
     world = World([0, 5, 0, 5], grid=OccupancyGrid(cells, 0.1, [0.0, 0.0]))
     car = polygon_robot(CAR)
-    straight = one_set(MotionPrimitive.arc("s", 0.0, 2.0, spacing=10.0))
+    straight = one_set(helpers.coarse(MotionPrimitive.arc("s", 0.0, 2.0)))
     hit = validate(Path.from_indices([1.5, 2.3, 0.0], straight, [0]), world, car)
     assert not hit.ok and "occupied cell (30, 20)" in text(hit) and "segment 0" in text(hit)
     clear = validate(Path.from_indices([1.5, 2.5, 0.0], straight, [0]), world, car)

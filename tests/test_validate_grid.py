@@ -10,6 +10,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+import helpers
 import mprrt
 from mprrt.planning import Path
 from mprrt.primitives import MotionPrimitive, PrimitiveSet
@@ -43,8 +44,10 @@ def squares(grid: OccupancyGrid) -> list[np.ndarray]:
     return out
 
 
-def straight(length: float, spacing: float = 0.05) -> PrimitiveSet:
-    return PrimitiveSet([MotionPrimitive.arc("straight", 0.0, length, spacing=spacing)], name="S")
+def straight(length: float, *, coarse: bool = False) -> PrimitiveSet:
+    """A set of one straight; ``coarse``: sampled only at its end."""
+    prim = MotionPrimitive.arc("straight", 0.0, length)
+    return PrimitiveSet([helpers.coarse(prim) if coarse else prim], name="S")
 
 
 def text(report) -> str:
@@ -90,7 +93,7 @@ def test_arc_passing_a_cell_measures_to_the_arc_not_its_chord():
 def test_arc_bulging_through_a_cell_between_its_samples_is_caught():
     # A half circle sampled only at its end: the start (2, 2) and end (2, 4) are clear, but the
     # continuous arc passes through (3, 3), inside cell (12, 12) = [2.9, 3.15]^2.
-    coarse = MotionPrimitive.arc("u", 1.0, math.pi, spacing=10.0)
+    coarse = helpers.coarse(MotionPrimitive.arc("u", 1.0, math.pi))
     assert len(coarse.samples) == 1
     grid = one_cell_grid((40, 40), (12, 12), 0.25, origin=(-0.1, -0.1))
     world = World([-10, 20, -10, 20], grid=grid)
@@ -105,7 +108,7 @@ def test_arc_bulging_through_a_cell_between_its_samples_is_caught():
 
 def test_line_crossing_a_single_cell_has_clearance_zero():
     world = World([-10, 10, -10, 10], grid=one_cell_grid((8, 8), (3, 5), 0.5))  # [1.5, 2] x [2.5, 3]
-    path = Path.from_indices([0.0, 2.75, 0.0], straight(4.0, spacing=10.0), [0])
+    path = Path.from_indices([0.0, 2.75, 0.0], straight(4.0, coarse=True), [0])
     report = validate(path, world, R)
     assert not report.ok
     assert report.min_clearance == 0.0
@@ -223,7 +226,7 @@ def test_tampered_path_clipping_a_cell_is_rejected_naming_the_grid():
     # A straight of 2 sampled only at its end passes 0.8 below cell (20, 12) = [5, 5.25] x [3, 3.25].
     grid = one_cell_grid((40, 40), (20, 12), 0.25)
     world = World([-10, 20, -10, 20], grid=grid)
-    pset = straight(2.0, spacing=10.0)
+    pset = straight(2.0, coarse=True)
     good = Path.from_indices([4.0, 2.2, 0.0], pset, [0, 0])
     report = validate(good, world, mprrt.Robot.disc(R))
     assert report.ok, report.problems

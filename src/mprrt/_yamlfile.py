@@ -205,15 +205,17 @@ def short_repr(value: object, limit: int = 60) -> str:
     return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
-def read_bytes(path: Path, kind: str, error: type[Exception]) -> bytes:
-    """The bytes of the regular file ``path``, at most ``MAX_FILE_BYTES``; ``error`` names the file
-    if it cannot be read, is not a regular file (a FIFO, a device) or is larger."""
-    return _read_bytes(path, kind, error)
+def read_bytes(path: Path, kind: str, error: type[Exception], **limit) -> bytes:
+    """The bytes of the regular file ``path``, at most ``MAX_FILE_BYTES`` (or ``limit=``, with
+    ``limit_name=`` for the message); ``error`` names the file if it cannot be read, is not a
+    regular file (a FIFO, a device) or is larger."""
+    return _read_bytes(path, kind, error, **limit)
 
 
-def read_text(path: Path, kind: str, error: type[Exception]) -> str:
-    """The UTF-8 text of ``path``; ``error`` names the file if it cannot be read or decoded."""
-    data = read_bytes(path, kind, error)
+def read_text(path: Path, kind: str, error: type[Exception], **limit) -> str:
+    """The UTF-8 text of ``path``; ``error`` names the file if it cannot be read or decoded.
+    ``limit=`` and ``limit_name=`` as :func:`read_bytes`."""
+    data = read_bytes(path, kind, error, **limit)
     try:
         return data.decode("utf-8")
     except UnicodeDecodeError as exc:
@@ -236,9 +238,10 @@ def check_depth(doc: object, where: str, error: type[Exception]) -> None:
             stack.extend((child, depth + 1) for child in children)
 
 
-def read_yaml(path: Path, kind: str, error: type[Exception]) -> object:
-    """Parse the YAML file at ``path``; raise ``error`` naming it (``kind`` says what it is)."""
-    return parse_yaml(read_text(path, kind, error), str(path), error)
+def read_yaml(path: Path, kind: str, error: type[Exception], **limit) -> object:
+    """Parse the YAML file at ``path``; raise ``error`` naming it (``kind`` says what it is).
+    ``limit=`` and ``limit_name=`` as :func:`read_bytes`."""
+    return parse_yaml(read_text(path, kind, error, **limit), str(path), error)
 
 
 def parse_yaml(text: str, source: str, error: type[Exception]) -> object:

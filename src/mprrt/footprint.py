@@ -14,7 +14,11 @@ from ._yamlfile import input_path, parse_yaml, read_yaml, short_repr
 from .errors import InvalidInputError
 from .robot import Robot
 
-__all__ = ["footprint_robot", "parse_footprint", "read_footprint"]
+__all__ = ["MAX_FOOTPRINT_FILE_BYTES", "footprint_robot", "parse_footprint", "read_footprint"]
+
+#: Largest footprint file read, in bytes, checked before parsing: the 256 vertices a footprint
+#: may have take about 10 KB, and parsing 22 MB of YAML would take minutes and gigabytes.
+MAX_FOOTPRINT_FILE_BYTES = 256 * 2**10
 
 
 def parse_footprint(text: str) -> Robot:
@@ -50,11 +54,17 @@ def read_footprint(path: str | os.PathLike) -> Robot:
     Raises
     ------
     InvalidInputError
-        If the file is missing, not YAML/JSON, or holds no usable footprint; the message names
-        the file.
+        If the file is missing, not a regular file, larger than :data:`MAX_FOOTPRINT_FILE_BYTES`,
+        not YAML/JSON, or holds no usable footprint; the message names the file.
     """
     p = input_path(path, "footprint file", InvalidInputError)
-    doc = read_yaml(p, "footprint file", InvalidInputError)
+    doc = read_yaml(
+        p,
+        "footprint file",
+        InvalidInputError,
+        limit=MAX_FOOTPRINT_FILE_BYTES,
+        limit_name="MAX_FOOTPRINT_FILE_BYTES",
+    )
     if isinstance(doc, dict):
         if "footprint" not in doc:
             raise InvalidInputError(f"{p}: expected a 'footprint' field or a list of [x, y] vertices")

@@ -216,6 +216,45 @@ def _contains(verts: np.ndarray, pts: np.ndarray) -> np.ndarray:
     return inside
 
 
+def _fault(verts: np.ndarray) -> str:
+    """What makes the outline ``verts`` (V, 2) not simple, in words: where it turns back on itself
+    (two edges along one line), or which two edges cross or touch."""
+    import shapely
+
+    n = len(verts)
+    before, after = verts - np.roll(verts, 1, axis=0), np.roll(verts, -1, axis=0) - verts
+    cross = before[:, 0] * after[:, 1] - before[:, 1] * after[:, 0]
+    dot = np.sum(before * after, axis=1)
+    scale = np.hypot(*before.T) * np.hypot(*after.T)
+    spikes = np.flatnonzero((np.abs(cross) <= 1e-12 * scale) & (dot < 0))
+    if len(spikes):
+        i = int(spikes[0])
+        return (
+            f"the outline turns back on itself at vertex {i} {verts[i].tolist()}: edges {(i - 1) % n} "
+            f"and {i} run along one line, overlapping"
+        )
+    edges = shapely.linestrings(np.stack([verts, np.roll(verts, -1, axis=0)], axis=1))
+    for i in range(n):
+        others = np.arange(i + 2, n if i else n - 1)  # not itself, nor the edges sharing its ends
+        hits = others[shapely.intersects(edges[i], edges[others])]
+        if len(hits):
+            j = int(hits[0])
+            where = shapely.intersection(edges[i], edges[j])
+            point = shapely.get_coordinates(where)[0].round(12).tolist()
+            how = (
+                "overlap"
+                if where.geom_type != "Point"
+                else "cross"
+                if shapely.crosses(edges[i], edges[j])
+                else "touch"
+            )
+            return (
+                f"edges {i} (vertex {i} to {(i + 1) % n}) and {j} (vertex {j} to {(j + 1) % n}) {how} at "
+                f"{point}: a footprint's edges must not meet except at their shared vertices"
+            )
+    return f"{shapely.is_valid_reason(shapely.Polygon(verts))}: a footprint's edges must not cross"
+
+
 def _polygon_vertices(vertices: object) -> np.ndarray:
     """The vertices as a (V, 2) counter-clockwise array, or an error saying what is wrong."""
     if vertices is None:
@@ -232,13 +271,14 @@ def _polygon_vertices(vertices: object) -> np.ndarray:
         raise InvalidInputError(f"footprint vertex {i} {verts[i].tolist()} is repeated")
     import shapely
 
+    size = max(1.0, float(np.abs(verts).max()))
+    spread = np.linalg.svd(verts - verts.mean(axis=0), compute_uv=False)
+    if spread[1] <= 1e-12 * size:  # (shapely would call the flat outline a self-intersection)
+        raise InvalidInputError(f"footprint {verts.tolist()} has no area: its vertices lie on one line")
     poly = shapely.Polygon(verts)
     if not poly.is_valid:
-        reason = shapely.is_valid_reason(poly)
-        raise InvalidInputError(
-            f"footprint {verts.tolist()} is not a simple polygon ({reason}): its edges must not cross"
-        )
-    if poly.area <= 1e-12 * max(1.0, float(np.abs(verts).max())) ** 2:
+        raise InvalidInputError(f"footprint {verts.tolist()} is not a simple polygon: {_fault(verts)}")
+    if poly.area <= 1e-12 * size**2:
         raise InvalidInputError(f"footprint {verts.tolist()} has no area")
     signed = 0.5 * float(
         np.sum(verts[:, 0] * np.roll(verts[:, 1], -1) - np.roll(verts[:, 0], -1) * verts[:, 1])

@@ -208,7 +208,7 @@ def _finite(value: float) -> bool:
         return False
 
 
-def _sha256(path: FilePath, kind: str) -> str:
+def _sha256(path: FilePath, kind: str = "input") -> str:
     digest = hashlib.sha256()
     with open_input(path, f"{kind} file", InvalidInputError) as f:
         for block in iter(lambda: f.read(1 << 20), b""):

@@ -801,29 +801,54 @@ def _dubins_path(problem, space, states, radius: float):
     from ..planning import Path
     from ..primitives import MotionPrimitive, PrimitiveSet
     from ..primitives.primitive import DEFAULT_SPACING
-    from ..primitives.primitive_set import MAX_SET_SAMPLES
 
     pieces = [p for s1, s2 in itertools.pairwise(states) for p in _dubins_pieces(space, s1, s2, radius)]
     start = np.array(_pose(states[0]))
     if not pieces:
         return Path.from_indices(start, problem.primitives, [])
-    # Sample spacing only shapes drawings (the validator checks arcs from their description),
-    # so long pieces get coarser samples to keep the set's padded sample array in bounds.
-    most = max(1, MAX_SET_SAMPLES // len(pieces) - 1)
     prims = [
-        MotionPrimitive.arc(
-            f"dubins{k}{'LSR'[1 - turn]}",
-            turn / radius,
-            length,
-            spacing=max(DEFAULT_SPACING, 1.001 * length / most),
-        )
-        for k, (turn, length) in enumerate(pieces)
+        MotionPrimitive.arc(f"dubins{k}{'LSR'[1 - turn]}", turn / radius, length, spacing=DEFAULT_SPACING)
+        for k, (turn, length) in enumerate(_dubins_chunks(pieces, radius))
     ]
     pset = PrimitiveSet(prims, name=f"{problem.primitives.name} Dubins r={radius:g}")
     return Path.from_indices(
         start, pset, np.arange(len(prims)), reverse_penalty=problem.reverse_penalty,
         gear_change_penalty=problem.gear_change_penalty,
     )  # fmt: skip
+
+
+def _dubins_chunks(pieces: list[tuple[int, float]], radius: float) -> list[tuple[int, float]]:
+    """The Dubins pieces ``(turn, length)`` cut into equal parts short enough that the set they
+    make fits :data:`MAX_SET_SAMPLES` at the default spacing (every primitive is padded to the
+    longest one's samples, so one long straight would otherwise pad all the others).
+
+    Raises
+    ------
+    mprrt.errors.InvalidInputError
+        For a path too long to sample at the default spacing within that limit.
+    """
+    from ..primitives.primitive import DEFAULT_SPACING, MAX_HEADING_STEP
+    from ..primitives.primitive_set import MAX_SET_SAMPLES
+
+    step = min(DEFAULT_SPACING, radius * MAX_HEADING_STEP)  # an arc's samples: dense in heading too
+
+    def rows(chunk: float) -> int:
+        return sum(math.ceil(length / chunk) for _, length in pieces) * (math.ceil(chunk / step) + 1)
+
+    chunk = max(length for _, length in pieces)
+    while rows(chunk) > MAX_SET_SAMPLES and chunk > DEFAULT_SPACING:
+        chunk /= 2.0
+    if rows(chunk) > MAX_SET_SAMPLES:
+        total = sum(length for _, length in pieces)
+        raise InvalidInputError(
+            f"OMPL's Dubins path is {total:.6g} long: more than {MAX_SET_SAMPLES} samples at the path "
+            f"file's spacing of {DEFAULT_SPACING:g}"
+        )
+    out = []
+    for turn, length in pieces:
+        parts = math.ceil(length / chunk)
+        out.extend([(turn, length / parts)] * parts)
+    return out
 
 
 # --- solving ------------------------------------------------------------------------------------

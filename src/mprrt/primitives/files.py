@@ -44,7 +44,7 @@ from .._checks import finite_float, no_bools
 from .._yamlfile import input_path, read_yaml, short_repr
 from ..errors import PrimitiveError
 from .nav2 import load_nav2_lattice, save_nav2_lattice
-from .primitive import DEFAULT_SPACING, MotionPrimitive
+from .primitive import DEFAULT_SPACING, MAX_SPACING, MotionPrimitive
 from .primitive_set import MAX_BINS, PrimitiveSet
 from .sbpl import load_sbpl_mprim, save_sbpl_mprim
 
@@ -165,8 +165,11 @@ def primitive_set_from_dict(doc: object, source: str, default_name: str = "custo
     if not entries:
         raise PrimitiveError(f"{source}: field 'primitives' is empty: give at least one primitive")
     spacing = _number(doc.get("spacing", DEFAULT_SPACING), f"{source}: field 'spacing'")
-    if spacing <= 0:
-        raise PrimitiveError(f"{source}: field 'spacing' must be greater than 0, got {spacing}")
+    if not 0 < spacing <= MAX_SPACING:
+        raise PrimitiveError(
+            f"{source}: field 'spacing' must be greater than 0 and at most {MAX_SPACING:g} (the samples are "
+            f"the poses a controller follows), got {spacing:g}"
+        )
     prims = [
         primitive_from_dict(e, f"{source}: primitives[{i}]", spacing=spacing) for i, e in enumerate(entries)
     ]

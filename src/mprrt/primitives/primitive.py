@@ -15,8 +15,10 @@ __all__ = [
     "DEFAULT_SPACING",
     "MAX_COST",
     "MAX_CURVATURE",
+    "MAX_HEADING_STEP",
     "MAX_LENGTH",
     "MAX_SAMPLES_PER_PRIMITIVE",
+    "MAX_SPACING",
     "MAX_TURN",
     "MotionPrimitive",
 ]
@@ -25,6 +27,12 @@ __all__ = [
 DEFAULT_SPACING = 0.05
 #: Largest heading change between consecutive samples of an in-place turn, in radians.
 DEFAULT_TURN_SPACING = math.radians(5.0)
+#: Largest sample spacing a primitive may have, map units (metres), and largest heading change
+#: between consecutive samples, radians. The samples are the poses of a path file, which a
+#: controller tracks and an animation draws, so they must be dense whatever a file asks for; and
+#: the certified margin grows with the spacing (half a step), so a coarser one buys nothing.
+MAX_SPACING = 0.1
+MAX_HEADING_STEP = 0.1
 
 # Limits, checked before any sample array is allocated, so that a hostile file fails at once with
 # a message instead of asking for terabytes (length 1e12, spacing 1e-12) or hanging.
@@ -33,10 +41,10 @@ MAX_SAMPLES_PER_PRIMITIVE = 100_000
 #: Largest |curvature| of an arc: a radius under 1e-6 map units is below the path file's
 #: tolerance (1e-6), so such an arc cannot be told from a turn in place (use turn_then_straight).
 MAX_CURVATURE = 1e6
-#: Largest heading change of one primitive, radians (|curvature| * length, or |turn|): beyond it
-#: the heading k s loses digits (an ulp of 1e11 is 1.5e-5 rad), and samples computed by the
-#: planner and by the validator disagree. At 1e6 rad it is 1e-10 rad, far below the 1e-6 tolerance.
-MAX_TURN = 1e6
+#: Largest heading change of one primitive, radians (|curvature| * length, or |turn|): what
+#: MAX_SAMPLES_PER_PRIMITIVE samples cover at MAX_HEADING_STEP each (far inside where the
+#: heading k s would lose digits: an ulp of 1e4 is 2e-12 rad, against the 1e-6 tolerance).
+MAX_TURN = 1e4
 #: Longest primitive, and largest cost, accepted: sums over millions of them, and the margin of
 #: half a step, stay far inside the float range (costs of 1e308 overflowed to inf).
 MAX_LENGTH = 1e9
@@ -121,6 +129,7 @@ class MotionPrimitive:
         object.__setattr__(self, "cost", cost)
         if not (0.0 <= self.step < np.inf):
             raise PrimitiveError(f"primitive {self.name!r} step must be a finite length >= 0")
+        _check_dense(self.name, samples, self.step)
         object.__setattr__(self, "direction", _direction(self.direction, self.name))
 
     # --- constructors -------------------------------------------------------------------------
@@ -161,7 +170,7 @@ class MotionPrimitive:
         """
         k = finite_float(curvature, f"primitive {name!r} curvature", error=PrimitiveError)
         length = _length(_positive(length, f"primitive {name!r} length"), name)
-        spacing = _positive(spacing, "sample spacing")
+        spacing = _spacing(spacing)
         direction = _direction(direction, name)
         if abs(k) > MAX_CURVATURE:
             raise PrimitiveError(
@@ -173,7 +182,9 @@ class MotionPrimitive:
                 f"primitive {name!r}: turns by {abs(k) * length:g} rad (|curvature| * length), more "
                 f"than the limit of {MAX_TURN:g} rad"
             )
-        n = _sample_count(length / spacing, name, f"length {length:g} at spacing {spacing:g}")
+        # Dense in heading too: a tight arc turns by MAX_HEADING_STEP at most from sample to sample.
+        count = max(length / spacing, abs(k) * length / MAX_HEADING_STEP)
+        n = _sample_count(count, name, f"length {length:g} at spacing {spacing:g}")
         s = direction * length * np.arange(1, n + 1) / n
         return cls(
             name=name,
@@ -227,8 +238,13 @@ class MotionPrimitive:
         if length < 0:
             raise PrimitiveError(f"primitive {name!r} length must be >= 0, got {length!r}")
         _length(length, name)
-        spacing = _positive(spacing, "sample spacing")
+        spacing = _spacing(spacing)
         turn_spacing = _positive(turn_spacing, "turn sample spacing")
+        if turn_spacing > MAX_HEADING_STEP:
+            raise PrimitiveError(
+                f"turn sample spacing must be at most {MAX_HEADING_STEP:g} rad (MAX_HEADING_STEP), got "
+                f"{turn_spacing!r}: the samples are the poses a controller follows"
+            )
         direction = _direction(direction, name)
         if abs(turn) > MAX_TURN:
             raise PrimitiveError(f"primitive {name!r}: turn {turn:g} rad is beyond +-{MAX_TURN:g} rad")
@@ -293,7 +309,7 @@ class MotionPrimitive:
         direction = _direction(direction, name)
         if np.abs(pts[:, 2]).max() > MAX_TURN:
             raise PrimitiveError(f"primitive {name!r}: sample headings must be within +-{MAX_TURN:g} rad")
-        pts = _densify(pts, _positive(spacing, "sample spacing"), name)
+        pts = _densify(pts, _spacing(spacing), name)
         steps = np.diff(np.vstack([np.zeros((1, 3)), pts])[:, :2], axis=0)
         gaps = np.hypot(steps[:, 0], steps[:, 1])  # straight between samples: chord = motion
         with np.errstate(over="ignore"):  # gaps of 1e308 at a spacing as wide: inf, refused
@@ -352,6 +368,37 @@ def _positive(value: object, what: str) -> float:
     if number <= 0.0:
         raise PrimitiveError(f"{what} must be greater than 0, got {value!r}")
     return number
+
+
+def _check_dense(name: str, samples: np.ndarray, step: float) -> None:
+    """Refuse samples (the origin first) farther apart than :data:`MAX_SPACING` or turning by more
+    than :data:`MAX_HEADING_STEP`, whoever built them: they become a path file's poses."""
+    full = np.vstack([np.zeros((1, 3)), samples])
+    with np.errstate(over="ignore", invalid="ignore"):
+        gaps = np.hypot(*np.diff(full[:, :2], axis=0).T)
+        turns = np.abs(wrap_angle(np.diff(full[:, 2])))
+    # (A hair of slack: a constructor's gap of exactly MAX_SPACING comes out an ulp either side.)
+    if not (step <= MAX_SPACING * (1 + 1e-9) and gaps.max() <= MAX_SPACING * (1 + 1e-9)):
+        raise PrimitiveError(
+            f"primitive {name!r}: samples {max(step, float(gaps.max())):.6g} apart, more than "
+            f"{MAX_SPACING:g} (MAX_SPACING): the samples are the poses a controller follows"
+        )
+    if not turns.max() <= MAX_HEADING_STEP * (1 + 1e-9):
+        raise PrimitiveError(
+            f"primitive {name!r}: samples turning {float(turns.max()):.6g} rad from one to the next, more "
+            f"than {MAX_HEADING_STEP:g} (MAX_HEADING_STEP): the samples are the poses a controller follows"
+        )
+
+
+def _spacing(value: object) -> float:
+    """A sample spacing: greater than 0 and at most :data:`MAX_SPACING`."""
+    spacing = _positive(value, "sample spacing")
+    if spacing > MAX_SPACING:
+        raise PrimitiveError(
+            f"sample spacing must be at most {MAX_SPACING:g} map units (MAX_SPACING), got {value!r}: the "
+            "samples are the poses a path file gives a controller to follow"
+        )
+    return spacing
 
 
 def _direction(direction: object, name: str) -> int:

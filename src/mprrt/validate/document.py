@@ -17,6 +17,8 @@ from .path_check import _goal_problems
 from .report import (
     DOC_TOL,
     FORMAT,
+    MAX_HEADING_STEP,
+    MAX_SPACING,
     SLACK,
     SPACING,
     START_HEADINGS,
@@ -24,6 +26,7 @@ from .report import (
     ValidationReport,
     _fmt,
     _short,
+    allowance,
 )
 
 if TYPE_CHECKING:
@@ -83,11 +86,104 @@ def _is_number(value: Any) -> bool:
     return isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
 
 
+def _scale(poses: np.ndarray) -> float:
+    """The size of the coordinates in ``poses`` (..., 3), for :func:`allowance`."""
+    return float(np.abs(poses[..., :2]).max()) if poses.size else 0.0
+
+
 def _check_gaps(poses: np.ndarray, what: str, problems: list[str], spacing: float) -> None:
-    gaps = np.hypot(*np.diff(poses[:, :2], axis=0).T)
-    if len(gaps) and not gaps.max() <= spacing + SLACK:
-        j = int(np.argmax(gaps))
+    """Consecutive poses at most ``spacing`` apart, and turning by at most MAX_HEADING_STEP."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        gaps = np.hypot(*np.diff(poses[:, :2], axis=0).T)
+        turns = np.abs(_wrap(np.diff(poses[:, 2])))
+    slack = allowance(SLACK, _scale(poses))
+    if len(gaps) and not gaps.max() <= spacing + slack:
+        j = int(np.argmax(np.where(np.isnan(gaps), np.inf, gaps)))
         problems.append(f"{what}: poses {j} and {j + 1} are {gaps[j]:.6g} apart (more than {spacing:g})")
+    if len(turns) and not turns.max() <= MAX_HEADING_STEP + SLACK:
+        j = int(np.argmax(np.where(np.isnan(turns), np.inf, turns)))
+        problems.append(
+            f"{what}: poses {j} and {j + 1} are {turns[j]:.6g} rad apart in heading (more than "
+            f"{MAX_HEADING_STEP:g})"
+        )
+
+
+def _off(a: np.ndarray, b: np.ndarray, tol: float, tol_yaw: float = DOC_TOL) -> tuple[bool, float, float]:
+    """Whether poses ``a`` and ``b`` differ by more than ``tol`` in position or ``tol_yaw`` in
+    heading (NaN counts as more), and by how much."""
+    dpos, dyaw = _pose_error(a, b)
+    return not (dpos <= tol and dyaw <= tol_yaw), dpos, dyaw
+
+
+def _track_poses(tracks: list[tuple[str, np.ndarray, _Prim | None]], start: np.ndarray):
+    """The poses a path's controller follows: the start, then each segment's primitive samples
+    placed at the segment's start, in order; and a function naming the sample pose ``j`` is."""
+    parts, firsts, labels = [start[None, :]], [1], []
+    for where, seg_start, prim in tracks:
+        if prim is None:
+            continue
+        assert prim.samples is not None
+        parts.append(_compose(seg_start, prim.samples))
+        labels.append(where)
+        firsts.append(firsts[-1] + len(prim.samples))
+
+    def owner(j: int) -> str:
+        if j == 0:
+            return "the start"
+        k = int(np.searchsorted(firsts, j, side="right")) - 1
+        return f"{labels[k]} sample {j - firsts[k]}"
+
+    return np.vstack(parts), owner
+
+
+def _pose_problems(
+    poses: np.ndarray,
+    start: np.ndarray | None,
+    final: np.ndarray | None,
+    tracks: list[tuple[str, np.ndarray, _Prim | None]] | None,
+    spacing: float,
+    problems: list[str],
+) -> None:
+    """Check ``poses`` against the path: every pose on the motion of its segment, in order.
+
+    With every segment known (``tracks``), the poses must be exactly the start and then each
+    segment's samples placed at its start, one for one (within DOC_TOL and rounding): so a pose
+    moved off the motion, dropped, repeated, reordered or added is found, and the poses cover
+    every segment from its start to its end. Otherwise only the ends are checked. Either way,
+    consecutive poses are at most ``spacing`` and MAX_HEADING_STEP apart.
+    """
+    what = "field 'poses'"
+    tol = allowance(DOC_TOL, _scale(poses))
+    if tracks is not None and start is not None:
+        expected, owner = _track_poses(tracks, start)
+        n = min(len(poses), len(expected))
+        with np.errstate(over="ignore", invalid="ignore"):
+            dpos = np.hypot(poses[:n, 0] - expected[:n, 0], poses[:n, 1] - expected[:n, 1])
+            dyaw = np.abs(_wrap(poses[:n, 2] - expected[:n, 2]))
+        bad = ~((dpos <= tol) & (dyaw <= DOC_TOL))
+        if bad.any():
+            j = int(np.argmax(bad))
+            problems.append(
+                f"{what}: pose {j} {_fmt(poses[j])} is off the path's motion: it should be {owner(j)}, "
+                f"{_fmt(expected[j])} (off by {dpos[j]:.3g} in position, {dyaw[j]:.3g} rad in heading; "
+                f"{int(bad.sum())} of the first {n} poses are off)"
+            )
+        if len(poses) != len(expected):
+            problems.append(
+                f"{what} has {len(poses)} poses, but the path's motion has {len(expected)} (the start, then "
+                "each segment's primitive samples in order): "
+                + ("poses are missing" if len(poses) < len(expected) else "there are poses beyond its end")
+            )
+    else:
+        if start is not None:
+            off, _, _ = _off(poses[0], start, tol)
+            if off:
+                problems.append(f"{what} starts at {_fmt(poses[0])}, not at the start {_fmt(start)}")
+        if final is not None:
+            off, _, _ = _off(poses[-1], final, tol)
+            if off:
+                problems.append(f"{what} ends at {_fmt(poses[-1])}, not at the path's end {_fmt(final)}")
+    _check_gaps(poses, what, problems, spacing)
 
 
 def _close(a: float, b: float) -> bool:
@@ -109,8 +205,14 @@ def validate_document(doc: dict, world: World, *, check_goal: bool = True) -> Va
     chained from ``start``; ``length`` equal to the sum over the segments and ``cost`` to their
     cost under ``cost_model`` (each reverse primitive's cost times ``reverse_penalty``, plus
     ``gear_change_penalty`` at each change of direction; 1.0 and 0.0 when absent), within a
-    relative 1e-6; ``poses`` from the start to the last segment's end, at most the spacing
-    apart; ``termination``, when
+    relative 1e-6; ``poses``, what a controller follows, exactly the start and then each
+    segment's primitive samples placed at the segment's start, in order, one for one (so every
+    pose lies on its segment's motion at the arc length the spacing gives, and the poses cover
+    every segment from its start to its end); the spacing at most 0.1 (``MAX_SPACING``) and
+    consecutive poses and samples at most the spacing and 0.1 rad (``MAX_HEADING_STEP``) apart.
+    Position tolerances are 1e-6 (1e-9 for the spacing) plus 16 ulps of the coordinates'
+    size, so rounding near a far origin (1e9) is never a failure; headings are to 1e-6 rad.
+    ``termination``, when
     present, one of ``goal``, ``time``, ``iterations``, ``exhausted`` and ``converged``;
     ``start_heading``, when present, ``given`` or ``free`` (a free start heading: ``start``
     holds the heading the planner chose, and is checked like any other).
@@ -168,10 +270,14 @@ def validate_document(doc: dict, world: World, *, check_goal: bool = True) -> Va
     spacing = SPACING
     if isinstance(pset, Mapping) and "spacing" in pset:
         declared = fields.number(pset.get("spacing"), "field 'primitive_set.spacing'")
-        if declared is not None and declared > 0:
+        if declared is not None and 0 < declared <= MAX_SPACING:
             spacing = declared
         elif declared is not None:
-            problems.append(f"field 'primitive_set.spacing' must be > 0, got {declared}")
+            problems.append(
+                f"field 'primitive_set.spacing' must be > 0 and at most {MAX_SPACING:g} (the poses a "
+                f"controller follows are at most that far apart), got {declared:g}"
+            )
+            spacing = MAX_SPACING if declared > 0 else SPACING
     prims = [_prim_from_entry(e, i, fields, spacing) for i, e in enumerate(entries)]
     headings = _headings(pset, prims, fields) if isinstance(pset, Mapping) else None
 
@@ -198,8 +304,8 @@ def validate_document(doc: dict, world: World, *, check_goal: bool = True) -> Va
             prim = prims[index]
             where = f"segment {k} (primitive {index} {prim.name if prim else '?'!r})"
         if seg_start is not None and previous_end is not None:
-            dpos, dyaw = _pose_error(seg_start, previous_end)
-            if dpos > DOC_TOL or dyaw > DOC_TOL:
+            off, _, _ = _off(seg_start, previous_end, allowance(DOC_TOL, _scale(seg_start)))
+            if off:
                 what = "the document start" if k == 0 else f"segment {k - 1} end"
                 problems.append(f"{where}: start {_fmt(seg_start)} is not {what} {_fmt(previous_end)}")
         previous_end = seg_end
@@ -217,8 +323,8 @@ def validate_document(doc: dict, world: World, *, check_goal: bool = True) -> Va
             continue
         end = _compose(seg_start, prim.local_end())
         if seg_end is not None:
-            dpos, dyaw = _pose_error(seg_end, end)
-            if dpos > DOC_TOL or dyaw > DOC_TOL:
+            off, dpos, dyaw = _off(seg_end, end, allowance(DOC_TOL, _scale(seg_start)))
+            if off:
                 problems.append(
                     f"{where}: end {_fmt(seg_end)} is not where the primitive ends from its start, "
                     f"{_fmt(end)} (off by {dpos:.3g} in position, {dyaw:.3g} rad in heading)"
@@ -250,17 +356,9 @@ def validate_document(doc: dict, world: World, *, check_goal: bool = True) -> Va
 
     poses = fields.poses(doc.get("poses"), "field 'poses'")
     if poses is not None:
-        if start is not None:
-            dpos, dyaw = _pose_error(poses[0], start)
-            if dpos > DOC_TOL or dyaw > DOC_TOL:
-                problems.append(f"field 'poses' starts at {_fmt(poses[0])}, not at the start {_fmt(start)}")
-        if final is not None:
-            dpos, dyaw = _pose_error(poses[-1], final)
-            if dpos > DOC_TOL or dyaw > DOC_TOL:
-                problems.append(
-                    f"field 'poses' ends at {_fmt(poses[-1])}, not at the path's end {_fmt(final)}"
-                )
-        _check_gaps(poses, "field 'poses'", problems, spacing)
+        built = [t for t in tracks if t[2] is not None]
+        known = built if len(built) == len(segments) else None  # every segment's motion known
+        _pose_problems(poses, start, final, known, spacing, problems)
 
     termination = doc.get("termination")
     if "termination" in doc and termination not in TERMINATIONS:

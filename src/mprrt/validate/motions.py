@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from .geometry import _TWO_PI, _compose, _pose_error, _wrap
-from .report import DOC_TOL, NEAR_STRAIGHT, SLACK, SPACING, _fmt, _short
+from .report import DOC_TOL, MAX_HEADING_STEP, NEAR_STRAIGHT, SLACK, SPACING, _fmt, _short
 
 if TYPE_CHECKING:
     from .document import _Fields
@@ -308,10 +308,18 @@ def _sample_problems(
     first = math.hypot(samples[0, 0], samples[0, 1])
     if not first <= spacing + SLACK:
         problems.append(f"{where}: first sample is {first:.6g} from the origin (more than {spacing:g})")
-    gaps = np.hypot(*np.diff(samples[:, :2], axis=0).T)
+    with np.errstate(over="ignore", invalid="ignore"):
+        gaps = np.hypot(*np.diff(samples[:, :2], axis=0).T)
+        turns = np.abs(_wrap(np.diff(np.concatenate([[0.0], samples[:, 2]]))))
     if len(gaps) and not gaps.max() <= spacing + SLACK:
-        j = int(np.argmax(gaps))
+        j = int(np.argmax(np.where(np.isnan(gaps), np.inf, gaps)))
         problems.append(f"{where}: samples {j} and {j + 1} are {gaps[j]:.6g} apart (more than {spacing:g})")
+    if not turns.max() <= MAX_HEADING_STEP + SLACK:
+        j = int(np.argmax(np.where(np.isnan(turns), np.inf, turns)))
+        before = "the origin" if j == 0 else f"sample {j - 1}"
+        problems.append(
+            f"{where}: sample {j} turns {turns[j]:.6g} rad from {before} (more than {MAX_HEADING_STEP:g})"
+        )
     # A sample far out (1e307) overflows here; the NaN or inf that results must fail the checks
     # below, never pass them, so each is written as "not (within tolerance)".
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):

@@ -21,10 +21,40 @@ TERMINATIONS = ("goal", "time", "iterations", "exhausted", "converged")
 #: without a heading (the file's ``start`` holds the one the planner chose); a file without the
 #: field means ``given``.
 START_HEADINGS = ("given", "free")
+#: Largest ``primitive_set.spacing`` a path file may declare, and so the largest gap between
+#: consecutive poses (and samples), map units: the poses are what a controller tracks.
+MAX_SPACING = 0.1
+#: Largest heading change between consecutive poses (and samples) of a path file, radians.
+MAX_HEADING_STEP = 0.1
 #: Tolerance of the path-file consistency checks (poses, samples, ends), map units and radians.
 DOC_TOL = 1e-6
 #: Slack on the clearance, goal and spacing comparisons, for rounding.
 SLACK = 1e-9
+#: Rounding allowed on top of :data:`DOC_TOL` and :data:`SLACK`, relative to the size of the
+#: coordinates compared (16 ulps): near 1e9 a position is only known to about 1e-7, and a
+#: difference of rounding is never a failure, while a real gap of 1e-5 or more always is.
+ROUNDING = 16 * 2.0**-52
+
+
+#: Coordinates beyond this size allow no more rounding: no world reaches them (its bounds stay
+#: within 1e9), so a hostile 1e300 never buys a tolerance that lets anything through.
+ROUNDING_SCALE_LIMIT = 1e10
+
+
+def allowance(base: float, scale: float) -> float:
+    """``base`` plus the rounding of coordinates as large as ``scale``.
+
+    Examples
+    --------
+    >>> allowance(1e-6, 0.0), round(allowance(1e-6, 1e9) / 1e-6, 3)
+    (1e-06, 4.553)
+    """
+    scale = abs(float(scale))
+    if not scale <= ROUNDING_SCALE_LIMIT:  # NaN too: fails closed, at the largest allowance
+        scale = ROUNDING_SCALE_LIMIT
+    return base + ROUNDING * scale
+
+
 #: Arcs turning by less than this (radians) are checked as their chord minus the sagitta.
 NEAR_STRAIGHT = 1e-7
 #: Heading tolerance assumed for a goal heading given without one (as :class:`mprrt.Goal`).

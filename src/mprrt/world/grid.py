@@ -17,6 +17,9 @@ import numpy as np
 from .._checks import finite_array, positive_float
 from ..errors import MapFormatError
 
+#: Largest absolute value of a bound, map units: every map, its grid included, lies within it.
+BOUNDS_LIMIT = 1e9
+
 __all__ = ["MAX_GRID_CELLS", "MAX_RESOLUTION", "MIN_RESOLUTION", "OccupancyGrid"]
 
 #: Smallest and largest cell side, map units: within them, cell indices of any point inside the
@@ -95,6 +98,18 @@ class OccupancyGrid:
             )
         object.__setattr__(self, "resolution", res)
         origin = finite_array(self.origin, "grid origin", (2,), error=MapFormatError)
+        if not np.abs(origin).max() <= BOUNDS_LIMIT:
+            raise MapFormatError(
+                f"grid origin {origin.tolist()} is out of range: a grid must lie within {BOUNDS_LIMIT:g} "
+                "map units of 0"
+            )
+        ny, nx = occ.shape
+        far = max(abs(origin[0] + nx * res), abs(origin[1] + ny * res))
+        if not far <= BOUNDS_LIMIT:
+            raise MapFormatError(
+                f"grid of {nx} x {ny} cells of {res:g} from origin {origin.tolist()} reaches {far:g}: a grid "
+                f"must lie within {BOUNDS_LIMIT:g} map units of 0"
+            )
         origin.setflags(write=False)
         object.__setattr__(self, "origin", origin)
 

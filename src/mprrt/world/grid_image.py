@@ -213,7 +213,8 @@ def grid_world(
     resolution : float
     origin : (float, float)
     name, source, field : str
-        The world's name; the file and the field of the resolution, for messages.
+        The world's name; the file, and the field of the resolution (a name) or where else it
+        came from (``"resolution (--resolution)"``), for messages.
     """
     ny, nx = occupied.shape
     ox, oy = float(origin[0]), float(origin[1])
@@ -226,8 +227,9 @@ def grid_world(
     with np.errstate(over="ignore"):
         reach = max(abs(ox + nx * res), abs(oy + ny * res))
     if not reach <= BOUNDS_LIMIT:  # also refuses inf (and NaN)
+        where = f"field '{field}'" if field.isidentifier() else field  # a file's field, or an option
         raise MapFormatError(
-            f"{source}: field '{field}': {res:g} a cell makes the {nx} x {ny} grid reach {reach:g} "
+            f"{source}: {where}: {res:g} a cell makes the {nx} x {ny} grid reach {reach:g} "
             f"from 0: a map must lie within {BOUNDS_LIMIT:g} map units of 0"
         )
     try:

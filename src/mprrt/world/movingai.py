@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 from dataclasses import dataclass
 
 import numpy as np
@@ -71,7 +72,7 @@ def _header(lines: list[str], source: str) -> tuple[int, int]:
                 raise MapFormatError(f"{source}: line {i}: map type must be octile, got {short_repr(value)}")
             values[key] = 0
             continue
-        if not value.isdigit() or int(value) < 1:
+        if not _UNSIGNED.fullmatch(value) or int(value) < 1:  # (str.isdigit takes "²", int() does not)
             raise MapFormatError(
                 f"{source}: line {i}: {key} must be a positive integer, got {short_repr(value)}"
             )
@@ -159,7 +160,10 @@ def load_movingai_map(path: str | os.PathLike, *, resolution: float = 1.0, name:
             f"(obstacles {OBSTACLE_CHARS}, free {FREE_CHARS})"
         )
     occupied = (kinds == 1).reshape(height, width)[::-1]  # the file's top row is the grid's last
-    return grid_world(occupied, res, (0.0, 0.0), name=name or p.stem, source=source)
+    # The cell size is the caller's (a .map has none), so the message names the option.
+    return grid_world(
+        occupied, res, (0.0, 0.0), name=name or p.stem, source=source, field="resolution (--resolution)"
+    )
 
 
 def _resolution(value: object) -> float:
@@ -271,8 +275,15 @@ def cell_centre(world: World, x: int, y: int) -> np.ndarray:
     )
 
 
+#: What the format's numbers are: ASCII digits (at most 18, so any fits an int64 and int() of a
+#: 5,000-digit string never runs), and for the optimal length a plain decimal number.
+_UNSIGNED = re.compile(r"[0-9]{1,18}")
+_SIGNED = re.compile(r"-?[0-9]{1,18}")
+_DECIMAL = re.compile(r"[+-]?(?:[0-9]{1,30}(?:\.[0-9]{0,30})?|\.[0-9]{1,30})(?:[eE][+-]?[0-9]{1,3})?")
+
+
 def _int_field(text: str, what: str, where: str, minimum: int = 0) -> int:
-    if not text.lstrip("-").isdigit() or int(text) < minimum:
+    if not _SIGNED.fullmatch(text) or int(text) < minimum:
         raise MapFormatError(
             f"{where}: {what} must be an integer of at least {minimum}, got {short_repr(text)}"
         )
@@ -347,10 +358,8 @@ def load_scenarios(path: str | os.PathLike) -> list[Scenario]:
             for k, v in values.items()
             if k not in ("map", "optimal length")
         }
-        try:
-            optimal = float(values["optimal length"])
-        except ValueError:
-            optimal = math.nan
+        text = values["optimal length"]
+        optimal = float(text) if _DECIMAL.fullmatch(text) else math.nan
         if not (math.isfinite(optimal) and optimal >= 0):
             raise MapFormatError(
                 f"{where}: optimal length must be a number of at least 0, got {short_repr(values['optimal length'])}"

@@ -140,6 +140,8 @@ def _metadata(doc: object, source: str) -> dict:
     image = doc["image"]
     if not isinstance(image, str) or not image.strip():
         raise MapFormatError(f"{source}: field 'image' must be a file name, got {short_repr(image)}")
+    if "\x00" in image:  # the system refuses such names with a ValueError, not an OSError
+        raise MapFormatError(f"{source}: field 'image' {short_repr(image)} contains a NUL character")
     resolution = _number(doc, "resolution", source)
     if resolution <= 0:
         raise MapFormatError(f"{source}: field 'resolution' must be greater than 0, got {resolution:g}")

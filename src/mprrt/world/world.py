@@ -12,12 +12,10 @@ from .._checks import finite_array, positive_float
 from .._lru import LRUCache
 from ..errors import MapFormatError
 from .geometry import point_segment_distance, points_in_polygons
-from .grid import OccupancyGrid
+from .grid import BOUNDS_LIMIT, OccupancyGrid
 
 __all__ = ["BOUNDS_LIMIT", "COORDINATE_LIMIT", "REACH_FACTOR", "Wall", "World"]
 
-#: Largest absolute value of a bound, map units.
-BOUNDS_LIMIT = 1e9
 #: Wall and polygon vertices, wall half-widths and the default start and goal must lie within
 #: this many times the map's extent (its larger side) of the bounds.
 REACH_FACTOR = 1e3
