@@ -574,7 +574,7 @@ def test_unreadable_and_hostile_map_files(tmp_path):
     refused(lambda: load_config(path), f"{path}: primitives[0]", "noise.json")
     (tmp_path / "folder.map").mkdir()
     path = write(tmp_path / "bad.yaml", doc(maps=["folder.map"]))
-    refused(lambda: load_config(path), "maps[0].map", "not found")
+    refused(lambda: load_config(path), "maps[0].map", "folder.map", "is a directory, not a regular file")
     refused(lambda: config_from_dict(doc(maps=["a\x00.map"]), "c.yaml"), "c.yaml: maps[0].map", "NUL")
     refused(
         lambda: config_from_dict(doc(primitives=["a\x00.json"]), "c.yaml"), "c.yaml: primitives[0]", "NUL"

@@ -350,7 +350,7 @@ OTHER_ERRORS = [
     ),
     pytest.param(
         lambda t, out: [*PLAN, "--map", MAZE, "--resolution", "1e308", "--out", out],
-        "field 'resolution': 1e+308 a cell makes the 512 x 512 grid reach inf",
+        "resolution (--resolution): 1e+308 a cell makes the 512 x 512 grid reach inf",
         id="huge-movingai-resolution",
     ),
     pytest.param(

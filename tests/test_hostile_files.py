@@ -276,16 +276,20 @@ LIMITS = [
         ["primitives[3]", "'x'", "length 1e+07", "100000"],
     ),
     ("{name: x, kind: arc, curvature: 0, length: 1, cost: 1.0e+308}", ["primitives[3]", "cost", "1e+12"]),
-    ("{name: x, kind: turn_then_straight, turn: 1.0e+300, length: 0}", ["'x'", "turn 1e+300", "1e+06"]),
+    ("{name: x, kind: turn_then_straight, turn: 1.0e+300, length: 0}", ["'x'", "turn 1e+300", "10000 rad"]),
     (
         "{name: x, kind: turn_then_straight, turn_deg: 1.0e+6, length: 0}",
+        ["'x'", "turn 17453.3 rad", "10000 rad"],
+    ),
+    (
+        "{name: x, kind: turn_then_straight, turn_deg: 5.5e+5, length: 0}",
         ["'x'", "turn", "samples", "100000"],
     ),
     ("{name: x, kind: sampled, samples: [[1.0e+9, 0, 0]]}", ["'x'", "samples", "100000"]),
     ("{name: x, kind: sampled, samples: [[1.0e+308, 0, 0], [-1.0e+308, 0, 0]]}", ["'x'", "samples"]),
     ("{name: x, kind: arc, curvature: 1.0e+12, length: 0.3}", ["'x'", "curvature 1e+12", "1e+06"]),
     ("{name: x, kind: arc, radius: 1.0e-12, angle_deg: 45}", ["'x'", "curvature", "1e+06"]),
-    ("{name: x, kind: arc, curvature: 1.0e+6, length: 2}", ["'x'", "2e+06 rad", "1e+06"]),
+    ("{name: x, kind: arc, curvature: 1.0e+6, length: 2}", ["'x'", "2e+06 rad", "10000 rad"]),
     ("{name: x, kind: arc, curvature: 0, length: 1.0e+300}", ["'x'", "length", "1e+09"]),
 ]
 

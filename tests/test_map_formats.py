@@ -414,7 +414,7 @@ def test_movingai_random_bytes_and_bad_resolution(tmp_path):
     for bad in (-1.0, 0.0, math.inf, math.nan):
         with pytest.raises(InvalidInputError, match="resolution"):
             load_map(MAPS / "arena.map", resolution=bad)
-    with pytest.raises(MapFormatError, match=re.escape("field 'resolution': 1e+308 a cell")):
+    with pytest.raises(MapFormatError, match=re.escape("resolution (--resolution): 1e+308 a cell")):
         load_map(MAPS / "arena.map", resolution=1e308)
 
 
