@@ -113,10 +113,11 @@ def test_non_finite_numbers_are_written_as_null(tmp_path):
 
 
 def test_read_runs_of_a_missing_file_or_folder(tmp_path):
-    for missing in (tmp_path / RUNS_FILE, tmp_path):
-        with pytest.raises(InvalidInputError) as info:
-            read_runs(missing)
-        assert str(missing) in str(info.value) and "no such runs file" in str(info.value)
+    with pytest.raises(InvalidInputError) as info:
+        read_runs(tmp_path / RUNS_FILE)
+    assert str(tmp_path / RUNS_FILE) in str(info.value) and "no such runs file" in str(info.value)
+    with pytest.raises(InvalidInputError, match="runs file is a directory, not a regular file"):
+        read_runs(tmp_path)
     (tmp_path / RUNS_FILE).write_bytes(b"")
     assert read_runs(tmp_path / RUNS_FILE) == {}
     assert RunStore(tmp_path).records == {}

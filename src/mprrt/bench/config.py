@@ -286,7 +286,10 @@ def _robot(value: Any, base: FilePath, w: _Where) -> dict:
         elif isinstance(r["footprint"], str):
             text = r["footprint"]
             candidate = base / text
-            robot = footprint_robot(str(candidate) if "," not in text and candidate.is_file() else text)
+            # (lexists: a FIFO of that name is read as the file it names, and refused as what it is)
+            robot = footprint_robot(
+                str(candidate) if "," not in text and os.path.lexists(candidate) else text
+            )
         else:
             robot = Robot.polygon(r["footprint"])
     except InvalidInputError as exc:
@@ -458,7 +461,8 @@ def _primitive_set(entry: Any, i: int, base: FilePath, w: _Where):
     text = w.text(e.get("set", e.get("file")), field_)
     if "set" in e and text.upper() in BUILTIN_SETS:
         desc = {"source": text.upper(), "path": None, "sha256": None}
-    elif "set" in e and "\x00" not in text and not (base / text).is_file() and not os.path.isabs(text):
+    # (a name that exists but is no regular file, a FIFO say, goes on to be refused as what it is)
+    elif "set" in e and "\x00" not in text and not os.path.lexists(base / text) and not os.path.isabs(text):
         raise w.error(field_, f"unknown set {text!r}: not a file (looked for {(base / text).resolve()}), "
                               f"and the built-in sets are {', '.join(BUILTIN_SETS)}")  # fmt: skip
     else:

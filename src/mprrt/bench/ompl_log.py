@@ -49,7 +49,9 @@ from dataclasses import dataclass, field
 from pathlib import Path as FilePath
 from typing import Any
 
+from .. import _guard
 from .._atomic import atomic_write_text
+from .._inputs import open_input, read_bytes
 from ..errors import InvalidInputError
 
 __all__ = ["STATUSES", "OmplLog", "OmplPlanner", "OmplProperty", "read_ompl_log", "write_ompl_logs"]
@@ -151,12 +153,14 @@ def _remove_stale_logs(folder: FilePath, keep: set[str]) -> None:
     if not folder.is_dir():
         return
     for path in folder.glob("*.log"):
-        if path.name in keep or not path.is_file():
+        if path.name in keep:
             continue
         try:
-            with open(path, encoding="utf-8", errors="replace") as f:
-                first = f.readline()
-        except OSError:
+            # Outputs of an earlier report, looked at to be replaced: not the command's inputs. A
+            # FIFO or a device named *.log is not opened (a FIFO would block), and stays.
+            with _guard.not_inputs(), open_input(path, "OMPL log", InvalidInputError) as f:
+                first = f.readline(len(_VERSION_PREFIX)).decode("utf-8", errors="replace")
+        except (InvalidInputError, OSError):
             continue
         if first.startswith(_VERSION_PREFIX):  # only logs mprrt wrote; a user's own files stay
             with contextlib.suppress(OSError):
@@ -470,14 +474,12 @@ class _Lines:
 
     def __init__(self, path: FilePath) -> None:
         self.path = path
+        # A regular file only (a FIFO or a device is refused, saying which), of at most MAX_FILE_BYTES.
+        data = read_bytes(path, "OMPL benchmark log", InvalidInputError)
         try:
-            text = path.read_text(encoding="utf-8")
+            text = data.decode("utf-8")
         except UnicodeDecodeError:
             raise InvalidInputError(f"{path}: not an OMPL benchmark log (not UTF-8 text)") from None
-        except OSError as exc:
-            raise InvalidInputError(
-                f"{path}: cannot read the OMPL benchmark log: {exc.strerror or exc}"
-            ) from None
         self.lines = text.split("\n")
         if self.lines and self.lines[-1] == "":
             self.lines.pop()  # (the last line's EOL)
