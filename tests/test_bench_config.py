@@ -17,7 +17,7 @@ import yaml
 
 from helpers import DATA
 from mprrt.bench import config as config_module
-from mprrt.bench.config import MAX_RUNS, MAX_TIMEOUT, config_from_dict, load_config, spec_key
+from mprrt.bench.config import MAX_RUNS, MAX_TIMEOUT, RunGrid, config_from_dict, load_config, spec_key
 from mprrt.bench.runner import run_spec
 from mprrt.errors import InvalidInputError
 from mprrt.world import load_map, load_scenarios
@@ -99,7 +99,13 @@ def test_expansion_is_maps_by_sets_by_planners_by_seeds_in_that_order():
         assert d["problem"] == d["map"]["label"]
         assert d["budget"] == {"time_limit": None, "max_iterations": 100}
     assert cfg.planners == ["rrt", "sst"]
-    assert cfg.specs() == cfg.runs and cfg.specs() is not cfg.runs
+    # The runs are made as asked for: iterated, indexed or sliced, the same runs in the same order.
+    made = list(cfg.specs())
+    assert made == list(cfg.runs) == [cfg.runs[k] for k in range(len(cfg.runs))] == cfg.runs[:]
+    assert cfg.runs == made and cfg.runs[-1] == made[-1] and cfg.runs[5:9:2] == made[5:9:2]
+    assert isinstance(cfg.runs, RunGrid) and next(cfg.specs()) == made[0]
+    with pytest.raises(IndexError):
+        cfg.runs[len(made)]
     small = cfg.runs[0].data
     assert small["start"] == [-8.0, -8.0, 0.0] and small["goal"]["xy"] == [8.0, -8.0]
     assert small["goal"]["tolerance"] == 0.5 and small["robot"] == {"shape": "disc", "radius": 0.5}

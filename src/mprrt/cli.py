@@ -259,7 +259,7 @@ def _build_parser() -> _ArgumentParser:
     rep.add_argument(
         "--seeds", type=int, default=5, help="default-planner runs per configuration (default 5)"
     )
-    rep.add_argument("--jobs", type=int, help="worker processes (default: every core)")
+    rep.add_argument("--jobs", type=int, help="worker processes (default: every core; at most 4 per core)")
     rep.add_argument("--maps", help="comma-separated subset of maze_small,maze_large")
     rep.add_argument("--sets", help="comma-separated subset of the built-in sets")
     rep.add_argument("--no-animations", action="store_true", help="skip the animations")
@@ -276,11 +276,15 @@ def _build_parser() -> _ArgumentParser:
     bench.add_argument("folder", metavar="DIR", nargs="?", help="with 'report': the sweep's folder")
     bench.add_argument("--out", help="output folder: runs.jsonl, REPORT.md, figures/, ompl/")
     where = bench.add_mutually_exclusive_group()
-    where.add_argument("--jobs", type=int, help="local worker processes (default: every core)")
+    where.add_argument(
+        "--jobs", type=int, help="local worker processes (default: every core; at most 4 per core)"
+    )
     where.add_argument(
         "--dask", metavar="ADDRESS", help="a Dask scheduler, e.g. tcp://host:8786 ([dask] extra)"
     )
-    where.add_argument("--dask-local", type=int, metavar="N", help="a local Dask cluster of N workers")
+    where.add_argument(
+        "--dask-local", type=int, metavar="N", help="a local Dask cluster of N workers (at most 4 per core)"
+    )
     bench.add_argument(
         "--retry-failed", action="store_true", help="run again the runs recorded as error, timeout or crashed"
     )
@@ -853,20 +857,6 @@ def _bench_times(text: str | None) -> list[float] | None:
     return sorted(set(values))
 
 
-def _bench_executor(args: argparse.Namespace):
-    from .bench.sweep import default_executor
-
-    if args.dask is not None or args.dask_local is not None:
-        from .bench.dask_executor import DaskExecutor
-
-        if args.dask_local is not None and args.dask_local < 1:
-            raise InvalidInputError(
-                f"--dask-local must be a positive number of workers, got {args.dask_local}"
-            )
-        return DaskExecutor(address=args.dask, local_workers=args.dask_local)
-    return default_executor(args.jobs)
-
-
 def _bench(args: argparse.Namespace) -> int:
     from .bench.reporting import write_reports
 
@@ -899,9 +889,8 @@ def _bench(args: argparse.Namespace) -> int:
     config = load_config(args.config)
     if times is not None:
         config.report_times = times
-    executor = _bench_executor(args)
-    summary = run_bench(config, args.out, executor=executor, retry_failed=args.retry_failed,
-                        progress=False if args.no_progress else None)  # fmt: skip
+    summary = run_bench(config, args.out, jobs=args.jobs, dask=args.dask, dask_local=args.dask_local,
+                        retry_failed=args.retry_failed, progress=False if args.no_progress else None)  # fmt: skip
     failed = f", {summary.failed} failed" if summary.failed else ""
     print(
         f"{summary.ran} runs in {summary.wall_s:.0f} s{failed} ({summary.skipped} already recorded) "

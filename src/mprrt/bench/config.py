@@ -28,16 +28,19 @@ A config is a YAML file (or the same mapping in Python)::
 
 :func:`load_config` checks all of it before anything runs, and every mistake is one line that
 names the file and the field. :meth:`BenchConfig.specs` expands it into :class:`RunSpec`\\ s, one
-per map problem, set, planner, seed.
+per map problem, set, planner, seed, as they are asked for: a config of :data:`MAX_RUNS` runs
+takes the memory of its lists of maps, sets, planners and seeds, not of its runs.
 """
 
 from __future__ import annotations
 
+import bisect
 import hashlib
 import json
 import math
+import operator
 import os
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path as FilePath
 from typing import Any
@@ -46,7 +49,7 @@ from .._inputs import open_input
 from .._yamlfile import input_path, read_yaml, short_repr
 from ..errors import InvalidInputError
 
-__all__ = ["MAX_RUNS", "MAX_TIMEOUT", "BenchConfig", "RunSpec", "load_config", "spec_key"]
+__all__ = ["MAX_RUNS", "MAX_TIMEOUT", "BenchConfig", "RunGrid", "RunSpec", "load_config", "spec_key"]
 
 #: Most runs one config may expand to: a typo such as ``seeds: 1e9`` fails at once.
 MAX_RUNS = 1_000_000
@@ -118,23 +121,137 @@ def _without_paths(value: Any) -> Any:
     return value
 
 
+class RunGrid(Sequence):
+    """The runs of a config, every problem by every set by every planner and its seeds, in that
+    order, each :class:`RunSpec` made when it is asked for.
+
+    A sequence: ``len``, indexing (``grid[k]`` is computed, not looked up), slices (lists) and
+    iteration; equal to a sequence of the same runs. It holds only the parts (problems, sets,
+    planners, seeds as a ``range`` when counted), so a million runs take no more memory than
+    ten; every run shares them (a run's ``data`` is read, never changed).
+
+    Parameters
+    ----------
+    problems : list of dict
+        ``{label, map, scenario, start, goal}`` each.
+    sets : list of dict
+        Primitive set descriptions.
+    planners : list of dict
+        ``{label, name, options, keep_going, budget, seeds, timeout}`` each; ``seeds`` a sequence
+        of int, ``timeout`` the runs' timeout in seconds.
+    robot, costs : dict
+        As every run's spec holds them.
+
+    Examples
+    --------
+    >>> doc = {"seeds": 100_000, "maps": ["maze_small"], "primitives": ["CAR1", "CAR2"], "planners": ["rrt"]}
+    >>> runs = config_from_dict(doc).runs
+    >>> len(runs), runs[-1].data["seed"], runs[-1].data["primitives"]["label"]
+    (200000, 99999, 'CAR2')
+    """
+
+    def __init__(self, problems: Sequence[dict], sets: Sequence[dict], planners: Sequence[dict],
+                 robot: dict, costs: dict) -> None:  # fmt: skip
+        self._problems = list(problems)
+        self._sets = list(sets)
+        self._robot, self._costs = robot, costs
+        # What each planner's runs share: made once, not once a run.
+        self._planners = [
+            ({k: p[k] for k in ("label", "name", "options", "keep_going")}, p["budget"], p["seeds"], p["timeout"])
+            for p in planners
+        ]  # fmt: skip
+        self._offsets = [0]  # of each planner's first seed in a (problem, set) block of runs
+        for _, _, seeds, _ in self._planners:
+            self._offsets.append(self._offsets[-1] + len(seeds))
+        self._block = self._offsets[-1]
+        self._len = len(self._problems) * len(self._sets) * self._block
+
+    def __len__(self) -> int:
+        return self._len
+
+    def _spec(self, problem: dict, pset: dict, experiment: str, k: int, seed: int) -> RunSpec:
+        planner, budget, _, timeout = self._planners[k]
+        data = {
+            "experiment": experiment,
+            "problem": problem["label"],
+            "map": problem["map"],
+            "scenario": problem["scenario"],
+            "start": problem["start"],
+            "goal": problem["goal"],
+            "primitives": pset,
+            "robot": self._robot,
+            "costs": self._costs,
+            "planner": planner,
+            "budget": budget,
+            "seed": seed,
+        }
+        return RunSpec(data, timeout)
+
+    def __getitem__(self, index):
+        if isinstance(index, slice):
+            return [self[i] for i in range(*index.indices(self._len))]
+        i = operator.index(index)
+        if i < 0:
+            i += self._len
+        if not 0 <= i < self._len:
+            raise IndexError(f"run {index} of {self._len}")
+        p, rest = divmod(i, len(self._sets) * self._block)
+        s, rest = divmod(rest, self._block)
+        k = bisect.bisect_right(self._offsets, rest) - 1
+        problem, pset = self._problems[p], self._sets[s]
+        seeds = self._planners[k][2]
+        return self._spec(
+            problem, pset, f"{problem['map']['label']}/{pset['label']}", k, seeds[rest - self._offsets[k]]
+        )
+
+    def __iter__(self) -> Iterator[RunSpec]:
+        for problem in self._problems:
+            for pset in self._sets:
+                experiment = f"{problem['map']['label']}/{pset['label']}"
+                for k, (_, _, seeds, _) in enumerate(self._planners):
+                    for seed in seeds:
+                        yield self._spec(problem, pset, experiment, k, seed)
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Sequence) or isinstance(other, (str, bytes)):
+            return NotImplemented
+        return len(other) == self._len and all(a == b for a, b in zip(self, other, strict=True))
+
+    __hash__ = None  # type: ignore[assignment]
+
+    def __repr__(self) -> str:
+        return f"RunGrid({self._len} runs)"
+
+    def planner_names(self) -> list[str]:
+        """The planner names the runs use, in first-use order."""
+        return list(dict.fromkeys(planner["name"] for planner, _, _, _ in self._planners))
+
+
 @dataclass
 class BenchConfig:
-    """A checked config (see the module's docstring); :meth:`specs` lists its runs."""
+    """A checked config (see the module's docstring); :meth:`specs` makes its runs.
+
+    ``runs`` is a :class:`RunGrid` for a config that :func:`load_config` or
+    :func:`config_from_dict` read; any sequence of :class:`RunSpec` will do.
+    """
 
     name: str
     source: str
-    runs: list[RunSpec] = field(default_factory=list)
+    runs: Sequence[RunSpec] = field(default_factory=list)
     report_times: list[float] | None = None
     write_paths: bool = False
     write_figures: bool = False
 
-    def specs(self) -> list[RunSpec]:
-        return list(self.runs)
+    def specs(self) -> Iterator[RunSpec]:
+        """The runs, one at a time, in order: an iterator, made as it is read."""
+        return iter(self.runs)
 
     @property
     def planners(self) -> list[str]:
         """The planner names the runs use, in first-use order."""
+        names = getattr(self.runs, "planner_names", None)
+        if names is not None:
+            return names()
         seen: dict[str, None] = {}
         for run in self.runs:
             seen.setdefault(run.data["planner"]["name"], None)
@@ -241,11 +358,11 @@ def _file_entry(text: str, base: FilePath, where: str, w: _Where, kind: str) -> 
     return {"source": text, "path": str(path), "sha256": digest}
 
 
-def _seeds(value: Any, where: str, w: _Where) -> list[int]:
+def _seeds(value: Any, where: str, w: _Where) -> Sequence[int]:
     if isinstance(value, int) and not isinstance(value, bool):
         if not 1 <= value <= _MAX_ITEMS:
             raise w.error(where, f"expected a count of 1 to {_MAX_ITEMS} seeds, got {value}")
-        return list(range(value))
+        return range(value)  # (a sequence in constant memory)
     if not isinstance(value, (list, tuple)):  # 1.5, "5", true: not a count, not a list
         raise w.error(where, f"expected a count of seeds or a list of seeds, got {short_repr(value)}")
     seeds = w.items(value, where)
@@ -476,7 +593,7 @@ def _primitive_set(entry: Any, i: int, base: FilePath, w: _Where):
     return {**desc, "label": label, "rescale": rescale, "name": pset.name}, pset
 
 
-def _planners(value: Any, seeds: list[int], budget: dict, w: _Where) -> list[dict]:
+def _planners(value: Any, seeds: Sequence[int], budget: dict, timeout: float | None, w: _Where) -> list[dict]:
     from .planners import check_planner
 
     out = []
@@ -505,6 +622,7 @@ def _planners(value: Any, seeds: list[int], budget: dict, w: _Where) -> list[dic
             "label": label, "name": name, "options": options, "keep_going": keep_going,
             "budget": own_budget,
             "seeds": _seeds(e["seeds"], f"{where}.seeds", w) if "seeds" in e else seeds,
+            "timeout": timeout or _default_timeout(own_budget),
         })  # fmt: skip
     twice = _repeated([p["label"] for p in out])
     if twice is not None:
@@ -620,33 +738,12 @@ def config_from_dict(doc: Any, source: str = "config", base: str | os.PathLike |
         slashed = next((lab for lab in labels if "/" in lab), None)
         if slashed is not None:  # "a/b" on "c" and "a" on "b/c" would be one experiment, "a/b/c"
             raise w.error(what, f"label {slashed!r} has a '/': experiments are named <map label>/<set label>")
-    planners = _planners(top["planners"], seeds, budget, w)
+    planners = _planners(top["planners"], seeds, budget, timeout, w)
     total = len(problems) * len(sets) * sum(len(p["seeds"]) for p in planners)
     if total > MAX_RUNS:
         raise w.error("config", f"expands to {total} runs: at most {MAX_RUNS}")
-
-    runs = []
-    for prob in problems:
-        for pset in sets:
-            for planner in planners:
-                for seed in planner["seeds"]:
-                    data = {
-                        "experiment": f"{prob['map']['label']}/{pset['label']}",
-                        "problem": prob["label"],
-                        "map": prob["map"],
-                        "scenario": prob["scenario"],
-                        "start": prob["start"],
-                        "goal": prob["goal"],
-                        "primitives": pset,
-                        "robot": robot,
-                        "costs": costs,
-                        "planner": {k: planner[k] for k in ("label", "name", "options", "keep_going")},
-                        "budget": planner["budget"],
-                        "seed": seed,
-                    }
-                    runs.append(RunSpec(data, timeout or _default_timeout(planner["budget"])))
-    return BenchConfig(name=name, source=source, runs=runs, report_times=times,
-                       write_paths=write_paths, write_figures=write_figures)  # fmt: skip
+    return BenchConfig(name=name, source=source, runs=RunGrid(problems, sets, planners, robot, costs),
+                       report_times=times, write_paths=write_paths, write_figures=write_figures)  # fmt: skip
 
 
 def load_config(path: str | os.PathLike) -> BenchConfig:

@@ -36,17 +36,22 @@ import threading
 import time
 import warnings
 from collections.abc import Callable, Iterable, Iterator, Sequence
-from concurrent.futures import Future, as_completed
+from concurrent.futures import FIRST_COMPLETED, Future, wait
 from typing import Any
 
 from ..errors import InvalidInputError
-from .executors import SweepExecutor
+from .executors import SweepExecutor, check_jobs
 
 __all__ = ["PLUGIN_NAME", "DaskExecutor", "local_cache_dir", "worker_report"]
 
 #: The name the worker plugin is registered under (registering it again replaces it).
 PLUGIN_NAME = "mprrt-worker-setup"
 _INSTALL_HINT = "pip install 'mprrt[dask]'"
+
+#: Fewest runs submitted to the cluster at a time (more with more worker threads), and how often
+#: (seconds) the number of threads is looked at again.
+_MIN_WINDOW = 16
+_WINDOW_EVERY_S = 5.0
 
 #: What the plugin did in this worker process (read by :func:`worker_report`).
 _worker_state: dict[str, Any] = {}
@@ -241,10 +246,7 @@ class DaskExecutor(SweepExecutor):
 
     def _start(self, distributed, address, local_workers, connect_timeout) -> None:
         if local_workers is not None:
-            if isinstance(local_workers, bool) or not isinstance(local_workers, int) or local_workers < 1:
-                raise InvalidInputError(
-                    f"local Dask workers must be a positive integer, got {local_workers!r}"
-                )
+            check_jobs(local_workers, "local Dask workers")  # local processes: as many as a pool may have
             self.address = "local"
             self._cluster = distributed.LocalCluster(
                 n_workers=local_workers, threads_per_worker=1, processes=True,
@@ -316,32 +318,62 @@ class DaskExecutor(SweepExecutor):
             ) from None
         self._warmed = wanted
 
-    def imap_unordered(self, fn: Callable, items: Sequence, *args: Any) -> Iterator[tuple[Any, Any]]:
+    def prepare(self, planners: Iterable[str]) -> None:
+        """Warm mprrt's ``planners`` on every worker (OMPL's need nothing) before the first run."""
+        from ..planning.registry import REGISTRY
+
+        if self._client is None:
+            raise RuntimeError("DaskExecutor: closed")
+        self._warm_workers({name for name in planners if name in REGISTRY})
+
+    def _window(self) -> int:
+        """How many runs the cluster is given at a time: a few per worker thread it has now."""
+        try:
+            threads = sum(self._client.nthreads().values())
+        except Exception:  # (a scheduler gone: the next submission says so)
+            threads = self.workers
+        return max(_MIN_WINDOW, 4 * threads)
+
+    def imap_unordered(self, fn: Callable, items: Iterable, *args: Any) -> Iterator[tuple[Any, Any]]:
         """``fn(item, *args)`` for each item on the cluster, as ``(item, result)`` when done.
 
-        A run whose worker died (or any error Dask reports instead of its result) yields that
-        exception as its result.
+        ``items`` is read as the cluster takes runs: a few per worker thread are submitted at a
+        time (the count is looked at again every few seconds, as workers may join), so a sweep
+        of a million runs does not put a million tasks on the scheduler. A run whose worker died
+        (or any error Dask reports instead of its result) yields that exception as its result.
         """
         if self._client is None:
             raise RuntimeError("DaskExecutor: closed")
-        items = list(items)
-        if not items:
-            return
+        source = iter(items)
         executor = None
         try:
-            self._warm_workers(_planner_names(items))
-            # pure=False: every submission is a run of its own, never a cached result.
-            executor = self._client.get_executor(pure=False)
-            futures: dict[Future, Any] = {executor.submit(fn, item, *args): item for item in items}
-            # (as_completed waits on every future at once; a wait() per result would cost a pass
-            # over those remaining each time.)
-            for future in as_completed(futures):
-                item = futures.pop(future)
-                try:
-                    result = future.result()
-                except Exception as exc:  # KilledWorker, a lost scheduler, ...
-                    result = exc
-                yield item, result
+            held: dict[Future, Any] = {}
+            window, looked = self._window(), time.monotonic()
+            exhausted = False
+            while True:
+                while not exhausted and len(held) < window:
+                    try:
+                        item = next(source)
+                    except StopIteration:
+                        exhausted = True
+                        break
+                    self._warm_workers(_planner_names([item]))  # (a set lookup, once warmed)
+                    if executor is None:
+                        # pure=False: every submission is a run of its own, never a cached result.
+                        executor = self._client.get_executor(pure=False)
+                    held[executor.submit(fn, item, *args)] = item
+                if not held:
+                    return
+                done, _ = wait(held, return_when=FIRST_COMPLETED)
+                for future in done:
+                    item = held.pop(future)
+                    try:
+                        result = future.result()
+                    except Exception as exc:  # KilledWorker, a lost scheduler, ...
+                        result = exc
+                    yield item, result
+                if time.monotonic() - looked > _WINDOW_EVERY_S:
+                    window, looked = self._window(), time.monotonic()
         except BaseException:  # Ctrl-C, or the sweep stopped taking results
             if executor is not None:
                 # One message cancels every run not finished; closing the client would release

@@ -4,6 +4,10 @@ Each executor yields ``(item, result)`` pairs as runs finish, in whatever order 
 ``result`` is an exception when the worker running it died. A run's record depends only on its
 spec, so neither the order nor the executor changes what is recorded, only the timings.
 
+A local pool has at most :func:`max_jobs` workers (:data:`MAX_JOBS_PER_CORE` per core), and
+never more than there are runs to do: it takes its runs from an iterator, a few at a time, and
+starts as many workers as the first of them need.
+
 The local pool is :class:`concurrent.futures.ProcessPoolExecutor`. Ctrl-C reaches the whole
 process group, workers included; only the parent acts on it: it stops the pool and each worker
 (SIGTERM, then SIGKILL), and a worker removes the temporary files of the writes under way as it
@@ -22,14 +26,70 @@ import signal
 import threading
 import time
 from collections import deque
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from typing import Any
 
 from .._atomic import remove_temporaries
+from ..errors import InvalidInputError
 
-__all__ = ["LocalPool", "Serial", "SweepExecutor", "WorkerDied"]
+__all__ = [
+    "MAX_JOBS_PER_CORE",
+    "LocalPool",
+    "Serial",
+    "SweepExecutor",
+    "WorkerDied",
+    "check_jobs",
+    "max_jobs",
+]
+
+#: Most worker processes a sweep may start on this machine, per core (``os.cpu_count()``). Runs are
+#: CPU-bound: more workers than cores only share them (and each run's clock counts the others'
+#: time); a few per core leave room for a machine whose cores are undercounted, not for a typo
+#: such as ``--jobs 1000000000``, which would fork until the system refuses.
+MAX_JOBS_PER_CORE = 4
+
+
+def max_jobs() -> int:
+    """The most worker processes a sweep may start here: :data:`MAX_JOBS_PER_CORE` per core."""
+    return MAX_JOBS_PER_CORE * (os.cpu_count() or 1)
+
+
+def check_jobs(jobs: Any, what: str = "jobs") -> int:
+    """``jobs`` if it is a number of worker processes a sweep may start here.
+
+    Parameters
+    ----------
+    jobs : int
+        From 1 to :func:`max_jobs`.
+    what : str
+        What the number is, for the message (``"jobs"``, ``"local Dask workers"``).
+
+    Returns
+    -------
+    int
+
+    Raises
+    ------
+    mprrt.errors.InvalidInputError
+        For anything but an integer from 1 to :func:`max_jobs`: one line giving the maximum.
+
+    Examples
+    --------
+    >>> check_jobs(1)
+    1
+    """
+    if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
+        raise InvalidInputError(f"{what} must be a positive integer, got {jobs!r}")
+    limit = max_jobs()
+    if jobs > limit:
+        cores = os.cpu_count() or 1
+        raise InvalidInputError(
+            f"{what} {jobs} is more than the maximum of {limit} worker processes "
+            f"({MAX_JOBS_PER_CORE} per core, and this machine has {cores} {'core' if cores == 1 else 'cores'})"
+        )
+    return jobs
 
 
 class WorkerDied(RuntimeError):
@@ -45,8 +105,14 @@ class SweepExecutor:
     #: An executor whose workers warm themselves (Dask's worker plugin) sets it False.
     inherits_core = True
 
-    def imap_unordered(self, fn: Callable, items: Sequence, *args: Any) -> Iterator[tuple[Any, Any]]:
+    def imap_unordered(self, fn: Callable, items: Iterable, *args: Any) -> Iterator[tuple[Any, Any]]:
+        """``(item, fn(item, *args))`` for each of ``items`` as it finishes; the result is an
+        exception when the worker running it died. ``items`` may be an iterator: it is read only
+        as workers need runs, so that it may be as long as a sweep is."""
         raise NotImplementedError
+
+    def prepare(self, planners: Iterable[str]) -> None:
+        """Get the workers ready to run ``planners`` (mprrt's names): before the first run."""
 
     def close(self) -> None:
         """Release the workers (after the sweep, or when Ctrl-C stops it)."""
@@ -152,21 +218,41 @@ class LocalPool(SweepExecutor):
     name = "local"
 
     def __init__(self, workers: int) -> None:
-        self.workers = workers
+        self.workers = check_jobs(workers, "local pool workers")
 
     def imap_unordered(self, fn, items, *args):
-        queue = deque(items)
+        source = iter(items)
+        # Taken from ``items`` but not handed to a pool yet: the few runs that decide how many
+        # workers a pool needs, and a run a broken pool did not take.
+        queue: deque = deque()
+
+        def fill(n: int) -> None:
+            while len(queue) < n:
+                try:
+                    queue.append(next(source))
+                except StopIteration:
+                    return
+
         # Only a few runs are handed to the pool at a time (enough to keep every worker busy):
         # when a worker dies, the runs the pool held are the suspects, and the rest of the sweep
         # goes on in a new pool of every worker rather than one run at a time.
         window = 2 * self.workers
-        while queue:
-            pool = _Pool(self.workers)
+        while True:
+            fill(window)
+            if not queue:
+                return
+            # Fewer runs than workers left: as many workers as runs (the source is exhausted).
+            pool = _Pool(min(self.workers, len(queue)))
             suspects: list = []
             broken = False
             try:
                 held: dict[Future, Any] = {}
-                while queue or held:
+                while True:
+                    fill(window - len(held))
+                    # Done only when nothing is left after the fill: the pool may be idle with
+                    # runs still to come, which it takes rather than a new pool.
+                    if not queue and not held:
+                        break
                     while queue and len(held) < window:
                         item = queue.popleft()
                         try:

@@ -27,7 +27,7 @@ from .._atomic import atomic_write_text
 from ..errors import InvalidInputError
 from ..planning.registry import DEFAULT_TIME_LIMIT
 from .config import BenchConfig, config_from_dict
-from .executors import LocalPool, Serial
+from .executors import LocalPool, Serial, check_jobs
 from .paper import PAPER_ITERATIONS, PAPER_MAPS, PAPER_SEED, PAPER_SETS, paper_figure_number
 from .store import RUNS_FILE, read_runs
 from .sweep import run_bench
@@ -256,7 +256,8 @@ def reproduce(
     seeds : int
         Default-planner runs per configuration (seeds 0 to ``seeds - 1``).
     jobs : int, optional
-        Worker processes; defaults to every core. Results do not depend on it.
+        Worker processes; defaults to every core, at most
+        :func:`~mprrt.bench.executors.max_jobs`. Results do not depend on it.
     maps, sets : sequence of str
         A subset of the grid.
     animations, figures : bool
@@ -275,8 +276,7 @@ def reproduce(
         raise InvalidInputError(f"seeds must be a positive integer, got {seeds!r}")
     if jobs is None:
         jobs = os.cpu_count() or 1
-    if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
-        raise InvalidInputError(f"jobs must be a positive integer, got {jobs!r}")
+    check_jobs(jobs)  # at most max_jobs(); the pools start no more workers than they have runs
     if isinstance(maps, str) or isinstance(sets, str):
         raise InvalidInputError("maps and sets must be sequences of names, not one string")
     if not maps or not sets:
