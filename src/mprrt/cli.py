@@ -8,12 +8,13 @@ stdout closed by its reader (as if killed by SIGPIPE; nothing printed), 130 inte
 from __future__ import annotations
 
 import argparse
+import contextlib
 import dataclasses
 import math
 import os
 import shlex
 import sys
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from pathlib import Path as FilePath
 
 from . import __version__
@@ -810,6 +811,11 @@ def _validate(args: argparse.Namespace) -> int:
 
 
 def _reproduce(args: argparse.Namespace) -> int:
+    with _warnings_as_lines():
+        return _reproduce_command(args)
+
+
+def _reproduce_command(args: argparse.Namespace) -> int:
     from .bench import PAPER_MAPS, PAPER_SETS, reproduce
 
     def names(text: str | None, default: tuple[str, ...], option: str) -> tuple[str, ...]:
@@ -857,16 +863,49 @@ def _bench_times(text: str | None) -> list[float] | None:
     return sorted(set(values))
 
 
+@contextlib.contextmanager
+def _warnings_as_lines() -> Iterator[None]:
+    """Warnings in the body printed at once, one line each on stderr (``warning: ...``): a skipped
+    record of runs.jsonl is said where it is met, not at the end of a sweep."""
+    import warnings
+
+    def show(message, category, filename, lineno, file=None, line=None) -> None:
+        print(f"warning: {' '.join(str(message).split())}", file=sys.stderr)
+
+    from .bench.store import MalformedRecordWarning
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("always", MalformedRecordWarning)  # each skipped line is its own
+        warnings.showwarning = show
+        yield
+
+
+def _skipped_note(malformed: int) -> str:
+    return (
+        f", {malformed} malformed line{'' if malformed == 1 else 's'} of runs.jsonl skipped"
+        if malformed
+        else ""
+    )
+
+
 def _bench(args: argparse.Namespace) -> int:
+    with _warnings_as_lines():
+        return _bench_command(args)
+
+
+def _bench_command(args: argparse.Namespace) -> int:
     from .bench.reporting import write_reports
+    from .bench.store import RUNS_FILE, read_run_file
 
     times = _bench_times(args.times)
     if args.config == "report":
         if args.folder is None or args.out is not None:
             raise InvalidInputError("mprrt bench report DIR: give the sweep's folder, and no --out")
-        written = write_reports(args.folder, times=times)
+        found = read_run_file(FilePath(args.folder) / RUNS_FILE)
+        written = write_reports(args.folder, records=found.records.values(), times=times,
+                                malformed=len(found.malformed))  # fmt: skip
         print(f"rebuilt the report of {args.folder} -> {', '.join(str(FilePath(args.folder) / w) for w in written[:1])}"
-              f" and {len(written) - 1} more files")  # fmt: skip
+              f" and {len(written) - 1} more files{_skipped_note(len(found.malformed))}")  # fmt: skip
         return 0
     if args.folder is not None:
         raise InvalidInputError(f"unexpected {args.folder!r}: give the output folder as --out DIR")
@@ -893,8 +932,8 @@ def _bench(args: argparse.Namespace) -> int:
                         retry_failed=args.retry_failed, progress=False if args.no_progress else None)  # fmt: skip
     failed = f", {summary.failed} failed" if summary.failed else ""
     print(
-        f"{summary.ran} runs in {summary.wall_s:.0f} s{failed} ({summary.skipped} already recorded) "
-        f"-> {FilePath(args.out) / 'REPORT.md'}"
+        f"{summary.ran} runs in {summary.wall_s:.0f} s{failed} ({summary.skipped} already recorded"
+        f"{_skipped_note(summary.malformed)}) -> {FilePath(args.out) / 'REPORT.md'}"
     )
     return 0
 

@@ -11,7 +11,7 @@ from .config import BenchConfig, RunSpec, config_from_dict, load_config
 from .paper import PAPER_MAPS, PAPER_SEED, PAPER_SETS, paper_figure_number
 from .reporting import write_reports
 from .reproduce import reproduce, reproduce_config
-from .store import read_runs
+from .store import read_run_file, read_runs
 from .sweep import SweepSummary, run_bench
 
 __all__ = [
@@ -24,6 +24,7 @@ __all__ = [
     "config_from_dict",
     "load_config",
     "paper_figure_number",
+    "read_run_file",
     "read_runs",
     "reproduce",
     "reproduce_config",

@@ -616,7 +616,7 @@ _READING = (
 
 
 def _header(records: Sequence[Mapping[str, Any]], exps: Sequence[ExperimentSummary], note: str,
-            times: Sequence[float]) -> list[str]:  # fmt: skip
+            times: Sequence[float], malformed: int = 0) -> list[str]:  # fmt: skip
     from .. import __version__
 
     planners = {_planner(r) for r in records}
@@ -645,6 +645,13 @@ def _header(records: Sequence[Mapping[str, Any]], exps: Sequence[ExperimentSumma
         lines.append(f"Costs are given at t = {', '.join(_seconds(t) for t in times)} s ({note}).")
     else:
         lines.append(f"Costs are given at no time ({note or 'no run recorded one'}).")
+    if malformed:
+        lines += [
+            "",
+            f"> **⚠ {plural(malformed, 'line')} of `runs.jsonl` {'was' if malformed == 1 else 'were'} skipped:** "
+            f"{'it is' if malformed == 1 else 'they are'} not valid run records (the command's warnings name "
+            "the lines and what is wrong). They are left in the file, and counted in no table.",
+        ]
     invalid = sum(p.invalid for e in exps for p in e.planners)
     if invalid:
         lines += [
@@ -654,15 +661,24 @@ def _header(records: Sequence[Mapping[str, Any]], exps: Sequence[ExperimentSumma
         ]
     overran = [r for r in records if (r.get("timing") or {}).get("overran")]
     if overran:
-        worst = max(overran, key=lambda r: r["timing"]["time_s"] / r["spec"]["budget"]["time_limit"])
+        worst = max(overran, key=_overrun)
+        took, limit = _finite(_timing(worst).get("time_s")), _finite(_budget(worst).get("time_limit"))
+        which = f"run {_code(worst.get('key'))}"
+        if took is not None and limit is not None:
+            which += f", took {took:.3g} s of {limit:g}"
         lines += [
             "",
             f"> **⚠ {plural(len(overran), 'run')} planned far past the time limit** (more than 1.5 times it "
-            f"plus 1 s; the worst, run `{worst['key']}`, took {worst['timing']['time_s']:.3g} s of "
-            f"{worst['spec']['budget']['time_limit']:g}): their times say more about the machine than the planner.",
+            f"plus 1 s; the worst, {which}): their times say more about the machine than the planner.",
         ]
     lines += ["", _READING, ""]
     return lines
+
+
+def _overrun(record: Mapping[str, Any]) -> float:
+    """How many times its time limit a run planned (0 if it does not say both)."""
+    took, limit = _finite(_timing(record).get("time_s")), _finite(_budget(record).get("time_limit"))
+    return took / limit if took is not None and limit is not None and limit > 0 else 0.0
 
 
 def _planners_table(records: Sequence[Mapping[str, Any]]) -> list[str]:
@@ -683,8 +699,10 @@ def _planners_table(records: Sequence[Mapping[str, Any]]) -> list[str]:
     return [*lines, ""]
 
 
-def _markdown(records, exps, figures: Mapping[str, dict[str, str]], note: str, times) -> str:
-    lines = _header(records, exps, note, times)
+def _markdown(
+    records, exps, figures: Mapping[str, dict[str, str]], note: str, times, malformed: int = 0
+) -> str:
+    lines = _header(records, exps, note, times, malformed)
     if not records:
         lines.append("No run is recorded yet.")
         return "\n".join(lines) + "\n"
@@ -909,7 +927,11 @@ def _plot_cost(exp: ExperimentSummary, runs: Sequence[Mapping[str, Any]], out: F
 
 
 def write_report(
-    out_dir: str | os.PathLike, records: Iterable[Mapping[str, Any]], *, times: Sequence[float] | None = None
+    out_dir: str | os.PathLike,
+    records: Iterable[Mapping[str, Any]],
+    *,
+    times: Sequence[float] | None = None,
+    malformed: int = 0,
 ) -> list[str]:
     """Write ``out_dir/REPORT.md`` and its figures in ``out_dir/figures/``, each atomically.
 
@@ -926,6 +948,8 @@ def write_report(
         Its run records, in any order.
     times : sequence of float, optional
         Seconds at which to give costs; default :func:`default_times`.
+    malformed : int
+        Lines of ``runs.jsonl`` skipped as no valid run record: the report says how many.
 
     Returns
     -------
@@ -960,5 +984,5 @@ def write_report(
         figures[exp.experiment] = {kind: f"{FIGURES_DIR}/{path.name}" for kind, path in files.items()}
         written += [str(path) for path in files.values()]
     report = out / REPORT_FILE
-    atomic_write_text(report, _markdown(records, exps, figures, note, chosen))
+    atomic_write_text(report, _markdown(records, exps, figures, note, chosen, malformed))
     return [str(report), *written]

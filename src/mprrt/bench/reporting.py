@@ -7,13 +7,17 @@ import os
 from collections.abc import Iterable, Sequence
 from pathlib import Path as FilePath
 
-from .store import RUNS_FILE, read_runs
+from .store import RUNS_FILE, read_run_file
 
 __all__ = ["write_reports"]
 
 
 def write_reports(
-    out: str | os.PathLike, *, records: Iterable[dict] | None = None, times: Sequence[float] | None = None
+    out: str | os.PathLike,
+    *,
+    records: Iterable[dict] | None = None,
+    times: Sequence[float] | None = None,
+    malformed: int | None = None,
 ) -> list[str]:
     """Write ``REPORT.md``, ``figures/*.png`` and ``ompl/*.log`` into ``out``.
 
@@ -22,9 +26,12 @@ def write_reports(
     out : path-like
         A sweep's folder.
     records : iterable of dict, optional
-        The run records; default every record of ``out/runs.jsonl``.
+        The run records; default every valid record of ``out/runs.jsonl``.
     times : sequence of float, optional
         Seconds at which the report gives cost quantiles; default fractions of the budgets.
+    malformed : int, optional
+        Lines of the runs file skipped as no valid run record, which ``REPORT.md`` counts;
+        default those of ``out/runs.jsonl`` when it is read here, else 0.
 
     Returns
     -------
@@ -36,9 +43,12 @@ def write_reports(
 
     out_dir = FilePath(out)
     if records is None:
-        records = read_runs(out_dir / RUNS_FILE).values()
+        found = read_run_file(out_dir / RUNS_FILE)
+        records = found.records.values()
+        if malformed is None:
+            malformed = len(found.malformed)
     records = sorted(records, key=lambda r: r["key"])
-    written = write_report(out_dir, records, times=times)
+    written = write_report(out_dir, records, times=times, malformed=malformed or 0)
     written += write_ompl_logs(records, out_dir / "ompl")
     root = out_dir.resolve()
 

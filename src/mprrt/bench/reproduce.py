@@ -171,7 +171,10 @@ def _summary(records: list[dict]) -> dict:
         "median_cost": _median(r["cost"] for r in found),
         "median_nodes": _median(r.get("nodes") for r in records),
         "median_time_s": _median(r.get("time_s") for r in records),
-        "min_clearance": min((r["min_clearance"] for r in valid), default=None),
+        # (a valid path's clearance is null when it was not finite: a map without obstacles)
+        "min_clearance": min(
+            (r["min_clearance"] for r in valid if r["min_clearance"] is not None), default=None
+        ),
         "errors": [r["error"] for r in records if r.get("error")],
     }
 

@@ -6,6 +6,13 @@ inside one. A line cut short by something harder (a killed machine, a full disk)
 the file is next read, and cut off before the next record is appended. A key recorded twice
 (a run retried) counts its last record.
 
+A line that is JSON but not a valid run record (:func:`mprrt.bench.records.record_problem`: a
+record without a ``spec``, a field of the wrong type, a line longer than
+:data:`MAX_RECORD_BYTES`) is skipped, with a :class:`MalformedRecordWarning` naming the file,
+its line and what is wrong (the first ten such lines each get one, then one for the rest), and
+is left in the file as it is; a sweep runs its run again, and the report counts such lines. A
+line that is not JSON at all means the file is not one mprrt wrote: that is an error.
+
 The file must be a regular file, for reading and for appending: a FIFO, a device or a folder
 named ``runs.jsonl`` is refused, saying which, and never opened in a way that could block. A
 sweep appends only to a file the command may write (:func:`mprrt._guard.check_output`): not one
@@ -18,36 +25,132 @@ import json
 import math
 import os
 import stat
-from collections.abc import Iterable, Iterator
+import warnings
+from collections.abc import Iterator
+from dataclasses import dataclass, field
 from pathlib import Path as FilePath
+from typing import BinaryIO
 
 from .. import _guard
 from .._inputs import file_kind, open_input
+from .._jsonfile import parse_json
 from ..errors import InvalidInputError
+from .records import record_problem
 
-__all__ = ["RUNS_FILE", "RunStore", "read_runs"]
+__all__ = [
+    "MAX_RECORD_BYTES",
+    "RUNS_FILE",
+    "MalformedRecord",
+    "MalformedRecordWarning",
+    "RunFile",
+    "RunStore",
+    "read_run_file",
+    "read_runs",
+]
 
 RUNS_FILE = "runs.jsonl"
+#: Longest line read as a record, in bytes; a longer one is skipped without being held in
+#: memory. A record's size is mostly its trace: this is some 300,000 improvements.
+MAX_RECORD_BYTES = 16 * 2**20
+#: Malformed lines of one file that get a warning each; the rest share one.
+_MAX_WARNINGS = 10
 
 
-def _parse(lines: Iterable[bytes], source: str) -> Iterator[tuple[int, dict | None]]:
-    """``(end offset, record or None)`` for each line; None for a line that is not a record."""
+class MalformedRecordWarning(UserWarning):
+    """A line of ``runs.jsonl`` that is not a valid run record, skipped (and left in the file)."""
+
+
+@dataclass(frozen=True)
+class MalformedRecord:
+    """A line of ``runs.jsonl`` skipped as no valid run record: its number, and what is wrong."""
+
+    line: int
+    problem: str
+
+
+@dataclass
+class RunFile:
+    """What :func:`read_run_file` found in a runs file.
+
+    Attributes
+    ----------
+    path : Path
+    records : dict
+        The valid records by key (the last of each key), in first-recorded order.
+    malformed : list of MalformedRecord
+        The lines skipped, in file order.
+    """
+
+    path: FilePath
+    records: dict[str, dict] = field(default_factory=dict)
+    malformed: list[MalformedRecord] = field(default_factory=list)
+
+
+def _lines(stream: BinaryIO) -> Iterator[tuple[bytes | None, int, bool]]:
+    """``(line, bytes, whole)`` per line: ``line`` None for one longer than MAX_RECORD_BYTES (read
+    through in pieces, never held whole), ``whole`` False for a last line without its newline."""
+    while line := stream.readline(MAX_RECORD_BYTES + 1):
+        if line.endswith(b"\n"):
+            yield line, len(line), True
+        elif len(line) <= MAX_RECORD_BYTES:  # the end of the file: a line cut short
+            yield line, len(line), False
+        else:
+            size = len(line)
+            whole = False
+            while piece := stream.readline(1 << 20):
+                size += len(piece)
+                if piece.endswith(b"\n"):
+                    whole = True
+                    break
+            yield None, size, whole
+
+
+class _NotJson(Exception):
+    pass
+
+
+def _parse(
+    stream: BinaryIO, source: str, malformed: list[MalformedRecord]
+) -> Iterator[tuple[int, dict | None]]:
+    """``(end offset, record)`` for each whole line, the record None for a malformed one (added
+    to ``malformed``, with a warning); a last line cut short is not a line (yet)."""
     offset = 0
-    for number, line in enumerate(lines, 1):
-        offset += len(line)
-        if not line.endswith(b"\n"):  # cut short: not a record (yet)
-            yield offset - len(line), None
+    for number, (line, size, whole) in enumerate(_lines(stream), 1):
+        if not whole:
             return
-        try:
-            record = json.loads(line)
-        except (UnicodeDecodeError, ValueError):
-            raise InvalidInputError(
-                f"{source}: line {number} is not a JSON record; this is not a runs file mprrt wrote, "
-                "or it was edited"
-            ) from None
-        if not isinstance(record, dict) or not isinstance(record.get("key"), str):
-            raise InvalidInputError(f"{source}: line {number} is not a run record (it has no 'key')")
-        yield offset, record
+        offset += size
+        if line is None:
+            problem = f"longer than {MAX_RECORD_BYTES} bytes (MAX_RECORD_BYTES): not a record mprrt wrote"
+        else:
+            try:
+                text = line.decode("utf-8")
+                record = parse_json(text, "", _NotJson)  # (strict: no NaN, no key twice, 100 levels)
+            except (UnicodeDecodeError, _NotJson):
+                raise InvalidInputError(
+                    f"{source}: line {number} is not a JSON record; this is not a runs file mprrt wrote, "
+                    "or it was edited"
+                ) from None
+            problem = record_problem(record)
+        if problem is None:
+            yield offset, record
+            continue
+        malformed.append(MalformedRecord(number, problem))
+        _warn(source, malformed)
+        yield offset, None
+
+
+def _warn(source: str, malformed: list[MalformedRecord]) -> None:
+    last = malformed[-1]
+    if len(malformed) <= _MAX_WARNINGS:
+        message = f"{source}: line {last.line} is not a valid run record ({last.problem}); skipped, and left in the file"
+    elif len(malformed) == _MAX_WARNINGS + 1:
+        message = (
+            f"{source}: more lines that are not valid run records, from line {last.line} on, are skipped "
+            "without a warning each (the report counts them)"
+        )
+    else:
+        return
+    warnings.warn(message, MalformedRecordWarning, stacklevel=2)
 
 
 def _finite(value):
@@ -61,23 +164,50 @@ def _finite(value):
     return value
 
 
-def read_runs(path: str | os.PathLike) -> dict[str, dict]:
-    """The records of a runs file by key (the last of each key), in first-recorded order.
+def read_run_file(path: str | os.PathLike) -> RunFile:
+    """The valid records of a runs file, and the lines skipped as malformed.
+
+    Parameters
+    ----------
+    path : path-like
+        A ``runs.jsonl``: a regular file.
+
+    Returns
+    -------
+    RunFile
+        Its records by key (the last of each key), in first-recorded order, and the lines that
+        are not valid run records (each with a :class:`MalformedRecordWarning`).
 
     Raises
     ------
     mprrt.errors.InvalidInputError
-        For a missing file, or a line other than the last that is not a run record.
+        For a missing file, one that is not a regular file (a FIFO, a device, a folder: the
+        message says which), or a line other than the last that is not JSON.
     """
     p = FilePath(path)
     if not os.path.lexists(p):
         raise InvalidInputError(f"{p}: no such runs file (a sweep writes DIR/{RUNS_FILE})")
-    records: dict[str, dict] = {}
+    found = RunFile(p)
     with open_input(p, "runs file", InvalidInputError) as f:  # a FIFO or a device is refused, unopened
-        for _, record in _parse(f, str(p)):
+        for _, record in _parse(f, str(p), found.malformed):
             if record is not None:
-                records[record["key"]] = record
-    return records
+                found.records[record["key"]] = record
+    return found
+
+
+def read_runs(path: str | os.PathLike) -> dict[str, dict]:
+    """The records of a runs file by key (the last of each key), in first-recorded order.
+
+    Lines that are not valid run records are skipped, each with a :class:`MalformedRecordWarning`
+    (:func:`read_run_file` lists them too).
+
+    Raises
+    ------
+    mprrt.errors.InvalidInputError
+        For a missing file, one that is not a regular file, or a line other than the last that
+        is not JSON.
+    """
+    return read_run_file(path).records
 
 
 def _open_for_append(path: FilePath) -> int:
@@ -128,16 +258,17 @@ class RunStore:
         self.folder = FilePath(folder)
         self.path = self.folder / RUNS_FILE
         self.records: dict[str, dict] = {}
+        #: The lines skipped as no valid run record (they stay in the file).
+        self.malformed: list[MalformedRecord] = []
         self._fd: int | None = None
         if os.path.lexists(self.path):  # (a dangling symlink too: reading it says so)
             # The sweep's own output, read before appending to it: not one of the command's inputs.
             with _guard.not_inputs(), open_input(self.path, "runs file", InvalidInputError) as f:
                 good_end = 0
-                for end, record in _parse(f, str(self.path)):
-                    if record is None:
-                        break
+                for end, record in _parse(f, str(self.path), self.malformed):
                     good_end = end
-                    self.records[record["key"]] = record
+                    if record is not None:
+                        self.records[record["key"]] = record
                 size = os.fstat(f.fileno()).st_size
             if good_end != size:
                 self._open()

@@ -42,6 +42,7 @@ class SweepSummary:
     wall_s: float
     out: FilePath
     reports: list[str]
+    malformed: int = 0  #: lines of runs.jsonl skipped as no valid run record (left in the file)
 
 
 def _crash_record(spec: RunSpec, error: BaseException) -> dict:
@@ -241,6 +242,7 @@ def run_bench(
                     if bar is not None:
                         bar.close()
             records = list(store.records.values())
+            malformed = len(store.malformed)
     finally:
         if executor is not None:
             executor.close()
@@ -248,6 +250,8 @@ def run_bench(
     if report:
         from .reporting import write_reports
 
-        reports = write_reports(out_dir, records=records, times=config.report_times)
+        reports = write_reports(out_dir, records=records, times=config.report_times, malformed=malformed)
     total = len(config.runs)
-    return SweepSummary(total, todo.skipped, ran, failed, time.perf_counter() - t0, out_dir, reports)
+    return SweepSummary(
+        total, todo.skipped, ran, failed, time.perf_counter() - t0, out_dir, reports, malformed
+    )
