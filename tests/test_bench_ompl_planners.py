@@ -111,9 +111,9 @@ def test_check_ompl_planner_names_unknown_planners_and_parameters():
         check_planner("og.RRT", {"goal_bias": 1.5})
     with pytest.raises(InvalidInputError, match=r"'intermediate_states' must be true or false"):
         check_planner("og.RRTConnect", {"intermediate_states": 3})
-    # In a config the message names the file and the entry.
+    # In a config the message names the file, the entry and the option.
     with pytest.raises(
-        InvalidInputError, match=r"test\.yaml: planners\[1\]: og\.RRTstar has no parameter 'x'"
+        InvalidInputError, match=r"test\.yaml: planners\[1\]\.options\.x: og\.RRTstar has no parameter 'x'"
     ):
         config(["rrt", {"planner": "og.RRTstar", "options": {"x": 1}}])
 

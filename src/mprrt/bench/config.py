@@ -594,7 +594,7 @@ def _primitive_set(entry: Any, i: int, base: FilePath, w: _Where):
 
 
 def _planners(value: Any, seeds: Sequence[int], budget: dict, timeout: float | None, w: _Where) -> list[dict]:
-    from .planners import check_planner
+    from .planners import OptionError, check_planner
 
     out = []
     for i, entry in enumerate(w.items(value, "planners")):
@@ -615,6 +615,8 @@ def _planners(value: Any, seeds: Sequence[int], budget: dict, timeout: float | N
                           f"the budget of planner {name!r} is empty: give time_limit and/or max_iterations")  # fmt: skip
         try:
             options = check_planner(name, dict(options), keep_going=keep_going)
+        except OptionError as exc:
+            raise w.error(f"{where}.options.{exc.option}", str(exc)) from None
         except InvalidInputError as exc:
             raise w.error(where, str(exc)) from None
         label = w.text(e["label"], f"{where}.label") if "label" in e else name

@@ -297,19 +297,26 @@ def _converted(name: str, param: str, value: Any, setter) -> Any:
 
 
 def _apply_options(planner, name: str, options: dict) -> None:
+    from .planners import OptionError  # (each error names its parameter, for a config to say where)
+
     declared = _declared(planner)
     for param, value in options.items():
         if param not in declared:
             listed = ", ".join(sorted(declared)) or "none"
-            raise InvalidInputError(f"{name} has no parameter {param!r}: its parameters are {listed}")
+            raise OptionError(param, f"{name} has no parameter {param!r}: its parameters are {listed}")
         setter = _setter(planner, param)
         if setter is None:
             settable = ", ".join(_settable(planner)) or "none"
-            raise InvalidInputError(
+            raise OptionError(
+                param,
                 f"{name} parameter {param!r} cannot be set: OMPL's Python bindings do not expose its "
-                f"setter (those that can be set: {settable})"
+                f"setter (those that can be set: {settable})",
             )
-        setter(_converted(name, param, value, setter))
+        try:
+            converted = _converted(name, param, value, setter)
+        except InvalidInputError as exc:
+            raise OptionError(param, str(exc)) from None
+        setter(converted)
 
 
 def check_ompl_planner(name: str, options: dict) -> dict:
