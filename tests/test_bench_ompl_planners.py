@@ -202,11 +202,13 @@ def test_heading_bins_goal_headings_and_bad_starts():
 
     world = mprrt.load_map("maze_small")
     lattice = generate_lattice("ackermann", 1.0, 0.25, 16)
-    data = {"planner": {"name": "oc.RRT", "options": {}}, "budget": {"time_limit": 1.0, "max_iterations": None},
-            "seed": 0}  # fmt: skip
+    # Propagations, not seconds (seed 0 finds the goal after 32,678): the same on any machine. The
+    # run's timeout, its clock, is a hang guard.
+    data = {"planner": {"name": "oc.RRT", "options": {}},
+            "budget": {"time_limit": None, "max_iterations": 100_000}, "seed": 0}  # fmt: skip
     # A lattice's primitives apply at their own headings only: the validator checks the bins.
     problem = mprrt.Problem(world, lattice, [-8, -8, 0], mprrt.Goal([8, -8], 0.5, yaw=math.pi / 2))
-    out = ompl_planners.solve_ompl(problem, data, 10.0)
+    out = ompl_planners.solve_ompl(problem, data, 300.0)
     assert set(out) == {"result", "path", "status", "termination", "message", "iterations", "nodes", "anytime",
                         "time_s", "trace"}  # fmt: skip
     assert out["status"] == "found" and out["result"] is None
