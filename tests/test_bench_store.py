@@ -93,8 +93,8 @@ def test_a_last_line_cut_short_is_dropped_then_cut_off(tmp_path, tail):
 @pytest.mark.parametrize(
     "middle",
     [b"not json\n", b"\n", b"\xff\xfe\n", b'{"key":"b","cost":NaN,\n', b'{"key":"b","cost":NaN}\n',
-     b'{"key":"b","key":"b"}\n'],
-    ids=["text", "blank", "not-utf8", "cut", "nan", "key-twice"],
+     b'{"key":"b","key":"b"}\n', b'{"key":' + b"[" * 150 + b"]" * 150 + b"}\n"],
+    ids=["text", "blank", "not-utf8", "cut", "nan", "key-twice", "deep"],
 )  # fmt: skip
 def test_a_line_that_is_not_json_is_an_error_naming_it(tmp_path, middle):
     path = tmp_path / RUNS_FILE
@@ -121,6 +121,7 @@ def test_a_line_that_is_not_json_is_an_error_naming_it(tmp_path, middle):
         (line(rec("b", spec={**SPEC, "budget": {"time_limit": 0, "max_iterations": None}})), "spec.budget.time_limit"),
         (line(rec("b", timing=[])), "timing: expected a mapping, got []"),
         (line(rec("b", cost="cheap")), "cost: expected a finite number or null, got 'cheap'"),
+        (line(rec("b", cost=12345.5)).replace(b"12345.5", b"1e400"), "cost: expected a finite number or null, got inf"),
         (line(rec("b", trace={"iteration": [1], "cost": ["x"]})), "trace.cost[0]"),
         (line(rec("b", format="mprrt-bench-run/2")), "format: expected 'mprrt-bench-run/1'"),
     ],

@@ -55,6 +55,14 @@ def _is_number(value: Any) -> bool:
         return False
 
 
+def _number_or_null(value: Any) -> bool:
+    return value is None or _is_number(value)
+
+
+def _count(value: Any) -> bool:
+    return not isinstance(value, bool) and isinstance(value, int) and value >= 0 and _is_number(value)
+
+
 def _field(doc: Mapping, name: str, where: str) -> Any:
     if name not in doc:
         raise _Bad(f"{where}{name}: missing")
@@ -93,19 +101,22 @@ def _number(value: Any, where: str, *, optional: bool = True, positive: bool = F
 def _integer(value: Any, where: str, *, optional: bool = True) -> None:
     if optional and value is None:
         return
-    if isinstance(value, bool) or not isinstance(value, int) or value < 0 or not _is_number(value):
+    if not _count(value):
         raise _Bad(
             f"{where}: expected an integer of at least 0{' or null' if optional else ''}, got {short_repr(value)}"
         )
 
 
-def _list(value: Any, where: str, check, *, optional: bool = False) -> None:
+def _list(value: Any, where: str, ok, expected: str, *, optional: bool = False) -> None:
+    """A list whose items all pass ``ok`` (a list of a trace's numbers is long: only a failure
+    builds a message)."""
     if optional and value is None:
         return
     if not isinstance(value, list):
         raise _Bad(f"{where}: expected a list{' or null' if optional else ''}, got {short_repr(value)}")
-    for i, item in enumerate(value):
-        check(item, f"{where}[{i}]")
+    if not all(map(ok, value)):
+        i = next(i for i, item in enumerate(value) if not ok(item))
+        raise _Bad(f"{where}[{i}]: expected {expected}, got {short_repr(value[i])}")
 
 
 def _labelled(spec: Mapping, name: str) -> None:
@@ -122,7 +133,7 @@ def _spec(value: Any) -> None:
     scenario = _field(spec, "scenario", "spec.")
     if scenario is not None:
         _mapping(scenario, "spec.scenario")
-    _list(_field(spec, "start", "spec."), "spec.start", lambda v, w: _number(v, w, optional=False))
+    _list(_field(spec, "start", "spec."), "spec.start", _is_number, "a finite number")
     for name in ("goal", "robot", "costs"):
         _mapping(_field(spec, name, "spec."), f"spec.{name}")
     planner = _mapping(_field(spec, "planner", "spec."), "spec.planner")
@@ -140,17 +151,16 @@ def _trace(value: Any) -> None:
     if value is None:
         return
     trace = _mapping(value, "trace")
-    _list(
-        _field(trace, "iteration", "trace."), "trace.iteration", lambda v, w: _integer(v, w, optional=False)
-    )
-    _list(_field(trace, "cost", "trace."), "trace.cost", _number)
+    _list(_field(trace, "iteration", "trace."), "trace.iteration", _count, "an integer of at least 0")
+    _list(_field(trace, "cost", "trace."), "trace.cost", _number_or_null, "a finite number or null")
 
 
 def _timing(value: Any) -> None:
     timing = _mapping(value, "timing")
     for name in ("time_s", "first_time_s", "prepare_s", "wall_s"):
         _number(_field(timing, name, "timing."), f"timing.{name}")
-    _list(_field(timing, "trace_time_s", "timing."), "timing.trace_time_s", _number, optional=True)
+    _list(_field(timing, "trace_time_s", "timing."), "timing.trace_time_s", _number_or_null,
+          "a finite number or null", optional=True)  # fmt: skip
     _boolean(_field(timing, "overran", "timing."), "timing.overran")
     for name in ("host", "finished"):
         _text(_field(timing, name, "timing."), f"timing.{name}", optional=True)
@@ -175,7 +185,7 @@ def _record(value: Any) -> None:
         _integer(_field(value, name, ""), name)
     for name in ("termination", "error", "message", "path_file", "figure"):
         _text(_field(value, name, ""), name, optional=True)
-    _list(_field(value, "problems", ""), "problems", _text)
+    _list(_field(value, "problems", ""), "problems", lambda v: isinstance(v, str), "a string")
     _trace(_field(value, "trace", ""))
     _timing(_field(value, "timing", ""))
 

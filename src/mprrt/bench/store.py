@@ -33,7 +33,8 @@ from typing import BinaryIO
 
 from .. import _guard
 from .._inputs import file_kind, open_input
-from .._jsonfile import parse_json
+from .._jsonfile import _refuse_constant, _unique_keys
+from .._yamlfile import MAX_DEPTH, check_depth
 from ..errors import InvalidInputError
 from .records import record_problem
 
@@ -109,6 +110,24 @@ class _NotJson(Exception):
     pass
 
 
+def _loads(line: bytes) -> object:
+    """A line's JSON, strictly: no NaN or Infinity, no key twice, at most MAX_DEPTH levels.
+
+    Lighter than :func:`mprrt._jsonfile.parse_json`, as a runs file may have a million lines: the
+    numbers are left to the schema (which wants its own finite), and only a line with enough
+    brackets to nest that deep is walked to measure its depth.
+    """
+    try:
+        doc = json.loads(
+            line.decode("utf-8"), parse_constant=_refuse_constant, object_pairs_hook=_unique_keys
+        )
+    except (UnicodeDecodeError, ValueError, RecursionError):  # (JSONDecodeError is a ValueError)
+        raise _NotJson from None
+    if line.count(b"[") + line.count(b"{") > MAX_DEPTH:
+        check_depth(doc, "", _NotJson)
+    return doc
+
+
 def _parse(
     stream: BinaryIO, source: str, malformed: list[MalformedRecord]
 ) -> Iterator[tuple[int, dict | None]]:
@@ -123,9 +142,8 @@ def _parse(
             problem = f"longer than {MAX_RECORD_BYTES} bytes (MAX_RECORD_BYTES): not a record mprrt wrote"
         else:
             try:
-                text = line.decode("utf-8")
-                record = parse_json(text, "", _NotJson)  # (strict: no NaN, no key twice, 100 levels)
-            except (UnicodeDecodeError, _NotJson):
+                record = _loads(line)
+            except _NotJson:
                 raise InvalidInputError(
                     f"{source}: line {number} is not a JSON record; this is not a runs file mprrt wrote, "
                     "or it was edited"
