@@ -49,7 +49,7 @@ def by_planner(records):
 
 def test_without_ompl_a_config_naming_an_ompl_planner_asks_for_the_extra(monkeypatch):
     monkeypatch.setattr(ompl_planners, "OMPL_AVAILABLE", False)
-    with pytest.raises(InvalidInputError, match=r"\[ompl\]"):
+    with pytest.raises(InvalidInputError, match=r"^oc\.RRT: OMPL planners need the \[ompl\]"):
         check_planner("oc.RRT", {})
     with pytest.raises(InvalidInputError, match=r"pip install 'mprrt\[ompl\]'"):
         ompl_planners.solve_ompl(None, {"planner": {"name": "og.RRT"}}, 1.0)
