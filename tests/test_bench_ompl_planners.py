@@ -49,7 +49,7 @@ def by_planner(records):
 
 def test_without_ompl_a_config_naming_an_ompl_planner_asks_for_the_extra(monkeypatch):
     monkeypatch.setattr(ompl_planners, "OMPL_AVAILABLE", False)
-    with pytest.raises(InvalidInputError, match=r"\[ompl\]"):
+    with pytest.raises(InvalidInputError, match=r"^oc\.RRT: OMPL planners need the \[ompl\]"):
         check_planner("oc.RRT", {})
     with pytest.raises(InvalidInputError, match=r"pip install 'mprrt\[ompl\]'"):
         ompl_planners.solve_ompl(None, {"planner": {"name": "og.RRT"}}, 1.0)
@@ -111,9 +111,9 @@ def test_check_ompl_planner_names_unknown_planners_and_parameters():
         check_planner("og.RRT", {"goal_bias": 1.5})
     with pytest.raises(InvalidInputError, match=r"'intermediate_states' must be true or false"):
         check_planner("og.RRTConnect", {"intermediate_states": 3})
-    # In a config the message names the file and the entry.
+    # In a config the message names the file, the entry and the option.
     with pytest.raises(
-        InvalidInputError, match=r"test\.yaml: planners\[1\]: og\.RRTstar has no parameter 'x'"
+        InvalidInputError, match=r"test\.yaml: planners\[1\]\.options\.x: og\.RRTstar has no parameter 'x'"
     ):
         config(["rrt", {"planner": "og.RRTstar", "options": {"x": 1}}])
 
@@ -202,11 +202,13 @@ def test_heading_bins_goal_headings_and_bad_starts():
 
     world = mprrt.load_map("maze_small")
     lattice = generate_lattice("ackermann", 1.0, 0.25, 16)
-    data = {"planner": {"name": "oc.RRT", "options": {}}, "budget": {"time_limit": 1.0, "max_iterations": None},
-            "seed": 0}  # fmt: skip
+    # Propagations, not seconds (seed 0 finds the goal after 32,678): the same on any machine. The
+    # run's timeout, its clock, is a hang guard.
+    data = {"planner": {"name": "oc.RRT", "options": {}},
+            "budget": {"time_limit": None, "max_iterations": 100_000}, "seed": 0}  # fmt: skip
     # A lattice's primitives apply at their own headings only: the validator checks the bins.
     problem = mprrt.Problem(world, lattice, [-8, -8, 0], mprrt.Goal([8, -8], 0.5, yaw=math.pi / 2))
-    out = ompl_planners.solve_ompl(problem, data, 10.0)
+    out = ompl_planners.solve_ompl(problem, data, 300.0)
     assert set(out) == {"result", "path", "status", "termination", "message", "iterations", "nodes", "anytime",
                         "time_s", "trace"}  # fmt: skip
     assert out["status"] == "found" and out["result"] is None

@@ -206,10 +206,12 @@ _DUBINS_TOL = 1e-6
 _TWO_PI = 2.0 * math.pi
 
 
-def _require() -> None:
+def _require(name: str) -> None:
     if not OMPL_AVAILABLE:
         why = _MISSING or "ompl not importable"
-        raise InvalidInputError(f"OMPL planners need the [ompl] extra: pip install 'mprrt[ompl]' ({why})")
+        raise InvalidInputError(
+            f"{name}: OMPL planners need the [ompl] extra: pip install 'mprrt[ompl]' ({why})"
+        )
 
 
 def _info(name: str) -> OMPLPlanner:
@@ -297,19 +299,26 @@ def _converted(name: str, param: str, value: Any, setter) -> Any:
 
 
 def _apply_options(planner, name: str, options: dict) -> None:
+    from .planners import OptionError  # (each error names its parameter, for a config to say where)
+
     declared = _declared(planner)
     for param, value in options.items():
         if param not in declared:
             listed = ", ".join(sorted(declared)) or "none"
-            raise InvalidInputError(f"{name} has no parameter {param!r}: its parameters are {listed}")
+            raise OptionError(param, f"{name} has no parameter {param!r}: its parameters are {listed}")
         setter = _setter(planner, param)
         if setter is None:
             settable = ", ".join(_settable(planner)) or "none"
-            raise InvalidInputError(
+            raise OptionError(
+                param,
                 f"{name} parameter {param!r} cannot be set: OMPL's Python bindings do not expose its "
-                f"setter (those that can be set: {settable})"
+                f"setter (those that can be set: {settable})",
             )
-        setter(_converted(name, param, value, setter))
+        try:
+            converted = _converted(name, param, value, setter)
+        except InvalidInputError as exc:
+            raise OptionError(param, str(exc)) from None
+        setter(converted)
 
 
 def check_ompl_planner(name: str, options: dict) -> dict:
@@ -330,7 +339,7 @@ def check_ompl_planner(name: str, options: dict) -> dict:
         value of the wrong type or range.
     """
     info = _info(name)
-    _require()
+    _require(name)
     with _quiet():
         planner = _new_planner(info, _probe_space_information(info.kind))
         _apply_options(planner, name, options)
@@ -1106,7 +1115,7 @@ def solve_ompl(problem, data: dict, timeout: float) -> dict:
         Dubins car does not drive.
     """
     info = _info(data["planner"]["name"])
-    _require()
+    _require(data["planner"]["name"])
     if info.kind == "geometric":
         dubins_radius(problem.primitives)  # refuse the set before anything runs
     status, message = problem.check()

@@ -27,7 +27,7 @@ from .._atomic import atomic_write_text
 from ..errors import InvalidInputError
 from ..planning.registry import DEFAULT_TIME_LIMIT
 from .config import BenchConfig, config_from_dict
-from .executors import LocalPool, Serial
+from .executors import LocalPool, Serial, check_jobs
 from .paper import PAPER_ITERATIONS, PAPER_MAPS, PAPER_SEED, PAPER_SETS, paper_figure_number
 from .store import RUNS_FILE, read_runs
 from .sweep import run_bench
@@ -171,7 +171,10 @@ def _summary(records: list[dict]) -> dict:
         "median_cost": _median(r["cost"] for r in found),
         "median_nodes": _median(r.get("nodes") for r in records),
         "median_time_s": _median(r.get("time_s") for r in records),
-        "min_clearance": min((r["min_clearance"] for r in valid), default=None),
+        # (a valid path's clearance is null when it was not finite: a map without obstacles)
+        "min_clearance": min(
+            (r["min_clearance"] for r in valid if r["min_clearance"] is not None), default=None
+        ),
         "errors": [r["error"] for r in records if r.get("error")],
     }
 
@@ -256,7 +259,8 @@ def reproduce(
     seeds : int
         Default-planner runs per configuration (seeds 0 to ``seeds - 1``).
     jobs : int, optional
-        Worker processes; defaults to every core. Results do not depend on it.
+        Worker processes; defaults to every core, at most
+        :func:`~mprrt.bench.executors.max_jobs`. Results do not depend on it.
     maps, sets : sequence of str
         A subset of the grid.
     animations, figures : bool
@@ -275,8 +279,7 @@ def reproduce(
         raise InvalidInputError(f"seeds must be a positive integer, got {seeds!r}")
     if jobs is None:
         jobs = os.cpu_count() or 1
-    if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
-        raise InvalidInputError(f"jobs must be a positive integer, got {jobs!r}")
+    check_jobs(jobs)  # at most max_jobs(); the pools start no more workers than they have runs
     if isinstance(maps, str) or isinstance(sets, str):
         raise InvalidInputError("maps and sets must be sequences of names, not one string")
     if not maps or not sets:
