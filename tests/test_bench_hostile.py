@@ -210,14 +210,14 @@ ROWS = {
     "runs.jsonl a folder, bench report": Row(lambda t: _report(t, Path.mkdir), ("runs.jsonl", "is a directory")),
     # 4. Resource caps: a job count past the maximum is one line, before any worker starts.
     "--jobs 1000000000": Row(_jobs("bench", "{cfg}", "--out", "{out}", "--jobs", "1000000000"),
-                             ("jobs 1000000000", f"maximum of {MAX_JOBS}", "per core")),
+                             ("jobs (--jobs) 1000000000", f"maximum of {MAX_JOBS}", "per core")),
     "--jobs -3": Row(_jobs("bench", "{cfg}", "--out", "{out}", "--jobs", "-3"), ("jobs", "positive", "-3")),
     "reproduce --jobs 1000000000": Row(_jobs("reproduce", "--out", "{out}", "--jobs", "1000000000"),
-                                       ("jobs 1000000000", f"maximum of {MAX_JOBS}")),
+                                       ("jobs (--jobs) 1000000000", f"maximum of {MAX_JOBS}")),
     "bench reproduce --jobs 1000000000": Row(_jobs("bench", "reproduce", "--out", "{out}", "--jobs", "1000000000"),
-                                             ("jobs 1000000000", f"maximum of {MAX_JOBS}")),
+                                             ("jobs (--jobs) 1000000000", f"maximum of {MAX_JOBS}")),
     "--dask-local 1000000000": Row(_jobs("bench", "{cfg}", "--out", "{out}", "--dask-local", "1000000000"),
-                                   ("local Dask workers 1000000000", f"maximum of {MAX_JOBS}")),
+                                   ("local Dask workers (--dask-local) 1000000000", f"maximum of {MAX_JOBS}")),
     # 5. A record of runs.jsonl that fails its schema: skipped, named by its line, left, counted.
     "record without spec, bench report": Row(_malformed_report(a_record(spec=None)), ("line 2", "spec: missing"), 1),
     "record with spec of the wrong type, bench report": Row(

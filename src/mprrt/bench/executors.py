@@ -56,7 +56,7 @@ def max_jobs() -> int:
     return MAX_JOBS_PER_CORE * (os.cpu_count() or 1)
 
 
-def check_jobs(jobs: Any, what: str = "jobs") -> int:
+def check_jobs(jobs: Any, what: str = "jobs (--jobs)") -> int:
     """``jobs`` if it is a number of worker processes a sweep may start here.
 
     Parameters
@@ -64,7 +64,7 @@ def check_jobs(jobs: Any, what: str = "jobs") -> int:
     jobs : int
         From 1 to :func:`max_jobs`.
     what : str
-        What the number is, for the message (``"jobs"``, ``"local Dask workers"``).
+        What the number is, for the message (``"jobs (--jobs)"``, ``"local Dask workers (--dask-local)"``).
 
     Returns
     -------

@@ -131,7 +131,7 @@ def _executor_options(executor, jobs, dask, dask_local) -> None:
     if jobs is not None:
         check_jobs(jobs)
     if dask_local is not None:
-        check_jobs(dask_local, "local Dask workers")
+        check_jobs(dask_local, "local Dask workers (--dask-local)")
 
 
 def run_bench(
