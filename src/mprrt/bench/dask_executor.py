@@ -246,7 +246,9 @@ class DaskExecutor(SweepExecutor):
 
     def _start(self, distributed, address, local_workers, connect_timeout) -> None:
         if local_workers is not None:
-            check_jobs(local_workers, "local Dask workers (--dask-local)")  # local processes: as many as a pool may have
+            check_jobs(
+                local_workers, "local Dask workers (--dask-local)"
+            )  # local processes: as many as a pool may have
             self.address = "local"
             self._cluster = distributed.LocalCluster(
                 n_workers=local_workers, threads_per_worker=1, processes=True,
