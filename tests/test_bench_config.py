@@ -289,8 +289,13 @@ def test_files_are_read_from_the_config_folder(folder, tmp_path, monkeypatch):
     d = cfg.runs[-1].data
     assert d["map"]["source"] == "maps/depot.yaml" and d["map"]["label"] == "depot"
     assert d["map"]["path"] == str((folder / "maps" / "depot.yaml").resolve())
-    assert d["map"]["image"] == {"source": "depot.pgm", "sha256": config_module._sha256(MAPS / "depot.pgm")}
-    assert d["primitives"]["sha256"] == config_module._sha256(PRIMS / "ackermann_0.5m_5cm.json")
+    assert d["map"]["image"] == {
+        "source": "depot.pgm",
+        "sha256": config_module._sha256(MAPS / "depot.pgm", "map image"),
+    }
+    assert d["primitives"]["sha256"] == config_module._sha256(
+        PRIMS / "ackermann_0.5m_5cm.json", "primitive set"
+    )
     assert d["robot"]["vertices"][1] == [0.3, -0.15]
     # Without a folder, config_from_dict reads names from the working folder.
     refused(
@@ -574,7 +579,7 @@ def test_unreadable_and_hostile_map_files(tmp_path):
     refused(lambda: load_config(path), f"{path}: primitives[0]", "noise.json")
     (tmp_path / "folder.map").mkdir()
     path = write(tmp_path / "bad.yaml", doc(maps=["folder.map"]))
-    refused(lambda: load_config(path), "maps[0].map", "not found")
+    refused(lambda: load_config(path), "maps[0].map", "is a directory, not a regular file")
     refused(lambda: config_from_dict(doc(maps=["a\x00.map"]), "c.yaml"), "c.yaml: maps[0].map", "NUL")
     refused(
         lambda: config_from_dict(doc(primitives=["a\x00.json"]), "c.yaml"), "c.yaml: primitives[0]", "NUL"
