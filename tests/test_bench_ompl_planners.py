@@ -49,9 +49,10 @@ def by_planner(records):
 
 def test_without_ompl_a_config_naming_an_ompl_planner_asks_for_the_extra(monkeypatch):
     monkeypatch.setattr(ompl_planners, "OMPL_AVAILABLE", False)
-    with pytest.raises(InvalidInputError, match=r"\[ompl\]"):
-        check_planner("oc.RRT", {})
-    with pytest.raises(InvalidInputError, match=r"pip install 'mprrt\[ompl\]'"):
+    # The message names the planner asked for: a config's error says which row needs OMPL.
+    with pytest.raises(InvalidInputError, match=r"OMPL planner oc\.KPIECE1 needs the \[ompl\] extra"):
+        check_planner("oc.KPIECE1", {})
+    with pytest.raises(InvalidInputError, match=r"og\.RRT needs .*pip install 'mprrt\[ompl\]'"):
         ompl_planners.solve_ompl(None, {"planner": {"name": "og.RRT"}}, 1.0)
     # A typo is a typo, installed or not: the supported names are listed.
     with pytest.raises(InvalidInputError, match=r"oc\.RRTT.*oc\.RRT, oc\.KPIECE1"):

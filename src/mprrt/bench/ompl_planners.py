@@ -206,10 +206,12 @@ _DUBINS_TOL = 1e-6
 _TWO_PI = 2.0 * math.pi
 
 
-def _require() -> None:
+def _require(name: str) -> None:
     if not OMPL_AVAILABLE:
         why = _MISSING or "ompl not importable"
-        raise InvalidInputError(f"OMPL planners need the [ompl] extra: pip install 'mprrt[ompl]' ({why})")
+        raise InvalidInputError(
+            f"OMPL planner {name} needs the [ompl] extra: pip install 'mprrt[ompl]' ({why})"
+        )
 
 
 def _info(name: str) -> OMPLPlanner:
@@ -330,7 +332,7 @@ def check_ompl_planner(name: str, options: dict) -> dict:
         value of the wrong type or range.
     """
     info = _info(name)
-    _require()
+    _require(name)
     with _quiet():
         planner = _new_planner(info, _probe_space_information(info.kind))
         _apply_options(planner, name, options)
@@ -1081,7 +1083,7 @@ def solve_ompl(problem, data: dict, timeout: float) -> dict:
         Dubins car does not drive.
     """
     info = _info(data["planner"]["name"])
-    _require()
+    _require(info.name)
     if info.kind == "geometric":
         dubins_radius(problem.primitives)  # refuse the set before anything runs
     status, message = problem.check()
