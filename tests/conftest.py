@@ -1,21 +1,83 @@
-"""Shared fixtures. Figures render on the Agg backend; nothing needs a display."""
+"""Shared fixtures. Figures render on the Agg backend; nothing needs a display.
+
+The compiled-code cache: every test session starts from an empty numba cache of its own, so that
+no test depends on what an earlier run compiled, and compiles each kernel once into it. With
+pytest-xdist the controller makes the folder and compiles every kernel group there before its
+workers start (two processes at a time); the workers and every process a test starts use the same
+folder. A test that damages or empties a cache does so in a private copy (``helpers.private_cache``).
+"""
 
 from __future__ import annotations
 
 import atexit
 import os
 import shutil
+import subprocess
+import sys
 import tempfile
 
 os.environ.setdefault("MPLBACKEND", "Agg")
-# A fresh numba cache for every test session (subprocesses inherit it): no test may depend on
-# what an earlier run compiled.
-os.environ["NUMBA_CACHE_DIR"] = tempfile.mkdtemp(prefix="mprrt-numba-test-")
-atexit.register(shutil.rmtree, os.environ["NUMBA_CACHE_DIR"], ignore_errors=True)
+
+# The session's cache folder, named for the workers: an xdist worker inherits the controller's
+# environment, so it finds the folder the controller made (and compiled into) here.
+SESSION_CACHE = "MPRRT_TEST_NUMBA_CACHE"
+
+
+def _session_cache() -> str:
+    if os.environ.get("PYTEST_XDIST_WORKER") and os.environ.get(SESSION_CACHE):
+        return os.environ[SESSION_CACHE]
+    folder = tempfile.mkdtemp(prefix="mprrt-numba-test-")
+    atexit.register(shutil.rmtree, folder, ignore_errors=True)
+    os.environ[SESSION_CACHE] = folder
+    return folder
+
+
+# Set before numba is imported (mprrt does not import it), so numba reads it; subprocesses inherit it.
+os.environ["NUMBA_CACHE_DIR"] = _session_cache()
 
 import pytest  # noqa: E402  (after the environment is set)
 
 import mprrt  # noqa: E402
+
+# Compiles every kernel group given as arguments into NUMBA_CACHE_DIR; "ompl" compiles the two
+# entry points OMPL's callbacks call (mprrt.bench.ompl_planners), when OMPL is installed.
+_WARMUP = """
+import sys
+import mprrt
+groups = [g for g in sys.argv[1:] if g != "ompl"]
+if groups:
+    mprrt.warmup(*groups)
+if "ompl" in sys.argv[1:]:
+    from mprrt.bench import ompl_planners
+    if ompl_planners.OMPL_AVAILABLE:
+        ompl_planners._entry_points()
+"""
+
+
+def _compile_session_cache() -> None:
+    """Compile every kernel into the session's cache, in two processes side by side."""
+    from mprrt.planning.warmup import GROUPS
+
+    jobs = [[*GROUPS[0::2], "ompl"], list(GROUPS[1::2])]  # about equal shares of the compile time
+    procs = [
+        subprocess.Popen(
+            [sys.executable, "-c", _WARMUP, *job], stdout=subprocess.PIPE, stderr=subprocess.STDOUT
+        )
+        for job in jobs
+    ]
+    for job, proc in zip(jobs, procs, strict=True):
+        out, _ = proc.communicate()
+        if proc.returncode != 0:
+            raise pytest.UsageError(f"compiling the kernels ({', '.join(job)}) failed:\n{out.decode()}")
+
+
+def pytest_configure(config: pytest.Config) -> None:
+    # The xdist controller compiles before it starts its workers (at session start, after this);
+    # a run without workers compiles each kernel when a test first needs it, once.
+    is_worker = hasattr(config, "workerinput")
+    workers = getattr(config.option, "numprocesses", None)
+    if not is_worker and workers and getattr(config.option, "dist", "no") != "no":
+        _compile_session_cache()
 
 
 @pytest.fixture(scope="session")
