@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -50,3 +52,39 @@ def plan_and_validate(problem: mprrt.Problem, planner: str = "rrt", **kw) -> mpr
         # A disc's clearance is its centre's; a footprint's, the body's own distance.
         assert report.min_clearance >= (problem.robot.radius if problem.robot.shape == "disc" else 0.0)
     return result
+
+
+def private_cache(folder: Path) -> Path:
+    """A copy at ``folder`` of the session's compiled-code cache (conftest.py), for a test that
+    damages or empties a cache: the shared one stays whole for every other test and process."""
+    shutil.copytree(os.environ["NUMBA_CACHE_DIR"], folder)
+    return folder
+
+
+class SteppingClock:
+    """A planning clock that moves ``step`` seconds at each reading and never by itself.
+
+    Under it a run with a time limit does the same iterations on any machine, however slow or
+    busy: the run loop reads the clock before its first kernel call and after each one, and
+    sizes each call from the last one's iterations and the clock's step (at ``step=0.01``,
+    256 iterations a call). See :func:`stepping_clock`.
+    """
+
+    def __init__(self, step: float) -> None:
+        self.step = step
+        self.now = 0.0
+        self.readings = 0
+
+    def perf_counter(self) -> float:
+        self.now += self.step
+        self.readings += 1
+        return self.now
+
+
+def stepping_clock(monkeypatch, step: float = 0.01) -> SteppingClock:
+    """Put a :class:`SteppingClock` in place of the clock of the planners' run loop, the lattice's
+    rounds and the lattice seed (``time.perf_counter`` in those modules, the only one they read)."""
+    clock = SteppingClock(step)
+    for module in ("base", "lattice", "seeding"):
+        monkeypatch.setattr(f"mprrt.planning.{module}.time", clock)
+    return clock

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import mprrt
-from helpers import plan_and_validate, problem_for
+from helpers import plan_and_validate, problem_for, stepping_clock
 from mprrt.cli import main
 from mprrt.errors import InvalidInputError
 from mprrt.pathfile import path_document, read_path_file
@@ -72,24 +72,28 @@ def test_the_validator_knows_every_termination_reason():
     assert set(TERMINATIONS) == {t.value for t in Termination}
 
 
-def test_a_time_limit_alone_is_the_only_budget():
-    # Before, the default 50,000 iterations ended this run long before its time limit.
-    result = mprrt.plan(boxed_goal(), "rrt", time_limit=0.3, seed=0)
+def test_a_time_limit_alone_is_the_only_budget(monkeypatch):
+    # Before, the default 50,000 iterations ended this run long before its time limit. The
+    # clock steps 10 ms a reading (256 iterations a kernel call), so the 2.5 s are the same
+    # ~250 calls on any machine.
+    stepping_clock(monkeypatch)
+    result = mprrt.plan(boxed_goal(), "rrt", time_limit=2.5, seed=0)
     assert "disc" not in result.message  # rrt has no cost-to-go bound to prove it
     assert result.status is Status.NOT_FOUND
     assert result.termination is Termination.TIME
-    assert result.stats.max_iterations is None and result.stats.time_limit == 0.3
-    assert result.stats.iterations > 0
+    assert result.stats.max_iterations is None and result.stats.time_limit == 2.5
+    assert result.stats.iterations > 50_000  # no iteration cap stopped it
     assert "time limit" in result.message
 
 
 @pytest.mark.parametrize("planner", ["sst", "ao-rrt"])
-def test_anytime_planners_run_on_the_clock_alone(planner):
+def test_anytime_planners_run_on_the_clock_alone(planner, monkeypatch):
     problem = problem_for(mprrt.load_map("maze_small"), "CAR1")
+    stepping_clock(monkeypatch)  # 0.3 s: the same ~30 kernel calls on any machine
     result = plan_and_validate(problem, planner, time_limit=0.3, seed=0)
     assert result.found
     assert result.termination is Termination.TIME
-    assert result.stats.max_iterations is None
+    assert result.stats.max_iterations is None and result.stats.iterations > 0
     # The planner's default budget is deterministic: the same seed gives the same path.
     a = plan_and_validate(problem, planner, max_iterations=3000, seed=4)
     b = plan_and_validate(problem, planner, max_iterations=3000, seed=4)
