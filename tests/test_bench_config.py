@@ -7,7 +7,6 @@ import json
 import math
 import shutil
 import signal
-import time
 import tracemalloc
 from pathlib import Path
 
@@ -611,19 +610,37 @@ def test_hostile_config_files(tmp_path):
             path.write_bytes(b"\xff\xfe\x00maps" * 100)
         else:
             path.write_text(text)
-        t0 = time.perf_counter()
-        refused(lambda path=path: load_config(path), str(path), part)
-        assert time.perf_counter() - t0 < 2.0, name
+        # Refused before anything grows: the bomb expands to 9^9 strings, the nesting is 10,000 deep.
+        tracemalloc.start()
+        try:
+            refused(lambda path=path: load_config(path), str(path), part)
+            _, peak = tracemalloc.get_traced_memory()
+        finally:
+            tracemalloc.stop()
+        assert peak < 64 * 2**20, (name, peak)
     refused(lambda: load_config(tmp_path / "absent.yaml"), str(tmp_path / "absent.yaml"), "cannot read")
     refused(lambda: load_config(tmp_path), str(tmp_path), "is a directory, not a regular file")
     refused(lambda: load_config(3), "benchmark config", "3")
 
 
-def test_max_runs_refused_quickly_without_building_them(monkeypatch):
+class Counted(int):
+    """An int that counts the comparisons and hashes made of it (in ``Counted.calls``)."""
+
+    calls = 0
+
+    def __eq__(self, other):
+        Counted.calls += 1
+        return int(self) == other
+
+    def __hash__(self):
+        Counted.calls += 1
+        return int.__hash__(self)
+
+
+def test_max_runs_refused_without_building_them(monkeypatch):
     planners = [{"planner": "rrt", "label": f"rrt-{i}"} for i in range(MAX_RUNS // 100_000 + 1)]
     config_from_dict(doc(seeds=2))  # imports and caches outside the measurement
     tracemalloc.start()
-    t0 = time.perf_counter()
     try:
         refused(
             lambda: config_from_dict(doc(seeds=100_000, planners=planners), "c.yaml"),
@@ -634,16 +651,17 @@ def test_max_runs_refused_quickly_without_building_them(monkeypatch):
         _, peak = tracemalloc.get_traced_memory()
     finally:
         tracemalloc.stop()
-    assert time.perf_counter() - t0 < 5.0 and peak < 64 * 2**20
+    assert peak < 64 * 2**20  # counted, not built: the runs would take gigabytes
     refused(
         lambda: config_from_dict({**_arena(), "seeds": 10_000}, "c.yaml", base=MAPS),
         "expands to 1600000 runs",
     )
-    # A repeated seed at the end of a long list is found in linear time.
-    t0 = time.perf_counter()
-    refused(lambda: config_from_dict(doc(seeds=[*range(99_999), 5])), "seed 5 is listed twice")
+    # A repeated seed at the end of a long list is found in linear time: counted in the seeds'
+    # own comparisons and hashes (a search of the list for each seed would make 5 * 10^9).
+    seeds = [Counted(s) for s in [*range(99_999), 5]]
+    refused(lambda: config_from_dict(doc(seeds=seeds)), "seed 5 is listed twice")
+    assert len(seeds) <= Counted.calls <= 10 * len(seeds)
     refused(lambda: config_from_dict(doc(seeds=list(range(100_001)))), "at most 100000")
-    assert time.perf_counter() - t0 < 2.0
     # The bound itself: exactly MAX_RUNS runs is fine, one more is not.
     monkeypatch.setattr(config_module, "MAX_RUNS", 6)
     assert len(config_from_dict(doc(seeds=3, primitives=["CAR1", "CAR2"])).runs) == 6
