@@ -155,10 +155,13 @@ def test_grid_world_plans_with_every_planner():
     occ[45:55, 0:70] = True  # a wall with a gap on the right
     world = World(None, grid=OccupancyGrid(occ, 0.1, [0, 0]), name="gap")
     problem = Problem(world, builtin_set("TURTLE2"), [2.0, 2.0, 0.0], [2.0, 8.0], robot=Robot.disc(0.3))
-    for planner in ("rrt", "rrt-faithful", "sst", "ao-rrt", "lattice"):
+    # First paths within 119 (rrt), 505 (rrt-faithful), 222 (sst), 413 (ao-rrt) iterations and
+    # 2,024 expansions (lattice): the budgets leave room and are the same on any machine.
+    budgets = {"rrt": 5000, "rrt-faithful": 6000, "sst": 2000, "ao-rrt": 2000, "lattice": 100_000}
+    for planner, budget in budgets.items():
         found = 0
         for seed in range(3):
-            result = plan_and_validate(problem, planner=planner, seed=seed, time_limit=1.0)
+            result = plan_and_validate(problem, planner=planner, seed=seed, max_iterations=budget)
             found += result.found
         assert found >= 2, planner
 

@@ -17,21 +17,24 @@ from mprrt import Problem, Robot, builtin_set
 
 MAPS = DATA / "maps"
 PLANNERS = ["rrt", "rrt-faithful", "sst", "ao-rrt", "lattice"]
-# Seeds per planner (the lattice is deterministic) and each run's budget.
+# Seeds per planner (the lattice is deterministic) and each run's iteration budget, so that a run
+# does the same on any machine. The sampling planners' first paths here take at most 231 (rrt),
+# 19,864 (rrt-faithful, which misses maze512 at seed 0), about 750 (sst) and 372 (ao-rrt, seed 0
+# on maze512; seed 1 takes 32,341) iterations; the lattice expands 82,801 states on maze512.
 SEEDS = {"rrt": 3, "rrt-faithful": 3, "sst": 2, "ao-rrt": 2, "lattice": 1}
 BUDGETS = {
-    "rrt": {"time_limit": 5.0},
-    "rrt-faithful": {"max_iterations": 20000, "time_limit": 5.0},
-    "sst": {"time_limit": 1.0},
-    "ao-rrt": {"time_limit": 1.0},
-    "lattice": {"time_limit": 10.0},
+    "rrt": {"max_iterations": 5000},
+    "rrt-faithful": {"max_iterations": 20000},
+    "sst": {"max_iterations": 3000},
+    "ao-rrt": {"max_iterations": 3000},
+    "lattice": {"max_iterations": 500_000},
 }
 
 
 @functools.cache
 def problem(name: str) -> Problem:
     """One problem per map, built once and prepared (its collision index and cost-to-go bound
-    built before any run, so that the budgets below are all search, even on a slow machine)."""
+    built before any run, shared by every planner and seed)."""
     p = _problem(name)
     p.prepare()
     return p

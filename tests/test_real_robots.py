@@ -16,13 +16,15 @@ from mprrt.primitives import load_primitive_set
 RECT = [[-0.6, -0.3], [0.6, -0.3], [0.6, 0.3], [-0.6, 0.3]]
 ACKERMANN = DATA / "primitives" / "ackermann_0.5m_5cm.json"
 DEPOT = DATA / "maps" / "depot.yaml"
+# Iteration budgets: the first paths take at most 443 (rrt), 2,254 (rrt-faithful), 1,201 (sst) and
+# 1,190 (ao-rrt) iterations; the lattice expands 355,915 states.
 SEEDS = {"rrt": 3, "rrt-faithful": 3, "sst": 2, "ao-rrt": 2, "lattice": 1}
 BUDGETS = {
-    "rrt": {"time_limit": 5.0},
-    "rrt-faithful": {"max_iterations": 20000, "time_limit": 5.0},
-    "sst": {"time_limit": 1.0},
-    "ao-rrt": {"time_limit": 1.0},
-    "lattice": {"time_limit": 30.0},
+    "rrt": {"max_iterations": 5000},
+    "rrt-faithful": {"max_iterations": 20000},
+    "sst": {"max_iterations": 5000},
+    "ao-rrt": {"max_iterations": 5000},
+    "lattice": {"max_iterations": 1_000_000},
 }
 
 
@@ -31,7 +33,7 @@ def depot_problem() -> mprrt.Problem:
     world = mprrt.load_map(DEPOT)
     pset = load_primitive_set(ACKERMANN)
     problem = mprrt.Problem(world, pset, [1.5, 1.5, 0.0], [28.5, 13.5], robot=mprrt.Robot.polygon(RECT))
-    problem.prepare()  # the budgets below are all search
+    problem.prepare()  # once, for every planner and seed
     return problem
 
 

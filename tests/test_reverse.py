@@ -82,7 +82,8 @@ def test_sampling_planners_park_and_their_costs_include_the_penalties(planner):
     found = 0
     for seed in range(4):
         problem = _parking_problem(_grid_car(), reverse_penalty=1.5, gear_change_penalty=2.0)
-        budget = {"time_limit": 1.0} if planner in ("sst", "ao-rrt") else {"max_iterations": 200_000}
+        # Their first paths take at most 1,910 (sst) and 5,359 (ao-rrt) iterations at these seeds.
+        budget = {"max_iterations": 10_000} if planner in ("sst", "ao-rrt") else {"max_iterations": 200_000}
         problem.prepare()
         result = plan_and_validate(problem, planner, seed=seed, **budget)
         if not result.found:
@@ -120,7 +121,8 @@ def test_every_planner_uses_the_primitives_of_each_node_heading(planner):
         problem = mprrt.Problem(
             world, pset, [2.0, 2.0, 0.0], mprrt.Goal([9.0, 9.0], 0.5), robot=mprrt.Robot.disc(0.3)
         )
-        budget = {"time_limit": 0.5} if planner in ("sst", "ao-rrt") else {"max_iterations": 100_000}
+        # (the anytime planners' first paths take at most 157 iterations at these seeds)
+        budget = {"max_iterations": 2000} if planner in ("sst", "ao-rrt") else {"max_iterations": 100_000}
         result = plan_and_validate(problem, planner, seed=seed, **budget)
         if not result.found:
             continue
