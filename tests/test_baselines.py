@@ -95,11 +95,12 @@ def test_dubins_radius(car1):
 
 def test_ompl_control_rrt_solves_maze_small(maze_small, car1):
     pytest.importorskip("ompl")
-    out = ompl_rrt.ompl_control_rrt(
-        maze_small, car1, maze_small.start, maze_small.goal, time_limit=10.0, seed=0
-    )
+    # An iteration budget (the path takes 1,147 propagations), so that the run is the same on any
+    # machine; the clock is a hang guard.
+    budget = {"time_limit": 600.0, "max_iterations": 10_000}
+    out = ompl_rrt.ompl_control_rrt(maze_small, car1, maze_small.start, maze_small.goal, seed=0, **budget)
     assert out["solved"] and out["found"]
-    assert 0 < out["time_s"] < 10.0
+    assert out["time_s"] > 0 and out["iterations"] <= 10_000
     states = np.array(out["path_nodes"])
     assert np.all(maze_small.clearance(states[:, :2]) >= ROBOT_RADIUS)
     np.testing.assert_allclose(states[0], maze_small.start, atol=1e-9)
@@ -110,14 +111,14 @@ def test_ompl_control_rrt_solves_maze_small(maze_small, car1):
     samples = np.vstack([compose(path.nodes[k], car1.samples[i]) for k, i in enumerate(out["indices"])])
     assert np.all(maze_small.clearance(samples[:, :2]) >= ROBOT_RADIUS)
     # Same seed, same run.
-    again = ompl_rrt.ompl_control_rrt(maze_small, car1, maze_small.start, maze_small.goal, seed=0)
+    again = ompl_rrt.ompl_control_rrt(maze_small, car1, maze_small.start, maze_small.goal, seed=0, **budget)
     assert again["indices"] == out["indices"]
 
 
 def test_ompl_geometric_dubins_solves_maze_small(maze_small, car1):
     pytest.importorskip("ompl")
-    out = ompl_rrt.ompl_geometric_dubins(
-        maze_small, car1, maze_small.start, maze_small.goal, time_limit=10.0, seed=1
+    out = ompl_rrt.ompl_geometric_dubins(  # found within 500 iterations at this seed
+        maze_small, car1, maze_small.start, maze_small.goal, time_limit=600.0, max_iterations=5000, seed=1
     )
     assert out["solved"] and out["turning_radius"] == pytest.approx(1.0)
     dense = np.array(out["dense_path"])

@@ -25,7 +25,7 @@ BOX = [[-0.3, -0.25], [0.6, -0.25], [0.6, 0.25], [-0.3, 0.25]]
 def config(planners, *, seeds=3, budget=None, robot=None, maps=None, primitives=("CAR1",)):
     doc = {
         "seeds": seeds,
-        "budget": budget or {"time_limit": 0.5},
+        "budget": budget or {"max_iterations": 2000},
         "maps": maps or ["maze_small"],
         "primitives": list(primitives),
         "planners": planners,
@@ -131,44 +131,61 @@ def test_options_reach_the_planner():
 
 @needs_ompl
 def test_a_sweep_runs_ompl_planners_beside_mprrts_and_validates_every_path(tmp_path):
+    # Iteration budgets, so that what is found is the same on any machine: the first paths take
+    # 1,079-1,724 (oc.RRT), 977-1,086 (oc.KPIECE1, which misses at seed 2), 390-679 (og.RRT) and
+    # 104-430 (og.BKPIECE1) iterations; og.RRTstar finds at seeds 0 and 1 within its 700.
     names = ["rrt", "oc.RRT", "oc.KPIECE1", "og.RRT", "og.BKPIECE1"]
-    runs = by_planner(
-        sweep(tmp_path, config([*names, {"planner": "og.RRTstar", "budget": {"time_limit": 0.5}}]))
-    )
+    star = {"planner": "og.RRTstar", "budget": {"max_iterations": 700}}
+    runs = by_planner(sweep(tmp_path, config([*names, star], budget={"max_iterations": 5000})))
     assert sorted(runs) == sorted([*names, "og.RRTstar"])
     for name, records in runs.items():
         assert len(records) == 3
         for rec in records:
             assert rec["status"] in ("found", "not_found"), (name, rec["error"])
-            assert rec["iterations"] > 0 and rec["nodes"] > 0
-            assert rec["timing"]["time_s"] < 1.5 * rec["spec"]["budget"]["time_limit"] + 0.5
+            assert 0 < rec["iterations"] <= rec["spec"]["budget"]["max_iterations"] and rec["nodes"] > 0
             assert rec["found"] == (rec["status"] == "found")
             if rec["found"]:
                 assert rec["valid"] is not None and rec["cost"] > 0  # every path is validated
                 if not rec["valid"]:
                     assert rec["problems"]
             else:
-                assert rec["valid"] is None and rec["termination"] == "time"
+                assert rec["valid"] is None and rec["termination"] == "iterations"
     for name in ("oc.RRT", "oc.KPIECE1"):  # the propagator certifies every motion
         assert all(rec["valid"] for rec in runs[name] if rec["found"])
     assert sum(rec["found"] for rec in runs["oc.RRT"]) >= 2
     assert sum(rec["found"] and rec["valid"] for rec in runs["og.RRT"]) >= 2
     for rec in runs["oc.RRT"] + runs["og.RRT"]:
         assert rec["anytime"] is False and rec["trace"] is None
-        assert rec["termination"] == ("goal" if rec["found"] else "time")
-    star = [rec for rec in runs["og.RRTstar"] if rec["found"]]
-    assert star and all(rec["anytime"] for rec in runs["og.RRTstar"])
-    for rec in star:
+        assert rec["termination"] == ("goal" if rec["found"] else "iterations")
+    found = [rec for rec in runs["og.RRTstar"] if rec["found"]]
+    assert found and all(rec["anytime"] for rec in runs["og.RRTstar"])
+    for rec in found:
         costs, times = rec["trace"]["cost"], rec["timing"]["trace_time_s"]
         assert costs == sorted(costs, reverse=True) and len(set(costs)) == len(costs)
         assert costs[-1] == pytest.approx(rec["cost"]) and rec["valid"]
         assert 0 < times[0] == rec["timing"]["first_time_s"] and times[-1] <= rec["timing"]["time_s"] + 1e-9
-        assert rec["termination"] == "time"
+        assert rec["termination"] == "iterations" and rec["iterations"] == 700
+
+
+@needs_ompl
+def test_a_time_budget_ends_ompl_runs_on_the_clock(tmp_path):
+    """Under a time limit alone an anytime planner runs until the clock says stop, and the run
+    says so; nothing here depends on what a machine of some speed finds in the time."""
+    runs = by_planner(sweep(tmp_path, config(["og.RRTstar", "oc.RRT"], seeds=1, budget={"time_limit": 0.2})))
+    (star,), (control,) = runs["og.RRTstar"], runs["oc.RRT"]
+    assert star["termination"] == "time" and star["timing"]["time_s"] >= 0.2 and star["iterations"] > 0
+    assert control["termination"] == ("goal" if control["found"] else "time")
+    for rec in (star, control):
+        assert rec["status"] in ("found", "not_found"), rec["error"]
+        assert rec["valid"] is (True if rec["found"] else None), rec["problems"]
 
 
 @needs_ompl
 def test_control_planners_keep_a_polygon_robot_clear(tmp_path):
-    runs = sweep(tmp_path, config(["oc.RRT"], seeds=2, budget={"time_limit": 1.0}, robot={"footprint": BOX}))
+    # (the first paths take 957 and 1,964 iterations)
+    runs = sweep(
+        tmp_path, config(["oc.RRT"], seeds=2, budget={"max_iterations": 10_000}, robot={"footprint": BOX})
+    )
     assert sum(rec["found"] for rec in runs) >= 1
     for rec in runs:
         assert rec["status"] in ("found", "not_found")
@@ -180,7 +197,7 @@ def test_runner_catches_an_ompl_path_through_a_wall(tmp_path, monkeypatch):
     # Tampered: every pose passes, so og.RRT drives through the maze's walls; the runner's
     # independent validation must say so.
     monkeypatch.setattr(ompl_planners._Checker, "pose_ok", lambda self, x, y, yaw: True)
-    runs = sweep(tmp_path, config(["og.RRT"], seeds=1))
+    runs = sweep(tmp_path, config(["og.RRT"], seeds=1, budget={"max_iterations": 2000}))
     (rec,) = runs
     assert rec["found"] and rec["valid"] is False
     assert any("wall" in p for p in rec["problems"])
@@ -203,11 +220,12 @@ def test_heading_bins_goal_headings_and_bad_starts():
 
     world = mprrt.load_map("maze_small")
     lattice = generate_lattice("ackermann", 1.0, 0.25, 16)
-    data = {"planner": {"name": "oc.RRT", "options": {}}, "budget": {"time_limit": 1.0, "max_iterations": None},
-            "seed": 0}  # fmt: skip
+    # An iteration budget (the path takes 12,202 at seed 3); the timeouts below are hang guards.
+    data = {"planner": {"name": "oc.RRT", "options": {}}, "budget": {"time_limit": None, "max_iterations": 30_000},
+            "seed": 3}  # fmt: skip
     # A lattice's primitives apply at their own headings only: the validator checks the bins.
     problem = mprrt.Problem(world, lattice, [-8, -8, 0], mprrt.Goal([8, -8], 0.5, yaw=math.pi / 2))
-    out = ompl_planners.solve_ompl(problem, data, 10.0)
+    out = ompl_planners.solve_ompl(problem, data, 600.0)
     assert set(out) == {"result", "path", "status", "termination", "message", "iterations", "nodes", "anytime",
                         "time_s", "trace"}  # fmt: skip
     assert out["status"] == "found" and out["result"] is None

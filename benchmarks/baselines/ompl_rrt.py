@@ -173,11 +173,25 @@ def _poses(states) -> list[list[float]]:
     return [[s.getX(), s.getY(), s.getYaw()] for s in states]
 
 
-def _solve(ss, planner, si, time_limit: float) -> tuple[bool, float, str, int]:
+def _solve(ss, planner, si, time_limit: float, max_iterations: int | None = None,
+           iterations: list[int] | None = None) -> tuple[bool, float, str, int]:  # fmt: skip
+    """Solve within ``time_limit`` seconds and, when given, ``max_iterations``: counted in
+    ``iterations[0]`` (the caller's propagations) or, without it, in the evaluations of the
+    termination condition, which OMPL's geometric planners make once an iteration."""
     ss.setPlanner(planner)
     ss.setup()  # outside the clock
     t0 = time.perf_counter()
-    status = ss.solve(float(time_limit))
+    if max_iterations is None:
+        status = ss.solve(float(time_limit))
+    else:
+        deadline, evaluations = t0 + float(time_limit), [0]
+        count = evaluations if iterations is None else iterations
+
+        def stop() -> bool:
+            evaluations[0] += 1
+            return count[0] >= max_iterations or time.perf_counter() >= deadline
+
+        status = ss.solve(ob.PlannerTerminationCondition(stop))
     elapsed = time.perf_counter() - t0
     data = ob.PlannerData(si)
     planner.getPlannerData(data)
@@ -193,6 +207,7 @@ def ompl_control_rrt(
     goal_tolerance: float = 0.5,
     robot_radius: float = 0.5,
     time_limit: float = 10.0,
+    max_iterations: int | None = None,
     seed: int = 0,
     goal_bias: float = 0.05,
 ) -> dict:
@@ -204,7 +219,8 @@ def ompl_control_rrt(
     the state with ``pset.ends[i]``. The propagator also checks every sample of the primitive
     (``pset.samples[i]``, at most 0.05 apart) with the validity rule in one vectorised call; when
     one is not clear it returns a state outside the bounds, which the validity checker then
-    rejects, so only whole, clear primitives enter the tree.
+    rejects, so only whole, clear primitives enter the tree. With ``max_iterations`` the run
+    also stops after that many propagations, whichever budget runs out first.
 
     Returns
     -------
@@ -263,7 +279,7 @@ def ompl_control_rrt(
         ss.setGoal(_make_goal(si, goal_xy, goal_tolerance))
         planner = oc.RRT(si)
         planner.setGoalBias(float(goal_bias))
-        solved, elapsed, status, nodes = _solve(ss, planner, si, time_limit)
+        solved, elapsed, status, nodes = _solve(ss, planner, si, time_limit, max_iterations, propagations)
         path_nodes = indices = None
         if solved:
             path = ss.getSolutionPath()
@@ -291,6 +307,7 @@ def ompl_geometric_dubins(
     goal_tolerance: float = 0.5,
     robot_radius: float = 0.5,
     time_limit: float = 10.0,
+    max_iterations: int | None = None,
     seed: int = 0,
     goal_bias: float = 0.05,
 ) -> dict | None:
@@ -300,7 +317,8 @@ def ompl_geometric_dubins(
     sets without one (turtle sets) this returns None. Motions are Dubins curves checked at
     states at most 0.05 apart along them: ``setStateValidityCheckingResolution(0.05 / extent)``
     with ``extent = space.getMaximumExtent()`` (OMPL's resolution is a fraction of it). OMPL's
-    default RRT range (0.2 * extent) and goal bias 0.05.
+    default RRT range (0.2 * extent) and goal bias 0.05. With ``max_iterations`` the run also
+    stops after that many iterations (evaluations of the termination condition).
 
     Returns
     -------
@@ -326,7 +344,7 @@ def ompl_geometric_dubins(
         ss.setGoal(_make_goal(si, goal_xy, goal_tolerance))
         planner = og.RRT(si)
         planner.setGoalBias(float(goal_bias))
-        solved, elapsed, status, nodes = _solve(ss, planner, si, time_limit)
+        solved, elapsed, status, nodes = _solve(ss, planner, si, time_limit, max_iterations)
         path_nodes = dense = None
         if solved:
             path = ss.getSolutionPath()
