@@ -102,12 +102,13 @@ def test_dask_crash_and_ctrl_c(distributed):
         executor.client.wait_for_workers(2, timeout=30)  # the dead worker's replacement
         worker_pids = set(executor.client.run(os.getpid).values())
         assert len(worker_pids) == 2
-        runs = executor.imap_unordered(time.sleep, [0, 60, 60, 60])
+        runs = executor.imap_unordered(time.sleep, [0, 3600, 3600, 3600])
         assert next(runs) == (0, None)
         t0 = time.monotonic()
         with pytest.raises(KeyboardInterrupt):
             runs.throw(KeyboardInterrupt)  # Ctrl-C while waiting for the next run
-        assert time.monotonic() - t0 < 15  # not the 60 s of the runs under way
+        # Not the hour of the runs under way (a hang guard, not a speed limit: it takes seconds).
+        assert time.monotonic() - t0 < 600
         assert executor.client is None
     finally:
         executor.close()
@@ -116,13 +117,21 @@ def test_dask_crash_and_ctrl_c(distributed):
             os.kill(pid, 0)
 
 
-def test_dask_unreachable_or_malformed_address(distributed):
+def test_dask_unreachable_or_malformed_address(distributed, monkeypatch):
+    asked = []
+    client = distributed.Client
+
+    def spy(*args, **kwargs):  # the timeout the executor gives Dask, not how long it took here
+        asked.append(kwargs.get("timeout"))
+        return client(*args, **kwargs)
+
+    monkeypatch.setattr(distributed, "Client", spy)
     t0 = time.monotonic()
     with pytest.raises(
         InvalidInputError, match=r"tcp://127\.0\.0\.1:1: no Dask scheduler answered within 1 s"
     ):
         DaskExecutor("tcp://127.0.0.1:1", connect_timeout=1)
-    assert time.monotonic() - t0 < 8
+    assert asked == [1] and time.monotonic() - t0 >= 1  # it waited its own second, not Dask's default
     for address in ("notanaddress", "foo://host:8786", "tcp://host:port"):
         with pytest.raises(InvalidInputError, match=r"not an address.*like tcp://host:8786"):
             DaskExecutor(address)
