@@ -88,12 +88,17 @@ class Tree:
     def edge_samples(self, primitives: PrimitiveSet) -> list[np.ndarray]:
         """World-frame sample polylines of every edge (parent pose first), for drawing: one per
         node that is not a root, in node order."""
-        out = []
-        for i in np.flatnonzero(self.parents >= 0):
-            p = self.primitives[i]
-            parent = self.poses[self.parents[i]]
+        nodes = np.flatnonzero(self.parents >= 0)
+        used = self.primitives[nodes]
+        out: list[np.ndarray] = [None] * len(nodes)  # type: ignore[list-item]
+        # One composition per primitive for all the edges it made (a tree may have a million).
+        for p in np.unique(used):
+            rows = np.flatnonzero(used == p)
+            parents = self.poses[self.parents[nodes[rows]]]
             local = primitives.samples[p, : primitives.counts[p]]
-            out.append(np.vstack([parent, compose(parent, local)]))
+            edges = np.concatenate([parents[:, None], compose(parents[:, None], local[None])], axis=1)
+            for row, edge in zip(rows.tolist(), edges, strict=True):
+                out[row] = edge
         return out
 
 
