@@ -64,10 +64,7 @@ def private_cache(folder: Path) -> Path:
 class SteppingClock:
     """A planning clock that moves ``step`` seconds at each reading and never by itself.
 
-    Under it a run with a time limit does the same iterations on any machine, however slow or
-    busy: the run loop reads the clock before its first kernel call and after each one, and
-    sizes each call from the last one's iterations and the clock's step (at ``step=0.01``,
-    256 iterations a call). See :func:`stepping_clock`.
+    See :func:`stepping_clock`.
     """
 
     def __init__(self, step: float) -> None:
@@ -81,10 +78,20 @@ class SteppingClock:
         return self.now
 
 
-def stepping_clock(monkeypatch, step: float = 0.01) -> SteppingClock:
-    """Put a :class:`SteppingClock` in place of the clock of the planners' run loop, the lattice's
-    rounds and the lattice seed (``time.perf_counter`` in those modules, the only one they read)."""
-    clock = SteppingClock(step)
+def stepping_clock(monkeypatch, rate: int = 25_600) -> SteppingClock:
+    """Make the planners' clock count iterations: a machine doing ``rate`` iterations a second.
+
+    A :class:`SteppingClock` of 10 ms a reading replaces ``time`` in the modules whose clock
+    decides when a run stops (the run loop, the lattice's rounds and the lattice seed; they read
+    only ``time.perf_counter``). The run loop reads the clock before its first kernel call and
+    after each one, and sizes each call to 10 ms of work by the last one's rate: so every call
+    runs ``rate / 100`` iterations (the first call's size, set here too), and a time limit of
+    ``T`` seconds is about ``rate * T`` iterations on any machine, however slow or busy.
+    """
+    from mprrt.planning import base
+
+    clock = SteppingClock(base._CHUNK_SECONDS)
     for module in ("base", "lattice", "seeding"):
         monkeypatch.setattr(f"mprrt.planning.{module}.time", clock)
+    monkeypatch.setattr(base, "_FIRST_CHUNK", int(rate * base._CHUNK_SECONDS))
     return clock

@@ -74,8 +74,7 @@ def test_the_validator_knows_every_termination_reason():
 
 def test_a_time_limit_alone_is_the_only_budget(monkeypatch):
     # Before, the default 50,000 iterations ended this run long before its time limit. The
-    # clock steps 10 ms a reading (256 iterations a kernel call), so the 2.5 s are the same
-    # ~250 calls on any machine.
+    # clock counts 25,600 iterations a second, so the 2.5 s are the same on any machine.
     stepping_clock(monkeypatch)
     result = mprrt.plan(boxed_goal(), "rrt", time_limit=2.5, seed=0)
     assert "disc" not in result.message  # rrt has no cost-to-go bound to prove it
@@ -89,7 +88,7 @@ def test_a_time_limit_alone_is_the_only_budget(monkeypatch):
 @pytest.mark.parametrize("planner", ["sst", "ao-rrt"])
 def test_anytime_planners_run_on_the_clock_alone(planner, monkeypatch):
     problem = problem_for(mprrt.load_map("maze_small"), "CAR1")
-    stepping_clock(monkeypatch)  # 0.3 s: the same ~30 kernel calls on any machine
+    stepping_clock(monkeypatch)  # 0.3 s: about 7,700 iterations on any machine
     result = plan_and_validate(problem, planner, time_limit=0.3, seed=0)
     assert result.found
     assert result.termination is Termination.TIME

@@ -10,6 +10,7 @@ from pathlib import Path
 import pytest
 
 import mprrt
+from helpers import stepping_clock
 from mprrt.cli import main
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -77,6 +78,8 @@ def command_outcomes(tmp_path_factory) -> list[tuple[int, str, bool | None]]:
     Commands use what earlier ones wrote (``maps export`` writes the map a plan reads, ``animate``
     reads a plan's path file), so they share the folder and run once, whichever test asks first.
     Each outcome is (exit code, stderr, whether the path file the command wrote validates).
+    The planners' clock counts iterations (``helpers.stepping_clock``, 100,000 a second), so
+    that what a command's time limit lets it find is the same on any machine.
     """
     folder = tmp_path_factory.mktemp("readme")
     # The commands that read real maps name them as a reader at the repository's root does.
@@ -86,6 +89,7 @@ def command_outcomes(tmp_path_factory) -> list[tuple[int, str, bool | None]]:
     outcomes = []
     with pytest.MonkeyPatch.context() as mp:
         mp.chdir(folder)
+        stepping_clock(mp, rate=100_000)
         for command in COMMANDS:
             argv = shlex.split(command)[1:]
             err = io.StringIO()
