@@ -3,14 +3,16 @@
 import json
 import math
 import os
+import shutil
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 import mprrt
-from helpers import problem_for, random_world
+from helpers import private_cache, problem_for, random_world
 from mprrt._core import kernels
 from mprrt._core.structs import Quadtree as QuadtreeStruct
 from mprrt.planning._common import primitive_table
@@ -139,7 +141,8 @@ _SCRIPT = """
 import json, sys, mprrt
 w = mprrt.load_map(sys.argv[1])
 p = mprrt.Problem(w, mprrt.builtin_set(sys.argv[2]), w.start, w.goal)
-r = mprrt.plan(p, seed=11, max_iterations=int(sys.argv[3]), keep_going=True)
+planner = sys.argv[4] if len(sys.argv) > 4 else "rrt"
+r = mprrt.plan(p, planner, seed=11, max_iterations=int(sys.argv[3]), keep_going=planner == "rrt")
 print(json.dumps({"poses": r.tree.poses.tolist(), "parents": r.tree.parents.tolist(),
                   "path": None if r.path is None else r.path.indices.tolist(), "checks": r.stats.collision_checks}))
 """
@@ -167,23 +170,41 @@ def test_warmup_compiles_once():
 
 
 def test_unwritable_cache_falls_back(tmp_path):
+    """A cache folder that cannot be made: numba falls back to its own choice, the __pycache__
+    beside kernels.py, and planning goes on. The package is copied (file times kept, which
+    numba's cache index checks) so that the fallback is this test's own folder, never the
+    repository's, and that folder is given the session's compiled code, so nothing compiles."""
+    package = tmp_path / "site" / "mprrt"
+    shutil.copytree(Path(mprrt.__file__).parent, package, ignore=shutil.ignore_patterns("__pycache__"))
+    fallback = package / "_core" / "__pycache__"
+    for compiled in Path(os.environ["NUMBA_CACHE_DIR"]).glob("_core_*"):  # the session's kernels
+        shutil.copytree(compiled, fallback, dirs_exist_ok=True)
     blocker = tmp_path / "file"
     blocker.write_text("")
-    env = {"NUMBA_CACHE_DIR": str(blocker / "cache")}  # a folder under a file cannot exist
-    out = _run(env, "maze_small", "CAR1", "200")
-    assert len(out["poses"]) > 10
+    env = {"NUMBA_CACHE_DIR": str(blocker / "cache"), "PYTHONPATH": str(package.parent)}  # cannot exist
+    where = "import mprrt._core as core\nprint(json.dumps([mprrt.__file__, [str(f) for f in core.cache_folders()]]))\n"
+    out = subprocess.run(
+        [sys.executable, "-c", _SCRIPT + where, "maze_small", "CAR1", "200"], capture_output=True, text=True,
+        env={**os.environ, **env}, check=False,
+    )  # fmt: skip
+    assert out.returncode == 0, out.stderr
+    tree, (module, folders) = (json.loads(line) for line in out.stdout.splitlines())
+    assert len(tree["poses"]) > 10
+    assert module == str(package / "__init__.py") and folders == [str(fallback)]
 
 
 def test_damaged_cache_is_rebuilt(tmp_path):
-    env = {"NUMBA_CACHE_DIR": str(tmp_path / "cache")}
-    first = _run(env, "maze_small", "CAR1", "300")
+    # A copy of the session's cache, damaged: the shared one stays whole. The lattice's kernels
+    # are the fewest to compile again.
+    env = {"NUMBA_CACHE_DIR": str(private_cache(tmp_path / "cache"))}
+    first = _run(env, "maze_small", "CAR1", "300", "lattice")
     damaged = list((tmp_path / "cache").rglob("*.nb[ci]"))
-    assert damaged  # the first run filled the cache
+    assert damaged  # the session filled the cache
     for f in damaged:
         f.write_text("garbage\n")
     full_env = {**os.environ, **env}
     proc = subprocess.run(
-        [sys.executable, "-c", _SCRIPT, "maze_small", "CAR1", "300"],
+        [sys.executable, "-c", _SCRIPT, "maze_small", "CAR1", "300", "lattice"],
         capture_output=True,
         text=True,
         env=full_env,
@@ -194,7 +215,7 @@ def test_damaged_cache_is_rebuilt(tmp_path):
     rebuilt = list((tmp_path / "cache").rglob("kernels.*.nb[ci]"))
     assert rebuilt and all(f.read_bytes() != b"garbage\n" for f in rebuilt)  # deleted, then saved anew
     again = subprocess.run(  # and the next run loads the new cache without a word
-        [sys.executable, "-c", _SCRIPT, "maze_small", "CAR1", "300"],
+        [sys.executable, "-c", _SCRIPT, "maze_small", "CAR1", "300", "lattice"],
         capture_output=True,
         text=True,
         env=full_env,
