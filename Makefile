@@ -1,8 +1,16 @@
 # Two commands do all the set-up on a fresh machine: `make demo` and `make test`.
 PYTHON ?= python3
-VENV := .venv
+VENV ?= .venv
 BIN := $(VENV)/bin
 OUT ?= results/demo
+# The extras `make test` installs: the suite tests the Dask executor and OMPL's planners and log
+# reader too. With the dev extra alone those tests skip, each saying why:
+#   make test EXTRAS=dev VENV=.venv-dev
+EXTRAS ?= dev,dask,ompl
+# pytest-xdist workers (auto: one a core); each file's module fixtures stay on one worker.
+JOBS ?= auto
+comma := ,
+DEV_STAMP := $(VENV)/.stamp-$(subst $(comma),-,$(EXTRAS))
 
 .PHONY: demo test lint success optimality bench bench-maps bench-footprint clean
 
@@ -14,22 +22,22 @@ $(VENV)/.stamp-run: pyproject.toml | $(BIN)/python
 	$(BIN)/python -m pip install --quiet -e .
 	touch $@
 
-# The suite tests the Dask executor and OMPL's planners and log reader too, so it installs the
-# [dask] and [ompl] extras.
-$(VENV)/.stamp-dev: pyproject.toml | $(BIN)/python
-	$(BIN)/python -m pip install --quiet -e '.[dev,dask,ompl]'
+$(DEV_STAMP): pyproject.toml | $(BIN)/python
+	$(BIN)/python -m pip install --quiet -e '.[$(EXTRAS)]'
 	touch $@ $(VENV)/.stamp-run
 
 demo: $(VENV)/.stamp-run
 	$(BIN)/mprrt plan --map maze_small --primitives CAR1 --seed 0 --animate --out $(OUT)
 	@echo "wrote $(OUT)/plan.png, $(OUT)/path.json and $(OUT)/robot.gif"
 
-# Lint first, so a style slip fails here as it would in CI.
-test: $(VENV)/.stamp-dev
+# Lint first, so a style slip fails here as it would in CI. The tests run on every core
+# (pytest-xdist) in a random order (pytest-randomly; the header gives its seed, and
+# `.venv/bin/python -m pytest -p randomly --randomly-seed=N` repeats that order).
+test: $(DEV_STAMP)
 	$(BIN)/ruff check src tests benchmarks scripts
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest -n $(JOBS) --dist loadgroup
 
-lint: $(VENV)/.stamp-dev
+lint: $(DEV_STAMP)
 	$(BIN)/ruff check src tests benchmarks scripts
 	$(BIN)/ruff format --check src tests benchmarks scripts
 
@@ -58,4 +66,4 @@ bench-footprint: $(VENV)/.stamp-run
 	$(BIN)/python benchmarks/footprint.py --seeds 5
 
 clean:
-	rm -rf $(VENV) results .pytest_cache
+	rm -rf $(VENV) .venv-dev results .pytest_cache

@@ -19,6 +19,9 @@ from mprrt.viz.animation import encoders, timing
 from mprrt.viz.animation import growth as growth_animation
 from mprrt.viz.animation import path as path_animation
 
+# On one xdist worker: its module fixtures plan the paths they draw once, not once a worker.
+pytestmark = pytest.mark.xdist_group("test_animation")
+
 FPS = 25
 SIZE = (4, 4)  # 400 x 400 frames keep the tests quick
 DPI = 100

@@ -17,6 +17,9 @@ from mprrt.bench.store import RUNS_FILE, read_runs
 from mprrt.bench.sweep import run_bench
 from mprrt.errors import InvalidInputError
 
+# On one xdist worker: its module fixture runs a sweep once, not once a worker.
+pytestmark = pytest.mark.xdist_group("test_bench_ompl_log")
+
 # --- records -----------------------------------------------------------------------------------
 
 

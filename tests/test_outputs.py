@@ -15,6 +15,9 @@ from mprrt._atomic import OutputSet, atomic_path
 from mprrt.cli import main
 from mprrt.errors import MprrtError
 
+# On one xdist worker: its module fixture plans and draws an earlier run once, not once a worker.
+pytestmark = pytest.mark.xdist_group("test_outputs")
+
 ALL_OUTPUTS = ["path.json", "plan.png", "cost.png", "robot.gif", "growth.gif"]
 EVERY_OUTPUT_FLAG = [
     "--planner",

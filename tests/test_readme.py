@@ -13,6 +13,9 @@ import mprrt
 from helpers import stepping_clock
 from mprrt.cli import main
 
+# On one xdist worker: its module fixture runs the README's commands once, not once a worker.
+pytestmark = pytest.mark.xdist_group("test_readme")
+
 ROOT = Path(__file__).resolve().parents[1]
 README = (ROOT / "README.md").read_text()
 

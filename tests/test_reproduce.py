@@ -11,6 +11,9 @@ import mprrt
 from mprrt.bench import reproduce
 from mprrt.cli import main
 
+# On one xdist worker: its module fixture runs a reproduction once, not once a worker.
+pytestmark = pytest.mark.xdist_group("test_reproduce")
+
 SETS = ["CAR1", "TURTLE3"]
 runner_module = importlib.import_module("mprrt.bench.runner")
 
