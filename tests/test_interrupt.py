@@ -51,6 +51,15 @@ def _alive(pid: int) -> bool:
     return state != "Z"
 
 
+def _has_loaded(proc: subprocess.Popen, library: str) -> bool:
+    """Whether the running ``proc`` has ``library`` mapped (from /proc/PID/maps)."""
+    assert proc.poll() is None, proc.communicate()
+    try:
+        return library in Path(f"/proc/{proc.pid}/maps").read_text()
+    except OSError:
+        return False
+
+
 def _wait_for(condition, what: str, timeout: float = HANG_GUARD_S) -> None:
     deadline = time.monotonic() + timeout
     while not condition():
@@ -93,7 +102,11 @@ def test_plan_interrupted_while_planning(tmp_path):
     out = tmp_path / "out"
     proc = _start("plan", "--map", "maze_large", "--primitives", "CAR1", "--planner", "sst",
                   "--time-limit", "30", "--out", str(out))  # fmt: skip
-    time.sleep(2.0)  # the cache is warm: it is planning by now
+    # Inside the command once numba is loaded (the CLI loads it to plan, after the import of its
+    # own modules, where a Ctrl-C would be Python's traceback); planning by a second later on any
+    # machine but the busiest, and a Ctrl-C anywhere in the command has the same outcome.
+    _wait_for(lambda: _has_loaded(proc, "libllvmlite"), "mprrt to load numba")
+    time.sleep(1.0)
     assert proc.poll() is None, proc.communicate()
     _, err = _interrupt(proc)
     assert proc.returncode == 130, err
