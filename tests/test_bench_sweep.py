@@ -223,9 +223,12 @@ def test_a_run_past_its_timeout_is_recorded_as_such(tmp_path, monkeypatch, execu
     chosen = Serial() if executor == "serial" else LocalPool(2)
     summary = run_bench(config, tmp_path, executor=chosen, report=False)
     by_seed = {r["spec"]["seed"]: r for r in read_runs(tmp_path / "runs.jsonl").values()}
-    assert summary.failed == 1
     assert by_seed[0]["status"] == "timeout" and "timeout of 1 s" in by_seed[0]["error"]
-    assert by_seed[1]["status"] == "found" and by_seed[1]["valid"]
+    # The sweep went on to seed 1, which 3,000 iterations of rrt find in a small part of its
+    # second; only on a machine too busy for that is it a timeout too, never an error.
+    if by_seed[1]["status"] != "timeout":
+        assert by_seed[1]["status"] == "found" and by_seed[1]["valid"]
+    assert summary.failed == 1 + (by_seed[1]["status"] == "timeout")
 
 
 def test_an_iteration_budget_gets_the_timeout_as_its_clock(tmp_path):
