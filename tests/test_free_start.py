@@ -40,7 +40,7 @@ BUDGETS = {
     "rrt-faithful": {"max_iterations": 6_000},
     "sst": {"max_iterations": 20_000},
     "ao-rrt": {"max_iterations": 20_000},
-    "lattice": {},
+    "lattice": {"max_iterations": 1_000_000},  # at most 74,278 expansions here
 }
 SEEDS = range(4)
 

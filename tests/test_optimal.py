@@ -35,7 +35,9 @@ def _check_tree(result):
 @pytest.mark.parametrize("map_name", ["maze_small", "maze_large"])
 def test_lattice_solves_every_paper_configuration(map_name, set_name, request):
     problem = problem_for(request.getfixturevalue(map_name), set_name)
-    result = plan_and_validate(problem, "lattice")
+    # An expansion budget (the searches expand at most 96,375 states), not the default clock,
+    # part of which building the cost-to-go bound of a large maze takes.
+    result = plan_and_validate(problem, "lattice", max_iterations=1_000_000)
     if (map_name, set_name) == ("maze_large", "FIG1"):  # geometrically impossible (see test_planner)
         assert result.status is Status.NOT_FOUND and result.termination is Termination.EXHAUSTED
         return
@@ -233,7 +235,7 @@ def test_anytime_lattice_ends_at_the_plain_lattice_optimum(world_name, request):
     lattice-aligned at the default cell, so nothing is pruned and both are the true optimum."""
     problem = problem_for(request.getfixturevalue(world_name), "TURTLE3")
     plain = plan_and_validate(problem, "lattice")
-    anytime = plan_and_validate(problem, "lattice", epsilon=3.0, time_limit=60)
+    anytime = plan_and_validate(problem, "lattice", epsilon=3.0, max_iterations=1_000_000)  # uses 1,343
     assert plain.found and anytime.found and anytime.termination is Termination.CONVERGED
     trace, details = anytime.trace, anytime.stats.details
     assert len(trace) >= 1 and np.all(np.diff(trace.costs) < 0)

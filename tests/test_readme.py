@@ -26,6 +26,7 @@ def blocks(lang: str) -> list[str]:
 
 def test_python_examples_run(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
+    stepping_clock(monkeypatch, rate=100_000)  # its sst's 2 s are 200,000 iterations on any machine
     namespace: dict = {}
     for code in blocks("python"):  # in order, each going on from the one before
         exec(compile(code, "README.md", "exec"), namespace)
