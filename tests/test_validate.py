@@ -373,7 +373,11 @@ def test_arc_segment_distance_matches_a_dense_polyline():
             else shapely.Point(edge[:2])
         )
         poly = shapely.distance(shapely.LineString(pts), seg)
-        vertex = shapely.distance(shapely.points(pts), seg).min()
+        # Each vertex's distance to the segment, projected and clamped (20,000 shapely points
+        # cost this test most of its time).
+        a, d = edge[:2], edge[2:] - edge[:2]
+        t = np.clip((pts - a) @ d / (d @ d), 0.0, 1.0) if d @ d > 0 else np.zeros(len(pts))
+        vertex = np.hypot(*(pts - (a + t[:, None] * d)).T).min()
         assert poly - sagitta - 1e-9 <= exact <= vertex + 1e-9
 
 
