@@ -151,7 +151,10 @@ def test_certified_motions_never_overlap_an_obstacle_between_samples(vertices):
                     dense = (a[:, None] + t * np.concatenate([b[:, :2] - a[:, :2],
                              wrap_angle(b[:, 2:] - a[:, 2:])], axis=1)[:, None]).reshape(-1, 3)  # fmt: skip
                     placed = compose(start, dense)
-                    bodies = shapely.polygons([robot.outline(q) for q in placed])
+                    # The footprint at every dense pose, placed in one go (not one outline() a pose).
+                    c, s, v = np.cos(placed[:, 2:]), np.sin(placed[:, 2:]), robot.vertex_array
+                    bodies = shapely.polygons(np.stack([placed[:, :1] + c * v[:, 0] - s * v[:, 1],
+                                                        placed[:, 1:2] + s * v[:, 0] + c * v[:, 1]], axis=-1))  # fmt: skip
                     least = np.inf
                     for poly in polys:
                         least = min(least, float(shapely.distance(bodies, poly).min()))
