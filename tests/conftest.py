@@ -12,6 +12,7 @@ from __future__ import annotations
 import atexit
 import os
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
@@ -36,11 +37,21 @@ def _session_cache() -> str:
 os.environ["NUMBA_CACHE_DIR"] = _session_cache()
 
 import pytest  # noqa: E402  (after the environment is set)
+from hypothesis import HealthCheck, settings  # noqa: E402
 
 import mprrt  # noqa: E402
 
+# Property tests draw the same examples on every run and machine: no deadline and no health check
+# of speed (a busy machine is slow, not wrong), no example database (.hypothesis/ would replay an
+# earlier run's examples). A test's own @settings changes only what it names.
+settings.register_profile(
+    "mprrt", derandomize=True, database=None, deadline=None, suppress_health_check=[HealthCheck.too_slow]
+)
+settings.load_profile("mprrt")
+
 # Compiles every kernel group given as arguments into NUMBA_CACHE_DIR; "ompl" compiles the two
-# entry points OMPL's callbacks call (mprrt.bench.ompl_planners), when OMPL is installed.
+# entry points OMPL's callbacks call (mprrt.bench.ompl_planners), when OMPL is installed, by a
+# few iterations of a control planner and a geometric one.
 _WARMUP = """
 import sys
 import mprrt
@@ -50,7 +61,11 @@ if groups:
 if "ompl" in sys.argv[1:]:
     from mprrt.bench import ompl_planners
     if ompl_planners.OMPL_AVAILABLE:
-        ompl_planners._entry_points()
+        problem = mprrt.Problem(mprrt.World([0, 10, 0, 10]), mprrt.builtin_set("CAR1"), [2, 2, 0], [8, 8])
+        for name in ("oc.RRT", "og.RRT"):
+            run = {"planner": {"name": name, "options": {}}, "seed": 0,
+                   "budget": {"time_limit": None, "max_iterations": 20}}
+            ompl_planners.solve_ompl(problem, run, 600.0)
 """
 
 
@@ -88,3 +103,22 @@ def maze_small() -> mprrt.World:
 @pytest.fixture(scope="session")
 def maze_large() -> mprrt.World:
     return mprrt.load_map("maze_large")
+
+
+# Ctrl-C as a test found it: the handler, and whether the main thread blocks it.
+def _sigint_state() -> tuple:
+    return signal.getsignal(signal.SIGINT), frozenset(signal.pthread_sigmask(signal.SIG_BLOCK, []))
+
+
+@pytest.fixture(autouse=True)
+def _sigint_left_as_found():
+    """Every test leaves Ctrl-C's handling as it found it: a test that left a handler of its own
+    (or SIGINT blocked) made a later test's Ctrl-C go nowhere. A test that does fails here, named,
+    and the state is put back."""
+    before = _sigint_state()
+    yield
+    after = _sigint_state()
+    if after != before:
+        signal.signal(signal.SIGINT, before[0])
+        signal.pthread_sigmask(signal.SIG_SETMASK, before[1])
+        pytest.fail(f"the test left SIGINT's handling changed: {before} before, {after} after")
