@@ -73,7 +73,9 @@ def _compile_session_cache() -> None:
     """Compile every kernel into the session's cache, in two processes side by side."""
     from mprrt.planning.warmup import GROUPS
 
-    jobs = [[*GROUPS[0::2], "ompl"], list(GROUPS[1::2])]  # about equal shares of the compile time
+    # About equal shares of the compile time: rrt and ao-rrt (36 + 30 s of CPU), sst, the lattice
+    # and OMPL's entry points (33 + 22 + 10 s).
+    jobs = [list(GROUPS[0::2]), [*GROUPS[1::2], "ompl"]]
     procs = [
         subprocess.Popen(
             [sys.executable, "-c", _WARMUP, *job], stdout=subprocess.PIPE, stderr=subprocess.STDOUT
