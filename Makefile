@@ -31,11 +31,11 @@ demo: $(VENV)/.stamp-run
 	@echo "wrote $(OUT)/plan.png, $(OUT)/path.json and $(OUT)/robot.gif"
 
 # Lint first, so a style slip fails here as it would in CI. The tests run on every core
-# (pytest-xdist) in a random order (pytest-randomly; the header gives its seed, and
-# `.venv/bin/python -m pytest -p randomly --randomly-seed=N` repeats that order).
+# (pytest-xdist) in a random order (pytest-randomly: the header gives its seed, and
+# `make test PYTEST_ARGS=--randomly-seed=N` shuffles them the same way again).
 test: $(DEV_STAMP)
 	$(BIN)/ruff check src tests benchmarks scripts
-	$(BIN)/python -m pytest -n $(JOBS) --dist loadgroup
+	$(BIN)/python -m pytest -n $(JOBS) --dist loadgroup $(PYTEST_ARGS)
 
 lint: $(DEV_STAMP)
 	$(BIN)/ruff check src tests benchmarks scripts
