@@ -108,9 +108,14 @@ def test_ctrl_c_while_writing_leaves_the_earlier_run_as_it_was(
 
 @pytest.fixture
 def fresh_sigint():
-    """Ctrl-C as a freshly started program has it: the default handler, not blocked. What an
-    earlier test in this process left (the full suite once ran this test with Ctrl-C somehow not
-    reaching the handler) is put back afterwards, and said in the failure message."""
+    """Ctrl-C as a program started from a terminal has it: the default handler, not blocked.
+
+    Not always so in the test process: one started as a background job (``make test &``, a
+    script's ``cmd &``) inherits SIGINT ignored, and Python then installs no handler of its own.
+    The CLI rightly keeps an ignored Ctrl-C ignored, so the run ended with status 0; that, not
+    another test, is why the full suite once failed here in the background and passed when run
+    again (conftest's check after every test finds no test that leaves SIGINT changed). What the
+    test found is put back afterwards, and said in the failure message."""
     found = (signal.getsignal(signal.SIGINT), signal.pthread_sigmask(signal.SIG_UNBLOCK, [signal.SIGINT]))
     previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     yield f"found SIGINT handler {found[0]!r}, blocked signals {sorted(found[1])}"
