@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import copy
+import os
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -67,3 +69,46 @@ def plan_and_validate(problem: mprrt.Problem, planner: str = "rrt", **kw) -> mpr
         # A disc's clearance is its centre's; a footprint's, the body's own distance.
         assert report.min_clearance >= (problem.robot.radius if problem.robot.shape == "disc" else 0.0)
     return result
+
+
+def private_cache(folder: Path) -> Path:
+    """A copy at ``folder`` of the session's compiled-code cache (conftest.py), for a test that
+    damages or empties a cache: the shared one stays whole for every other test and process."""
+    shutil.copytree(os.environ["NUMBA_CACHE_DIR"], folder)
+    return folder
+
+
+class SteppingClock:
+    """A planning clock that moves ``step`` seconds at each reading and never by itself.
+
+    See :func:`stepping_clock`.
+    """
+
+    def __init__(self, step: float) -> None:
+        self.step = step
+        self.now = 0.0
+        self.readings = 0
+
+    def perf_counter(self) -> float:
+        self.now += self.step
+        self.readings += 1
+        return self.now
+
+
+def stepping_clock(monkeypatch, rate: int = 25_600) -> SteppingClock:
+    """Make the planners' clock count iterations: a machine doing ``rate`` iterations a second.
+
+    A :class:`SteppingClock` of 10 ms a reading replaces ``time`` in the modules whose clock
+    decides when a run stops (the run loop, the lattice's rounds and the lattice seed; they read
+    only ``time.perf_counter``). The run loop reads the clock before its first kernel call and
+    after each one, and sizes each call to 10 ms of work by the last one's rate: so every call
+    runs ``rate / 100`` iterations (the first call's size, set here too), and a time limit of
+    ``T`` seconds is about ``rate * T`` iterations on any machine, however slow or busy.
+    """
+    from mprrt.planning import base
+
+    clock = SteppingClock(base._CHUNK_SECONDS)
+    for module in ("base", "lattice", "seeding"):
+        monkeypatch.setattr(f"mprrt.planning.{module}.time", clock)
+    monkeypatch.setattr(base, "_FIRST_CHUNK", int(rate * base._CHUNK_SECONDS))
+    return clock

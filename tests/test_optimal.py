@@ -35,7 +35,9 @@ def _check_tree(result):
 @pytest.mark.parametrize("map_name", ["maze_small", "maze_large"])
 def test_lattice_solves_every_paper_configuration(map_name, set_name, request):
     problem = problem_for(request.getfixturevalue(map_name), set_name)
-    result = plan_and_validate(problem, "lattice")
+    # An expansion budget (the searches expand at most 96,375 states), not the default clock,
+    # part of which building the cost-to-go bound of a large maze takes.
+    result = plan_and_validate(problem, "lattice", max_iterations=1_000_000)
     if (map_name, set_name) == ("maze_large", "FIG1"):  # geometrically impossible (see test_planner)
         assert result.status is Status.NOT_FOUND and result.termination is Termination.EXHAUSTED
         return
@@ -67,7 +69,8 @@ def test_sst_improves_on_rrt_and_approaches_the_lattice_cost(maze_small):
     problem = problem_for(maze_small, "CAR1")
     lattice = plan_and_validate(problem, "lattice").path.cost
     rrt = [plan_and_validate(problem, "rrt", seed=s).path.cost for s in range(5)]
-    sst = [plan_and_validate(problem, "sst", seed=s, max_iterations=300_000).path.cost for s in range(5)]
+    # By 50,000 iterations four seeds of five reach the lattice's cost and the fifth is 2.6% above.
+    sst = [plan_and_validate(problem, "sst", seed=s, max_iterations=50_000).path.cost for s in range(5)]
     assert np.median(sst) < np.median(rrt)
     assert np.median(sst) <= 1.10 * lattice
 
@@ -233,7 +236,7 @@ def test_anytime_lattice_ends_at_the_plain_lattice_optimum(world_name, request):
     lattice-aligned at the default cell, so nothing is pruned and both are the true optimum."""
     problem = problem_for(request.getfixturevalue(world_name), "TURTLE3")
     plain = plan_and_validate(problem, "lattice")
-    anytime = plan_and_validate(problem, "lattice", epsilon=3.0, time_limit=60)
+    anytime = plan_and_validate(problem, "lattice", epsilon=3.0, max_iterations=1_000_000)  # uses 1,343
     assert plain.found and anytime.found and anytime.termination is Termination.CONVERGED
     trace, details = anytime.trace, anytime.stats.details
     assert len(trace) >= 1 and np.all(np.diff(trace.costs) < 0)

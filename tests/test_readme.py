@@ -10,7 +10,11 @@ from pathlib import Path
 import pytest
 
 import mprrt
+from helpers import stepping_clock
 from mprrt.cli import main
+
+# On one xdist worker: its module fixture runs the README's commands once, not once a worker.
+pytestmark = pytest.mark.xdist_group("test_readme")
 
 ROOT = Path(__file__).resolve().parents[1]
 README = (ROOT / "README.md").read_text()
@@ -22,6 +26,7 @@ def blocks(lang: str) -> list[str]:
 
 def test_python_examples_run(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
+    stepping_clock(monkeypatch, rate=100_000)  # its sst's 2 s are 200,000 iterations on any machine
     namespace: dict = {}
     for code in blocks("python"):  # in order, each going on from the one before
         exec(compile(code, "README.md", "exec"), namespace)
@@ -77,6 +82,8 @@ def command_outcomes(tmp_path_factory) -> list[tuple[int, str, bool | None]]:
     Commands use what earlier ones wrote (``maps export`` writes the map a plan reads, ``animate``
     reads a plan's path file), so they share the folder and run once, whichever test asks first.
     Each outcome is (exit code, stderr, whether the path file the command wrote validates).
+    The planners' clock counts iterations (``helpers.stepping_clock``, 100,000 a second), so
+    that what a command's time limit lets it find is the same on any machine.
     """
     folder = tmp_path_factory.mktemp("readme")
     # The commands that read real maps name them as a reader at the repository's root does.
@@ -86,6 +93,7 @@ def command_outcomes(tmp_path_factory) -> list[tuple[int, str, bool | None]]:
     outcomes = []
     with pytest.MonkeyPatch.context() as mp:
         mp.chdir(folder)
+        stepping_clock(mp, rate=100_000)
         for command in COMMANDS:
             argv = shlex.split(command)[1:]
             err = io.StringIO()

@@ -210,7 +210,7 @@ def _require(name: str) -> None:
     if not OMPL_AVAILABLE:
         why = _MISSING or "ompl not importable"
         raise InvalidInputError(
-            f"{name}: OMPL planners need the [ompl] extra: pip install 'mprrt[ompl]' ({why})"
+            f"OMPL planner {name} needs the [ompl] extra: pip install 'mprrt[ompl]' ({why})"
         )
 
 
@@ -1115,7 +1115,7 @@ def solve_ompl(problem, data: dict, timeout: float) -> dict:
         Dubins car does not drive.
     """
     info = _info(data["planner"]["name"])
-    _require(data["planner"]["name"])
+    _require(info.name)
     if info.kind == "geometric":
         dubins_radius(problem.primitives)  # refuse the set before anything runs
     status, message = problem.check()
