@@ -7,6 +7,7 @@ import sys
 
 import numpy as np
 import pytest
+from matplotlib.path import Path as MplPath
 from PIL import Image
 
 import mprrt
@@ -87,8 +88,10 @@ def test_render_plan_title_and_content(solved):
     for part in ("maze_small", "CAR1", res.stats.planner, f"cost {res.path.cost:.2f}"):
         assert part in title
     assert len(fig.axes) == 1 and len(ax.child_axes) == 1  # the map and its primitive-set inset
-    assert len(ax.collections) == 1  # the whole tree is one LineCollection
-    assert len(ax.collections[0].get_segments()) == len(res.tree) - 1
+    # The whole tree is one compound path: a subpath (one MOVETO) for each edge.
+    assert len(ax.collections) == 1 and len(ax.collections[0].get_paths()) == 1
+    tree_path = ax.collections[0].get_paths()[0]
+    assert (tree_path.codes == MplPath.MOVETO).sum() == len(res.tree) - 1
     xmin, xmax, ymin, ymax = res.world.bounds
     x0, x1 = ax.get_xlim()
     y0, y1 = ax.get_ylim()

@@ -2,9 +2,10 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 import numbers
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Mapping, Sequence
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -53,9 +54,11 @@ class _Fields:
         arr = None
         if isinstance(value, (list, tuple)):
             if value and all(isinstance(row, (list, tuple)) for row in value):
-                if all(len(row) == width and all(_is_number(v) for v in row) for row in value):
+                if all(len(row) == width for row in value) and _all_numbers(
+                    list(itertools.chain.from_iterable(value))
+                ):
                     arr = np.array(value, dtype=np.float64)
-            elif len(value) == width and all(_is_number(v) for v in value):
+            elif len(value) == width and _all_numbers(value):
                 arr = np.array(value, dtype=np.float64)
         if arr is None:
             self.problems.append(f"{what} must be {width} numbers per row, got {_short(value)}")
@@ -78,6 +81,17 @@ class _Fields:
             self.problems.append(f"{what} must be a non-empty list of poses [x, y, yaw]")
             return None
         return arr
+
+
+def _all_numbers(values: Sequence[Any]) -> bool:
+    """Whether every value passes :func:`_is_number`; a path file's poses (plain floats, as JSON
+    gives them, some ints) are told apart by their types at once, not value by value."""
+    kinds = set(map(type, values))
+    if kinds <= {float}:
+        return True
+    if kinds <= {float, int}:
+        return all(abs(v) < 2**1024 for v in values if type(v) is int)
+    return all(_is_number(v) for v in values)
 
 
 def _is_number(value: Any) -> bool:

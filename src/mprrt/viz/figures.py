@@ -284,6 +284,36 @@ def _tree_segments(tree: Tree, pset: PrimitiveSet | None) -> list[np.ndarray]:
     return list(np.stack([parent, child], axis=1))
 
 
+def polylines_path(polylines: Sequence[np.ndarray]):
+    """The (S, 2) polylines as one compound :class:`matplotlib.path.Path`, each its own subpath.
+
+    Agg strokes one path of a million vertices in a second or two, where a LineCollection of
+    the same tree's 640,000 edges took ten: the collection pays for a Path object, a transform
+    and a stroke a line. The colour is opaque, so where edges overlap the picture is the same.
+    """
+    from matplotlib.path import Path
+
+    if not len(polylines):
+        return Path(np.zeros((0, 2)))
+    vertices = np.concatenate(polylines)
+    codes = np.full(len(vertices), Path.LINETO, dtype=Path.code_type)
+    starts = np.cumsum([0] + [len(line) for line in polylines[:-1]])
+    codes[starts] = Path.MOVETO
+    return Path(vertices, codes)
+
+
+def tree_artist(polylines: Sequence[np.ndarray], color: str, linewidth: float, **style):
+    """The tree's edges as one stroked compound path (see :func:`polylines_path`), unfilled.
+
+    Add it with ``ax.add_collection(artist, autolim=False)``: the map's limits are set already.
+    """
+    from matplotlib.collections import PathCollection
+
+    return PathCollection(
+        [polylines_path(polylines)], facecolors="none", edgecolors=color, linewidths=linewidth, **style
+    )
+
+
 def _robot_outline(ax: Axes, robot: Robot, pose: np.ndarray, color: str, *, zorder: float, **style):
     """The robot's body at ``pose``, outlined dashed in ``color`` (drawn from ``robot.outline``)."""
     from matplotlib.patches import Polygon
@@ -626,8 +656,6 @@ def render_plan(
     >>> fig.axes[0].get_title().split(" · ")[:3]
     ['maze_small', 'CAR1', 'rrt']
     """
-    from matplotlib.collections import LineCollection
-
     result = _check_result(result)
     world, robot = result.world, result.robot
     pset = primitives if primitives is not None else result.primitives
@@ -640,7 +668,7 @@ def render_plan(
     tree = result.tree
     if show_tree and len(tree) > 1:
         segments = _tree_segments(tree, pset)
-        ax.add_collection(LineCollection(segments, colors=TREE_COLOR, linewidths=0.6, zorder=1))
+        ax.add_collection(tree_artist(segments, TREE_COLOR, 0.6, zorder=1), autolim=False)
 
     _draw_goal(ax, result.goal, arrow_len)
 

@@ -123,10 +123,12 @@ class GifSink:
         colours = colours[: self._TRANSPARENT]
         self._palette = Image.new("P", (1, 1))
         self._palette.putpalette([v for c in colours for v in c])
-        spare = (255, 0, 255)
-        while spare in colours:
-            spare = (spare[0], spare[1] + 1, spare[2])
-        padding = [(spare[0], spare[1], spare[2])] * (256 - len(colours))
+        # Padding colours no pixel uses, all different: Pillow maps each frame onto the palette
+        # given to save() colour by colour, and a repeated colour costs it a quadratic search
+        # (4 ms a frame, most of the encoding time of an 800-frame GIF).
+        taken = set(colours)
+        spares = ((255, g, 255 - b) for g in range(256) for b in range(256))
+        padding = [c for c in spares if c not in taken][: 256 - len(colours)]
         self._global = bytes(v for c in colours + padding for v in c)
         self._no_dither = _pil_enum(Image, "Dither", "NONE")
         self._frame_ms = 1000.0 / fps
@@ -145,6 +147,7 @@ class GifSink:
         else:
             img = Image.fromarray(np.ascontiguousarray(rgba))
         q = img.quantize(palette=self._palette, dither=self._no_dither)
+        q.putpalette(self._global)  # the same indices: the global table, padding included
         data = q.tobytes()
         if data == self._last:
             self.durations[-1] += repeat * self._frame_ms

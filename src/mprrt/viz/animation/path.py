@@ -11,7 +11,15 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..figures import PATH_COLOR, TREE_COLOR, _arrow_length, _draw_goal, _draw_start, _tree_segments
+from ..figures import (
+    PATH_COLOR,
+    TREE_COLOR,
+    _arrow_length,
+    _draw_goal,
+    _draw_start,
+    _tree_segments,
+    tree_artist,
+)
 from .canvas import map_axes, pixel_mapper, rgb
 from .checks import Subject, check_output, check_size, integer, non_negative, positive, resolve_subject
 from .encoders import progress_bar, write_frames
@@ -73,8 +81,6 @@ class _PathScene:
         title: str | None,
         full_path: bool,
     ) -> None:
-        from matplotlib.collections import LineCollection
-
         world, path, robot = shown.world, shown.path, shown.robot
         self.plan = plan
         dense = path.poses()
@@ -82,7 +88,7 @@ class _PathScene:
         arrow_len = _arrow_length(world, robot)
         if tree is not None and len(tree) > 1:
             segs = _tree_segments(tree, primitives if primitives is not None else path.primitive_set)
-            ax.add_collection(LineCollection(segs, colors=TREE_COLOR, linewidths=0.5, zorder=1))
+            ax.add_collection(tree_artist(segs, TREE_COLOR, 0.5, zorder=1), autolim=False)
         if full_path:
             ax.plot(
                 dense[:, 0],
