@@ -194,14 +194,16 @@ def test_unwritable_cache_falls_back(tmp_path):
 
 
 def test_damaged_cache_is_rebuilt(tmp_path):
-    # A copy of the session's cache, damaged: the shared one stays whole. The lattice's kernels
-    # are the fewest to compile again.
+    # A copy of the session's cache, damaged: the shared one stays whole. One kernel the lattice
+    # runs has its index and data overwritten; that kernel alone is compiled again.
     env = {"NUMBA_CACHE_DIR": str(private_cache(tmp_path / "cache"))}
     first = _run(env, "maze_small", "CAR1", "300", "lattice")
-    damaged = list((tmp_path / "cache").rglob("*.nb[ci]"))
-    assert damaged  # the session filled the cache
+    files = sorted((tmp_path / "cache").rglob("kernels.*.nb[ci]"))
+    damaged = [f for f in files if f.name.startswith("kernels.cell_insert-")]
+    assert len(damaged) == 2  # the session filled the cache: its index and its one compiled version
     for f in damaged:
         f.write_text("garbage\n")
+    others = {f: (f.stat().st_mtime_ns, f.read_bytes()) for f in files if f not in damaged}
     full_env = {**os.environ, **env}
     proc = subprocess.run(
         [sys.executable, "-c", _SCRIPT, "maze_small", "CAR1", "300", "lattice"],
@@ -210,10 +212,12 @@ def test_damaged_cache_is_rebuilt(tmp_path):
         env=full_env,
     )
     assert proc.returncode == 0, proc.stderr
-    assert "CacheWarning" in proc.stderr and "compiling afresh" in proc.stderr
+    assert "CacheWarning" in proc.stderr and "deleted that kernel's 2 files" in proc.stderr
+    assert proc.stderr.count("CacheWarning") == 1
     assert json.loads(proc.stdout) == first  # and the answer is the same
-    rebuilt = list((tmp_path / "cache").rglob("kernels.*.nb[ci]"))
-    assert rebuilt and all(f.read_bytes() != b"garbage\n" for f in rebuilt)  # deleted, then saved anew
+    rebuilt = sorted((tmp_path / "cache").rglob("kernels.cell_insert-*.nb[ci]"))
+    assert len(rebuilt) == 2 and all(f.read_bytes() != b"garbage\n" for f in rebuilt)  # saved anew
+    assert {f: (f.stat().st_mtime_ns, f.read_bytes()) for f in others} == others  # the rest untouched
     again = subprocess.run(  # and the next run loads the new cache without a word
         [sys.executable, "-c", _SCRIPT, "maze_small", "CAR1", "300", "lattice"],
         capture_output=True,
@@ -221,6 +225,7 @@ def test_damaged_cache_is_rebuilt(tmp_path):
         env=full_env,
     )
     assert again.returncode == 0 and "CacheWarning" not in again.stderr
+    assert json.loads(again.stdout) == first
 
 
 def test_warmup_by_planner():

@@ -147,6 +147,14 @@ def test_a_damaged_cache_file_is_a_cache_error(tmp_path, damage):
     with pytest.raises(core.CACHE_ERRORS) as info:
         second.double(1.5)
     assert core.is_cache_error(info.value)
+    assert sorted(core.damaged_files(info.value)) == files  # the files of the function it was reading
+
+
+def test_an_error_from_elsewhere_names_no_damaged_files():
+    try:
+        pickle.loads(b"garbage\n")
+    except Exception as exc:
+        assert core.damaged_files(exc) is None
 
 
 def test_the_same_exceptions_elsewhere_are_not_cache_errors():
@@ -203,6 +211,27 @@ def test_a_cache_error_clears_the_cache_and_compiles_afresh(fresh, monkeypatch, 
         warmup("rrt-faithful", "lattice")
     assert calls == [{"rrt", "lattice"}, {"rrt", "lattice"}] and cleared == [1]
     assert warmup("rrt") == 0.0 and warmup("lattice") == 0.0
+
+
+def test_a_damaged_kernel_is_deleted_alone_then_the_whole_cache(fresh, monkeypatch, tmp_path):
+    calls = fresh([EOFError("one"), EOFError("two"), EOFError("three")])
+    kernel = [tmp_path / "kernels.f-1.py311.nbi", tmp_path / "kernels.f-1.py311.1.nbc"]
+    for f in kernel:
+        f.write_bytes(b"garbage")
+    cleared = []
+    monkeypatch.setattr(core, "is_cache_error", lambda exc: isinstance(exc, EOFError))
+    monkeypatch.setattr(core, "damaged_files", lambda exc: kernel)
+    monkeypatch.setattr(
+        core, "clear_cache", lambda: cleared.append(1) or [tmp_path / "kernels.g-2.py311.nbi"]
+    )
+    with pytest.warns(CacheWarning) as caught, pytest.raises(EOFError, match="three"):
+        warmup("lattice")
+    messages = [str(w.message) for w in caught]
+    assert len(messages) == 2 and len(calls) == 3 and cleared == [1]
+    assert "(EOFError: one); deleted that kernel's 2 files" in messages[0]
+    assert not any(f.exists() for f in kernel)  # the first time, that kernel's files only
+    assert "(EOFError: two); deleted its 1 files" in messages[1]  # then the whole cache
+    assert warmup_module._ready == set()
 
 
 def test_a_cache_that_fails_again_is_raised(fresh, monkeypatch):

@@ -47,8 +47,9 @@ def warmup(*planners: str) -> float:
     With planner names (``"rrt"``, ``"rrt-faithful"``, ``"sst"``, ``"ao-rrt"``, ``"lattice"``)
     only their kernels, otherwise every planner's. Planning calls this itself before starting
     its clock, so it is only needed to move the one-off compile out of the first plan. It loads
-    numba, which ``import mprrt`` does not. A damaged cache is deleted and compiled afresh, with
-    a :class:`mprrt.planning.warmup.CacheWarning`.
+    numba, which ``import mprrt`` does not. A damaged cache file has its kernel's files deleted
+    and that kernel compiled afresh (all of the cache, if it fails again), with a
+    :class:`mprrt.planning.warmup.CacheWarning`.
     """
     from .planning.warmup import warmup as _warmup
 

@@ -7,11 +7,13 @@ folder ``NUMBA_CACHE_DIR`` names when it is set, otherwise the ``__pycache__`` f
 folder, importing this package points numba at ``~/.cache/mprrt/numba`` (or a temporary folder)
 through ``numba.config.CACHE_DIR``, before any kernel is defined; the environment is left
 alone. :func:`mprrt.warmup` (in :mod:`mprrt.planning.warmup`) compiles the kernels ahead of
-time and uses :func:`is_cache_error` and :func:`clear_cache` to recover from a damaged cache.
+time and uses :func:`is_cache_error`, :func:`damaged_files` and :func:`clear_cache` to recover
+from a damaged cache.
 """
 
 from __future__ import annotations
 
+import glob
 import os
 import pickle
 import tempfile
@@ -19,7 +21,14 @@ import traceback
 from collections.abc import Iterable
 from pathlib import Path
 
-__all__ = ["CACHE_ERRORS", "cache_folders", "choose_cache_dir", "clear_cache", "is_cache_error"]
+__all__ = [
+    "CACHE_ERRORS",
+    "cache_folders",
+    "choose_cache_dir",
+    "clear_cache",
+    "damaged_files",
+    "is_cache_error",
+]
 
 
 def _writable(folder: Path) -> bool:
@@ -121,6 +130,32 @@ def is_cache_error(exc: BaseException) -> bool:
         os.path.normcase(os.path.abspath(frame.f_code.co_filename)) == cache_module
         for frame, _ in traceback.walk_tb(exc.__traceback__)
     )
+
+
+def damaged_files(exc: BaseException) -> list[Path] | None:
+    """The cache files of the one kernel whose cache numba was reading when it raised ``exc``
+    (its index, ``kernels.<name>-<line>.pyXY.nbi``, and its data files, ``...<n>.nbc``), or
+    ``None`` when the traceback does not tell which (then only :func:`clear_cache` will do).
+
+    Numba reads both through one ``IndexDataCacheFile`` object, whose frames are in the traceback
+    of a cache error (:func:`is_cache_error`); its index path is a private attribute, so any
+    change there gives ``None``, never a wrong file.
+    """
+    from numba.core import caching
+
+    for frame, _ in traceback.walk_tb(exc.__traceback__):
+        owner = frame.f_locals.get("self")
+        index = getattr(owner, "_index_path", None)
+        if (
+            isinstance(owner, caching.IndexDataCacheFile)
+            and isinstance(index, str)
+            and index.endswith(".nbi")
+        ):
+            index_path = Path(index)
+            base = glob.escape(index_path.name[: -len(".nbi")])
+            data = sorted(index_path.parent.glob(f"{base}.*.nbc"))
+            return [index_path, *data]
+    return None
 
 
 def cache_folders() -> list[Path]:

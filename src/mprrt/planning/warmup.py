@@ -8,6 +8,7 @@ this module loads nothing heavy; calling :func:`warmup` loads numba.
 
 from __future__ import annotations
 
+import itertools
 import time
 import warnings
 
@@ -67,9 +68,10 @@ def warmup(*planners: str) -> float:
     returns the seconds it took.
 
     Later calls for the same planners return at once. Each planner calls it for itself before
-    starting its clock. A cache that cannot be read (a damaged file) has the kernels' cache files
-    deleted and the kernels compiled again, with a :class:`CacheWarning`; any other error, or
-    the cache failing again, is raised.
+    starting its clock. A cache that cannot be read (a damaged file) has the files of the kernel
+    that could not be read deleted and that kernel compiled again, with a :class:`CacheWarning`;
+    if the cache fails again, all its files are deleted and every kernel compiled again (another
+    warning). Any other error, or the cache failing after that, is raised.
 
     Raises
     ------
@@ -107,27 +109,42 @@ def warmup_for(planner) -> float:
 def _compile(groups: set[str]) -> float:
     if not groups:
         return 0.0
-    from .._core import clear_cache, is_cache_error
-
     t0 = time.perf_counter()
     _ready.update(groups)  # the planners call warmup() themselves: do not recurse
     try:
-        try:
-            _run_kernels(groups)
-        except Exception as exc:
-            if not is_cache_error(exc):
-                raise  # a bug, not the cache: it must surface
-            removed = clear_cache()
-            folders = sorted({str(p.parent) for p in removed})
-            warnings.warn(
-                f"mprrt: the compiled-code cache could not be read ({type(exc).__name__}: {exc}); "
-                f"deleted its {len(removed)} files in {', '.join(folders) or 'the cache folder'} "
-                "and compiling afresh",
-                CacheWarning,
-                stacklevel=3,
-            )
-            _run_kernels(groups)
+        _run_recovering(groups)
     except BaseException:
         _ready.difference_update(groups)
         raise
     return time.perf_counter() - t0
+
+
+def _run_recovering(groups: set[str]) -> None:
+    """:func:`_run_kernels`, recovering from a damaged cache in two steps: first the files of the
+    kernel numba could not read are deleted (that kernel alone compiles again, seconds rather
+    than the minute or two of every kernel), then, if the cache fails again, all of its files."""
+    from .._core import clear_cache, damaged_files, is_cache_error
+
+    cleared_all = False
+    for attempt in itertools.count():
+        try:
+            _run_kernels(groups)
+            return
+        except Exception as exc:
+            if not is_cache_error(exc) or cleared_all:
+                raise  # a bug, not the cache, or a cache that fails with nothing left to delete
+            files = damaged_files(exc) if attempt == 0 else None
+            if files and all(f.exists() for f in files):
+                for f in files:
+                    f.unlink(missing_ok=True)
+                removed, what = files, "that kernel's"
+            else:  # the kernel is not known, or the cache failed again: start from nothing
+                removed, what, cleared_all = clear_cache(), "its", True
+            folders = sorted({str(p.parent) for p in removed})
+            warnings.warn(
+                f"mprrt: the compiled-code cache could not be read ({type(exc).__name__}: {exc}); "
+                f"deleted {what} {len(removed)} files in {', '.join(folders) or 'the cache folder'} "
+                "and compiling afresh",
+                CacheWarning,
+                stacklevel=4,
+            )
