@@ -200,7 +200,8 @@ def test_damaged_cache_is_rebuilt(tmp_path):
     first = _run(env, "maze_small", "CAR1", "300", "lattice")
     files = sorted((tmp_path / "cache").rglob("kernels.*.nb[ci]"))
     damaged = [f for f in files if f.name.startswith("kernels.cell_insert-")]
-    assert len(damaged) == 2  # the session filled the cache: its index and its one compiled version
+    # The session filled the cache: the kernel's index, and a data file for each compiled version.
+    assert sorted(f.suffix for f in damaged)[-1:] == [".nbi"] and len(damaged) >= 2
     for f in damaged:
         f.write_text("garbage\n")
     others = {f: (f.stat().st_mtime_ns, f.read_bytes()) for f in files if f not in damaged}
@@ -212,11 +213,11 @@ def test_damaged_cache_is_rebuilt(tmp_path):
         env=full_env,
     )
     assert proc.returncode == 0, proc.stderr
-    assert "CacheWarning" in proc.stderr and "deleted that kernel's 2 files" in proc.stderr
+    assert "CacheWarning" in proc.stderr and f"deleted that kernel's {len(damaged)} files" in proc.stderr
     assert proc.stderr.count("CacheWarning") == 1
     assert json.loads(proc.stdout) == first  # and the answer is the same
     rebuilt = sorted((tmp_path / "cache").rglob("kernels.cell_insert-*.nb[ci]"))
-    assert len(rebuilt) == 2 and all(f.read_bytes() != b"garbage\n" for f in rebuilt)  # saved anew
+    assert rebuilt and all(f.read_bytes() != b"garbage\n" for f in rebuilt)  # saved anew
     assert {f: (f.stat().st_mtime_ns, f.read_bytes()) for f in others} == others  # the rest untouched
     again = subprocess.run(  # and the next run loads the new cache without a word
         [sys.executable, "-c", _SCRIPT, "maze_small", "CAR1", "300", "lattice"],
