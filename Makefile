@@ -33,8 +33,12 @@ demo: $(VENV)/.stamp-run
 # Lint first, so a style slip fails here as it would in CI. The tests run on every core
 # (pytest-xdist) in a random order (pytest-randomly: the header gives its seed, and
 # `make test PYTEST_ARGS=--randomly-seed=N` shuffles them the same way again).
+# compileall: the suite starts a few hundred Python processes, and where PYTHONDONTWRITEBYTECODE
+# is set (as it is on these machines) none of them may save mprrt's bytecode: each would compile the
+# package's source again on import (0.3 s of CPU a process). Only what changed is compiled again.
 test: $(DEV_STAMP)
 	$(BIN)/ruff check src tests benchmarks scripts
+	$(BIN)/python -m compileall -q src
 	$(BIN)/python -m pytest -n $(JOBS) --dist loadgroup $(PYTEST_ARGS)
 
 lint: $(DEV_STAMP)
