@@ -33,9 +33,9 @@ demo: $(VENV)/.stamp-run
 # Lint first, so a style slip fails here as it would in CI. The tests run on every core
 # (pytest-xdist) in a random order (pytest-randomly: the header gives its seed, and
 # `make test PYTEST_ARGS=--randomly-seed=N` shuffles them the same way again).
-# compileall: the suite starts a few hundred Python processes, and where PYTHONDONTWRITEBYTECODE
-# is set (as it is on these machines) none of them may save mprrt's bytecode: each would compile the
-# package's source again on import (0.3 s of CPU a process). Only what changed is compiled again.
+# compileall: the suite starts many Python processes (its workers, the CLI runs, sweep workers),
+# and where PYTHONDONTWRITEBYTECODE is set (as it is on these machines) none of them may save
+# mprrt's bytecode, so each would compile the package's source on import (0.3 s of CPU).
 test: $(DEV_STAMP)
 	$(BIN)/ruff check src tests benchmarks scripts
 	$(BIN)/python -m compileall -q src
