@@ -19,14 +19,13 @@ from __future__ import annotations
 import json
 import math
 import os
-import tracemalloc
 import warnings
 from collections.abc import Callable
 from pathlib import Path as FilePath
 
 import pytest
 import yaml
-from hypothesis import HealthCheck, given, settings
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from mprrt.bench.config import MAX_RUNS, config_from_dict, load_config
@@ -35,18 +34,11 @@ from mprrt.bench.report import _markdown, summarise
 from mprrt.bench.reproduce import _legacy, _summary
 from mprrt.bench.runner import blank_record
 from mprrt.bench.store import RUNS_FILE, RunStore, read_run_file
-from mprrt.errors import MprrtError
+from test_fuzz import FUZZ
+from test_fuzz import only_project_errors as _only_project_errors
 
-EXAMPLES = int(os.environ.get("MPRRT_FUZZ_EXAMPLES", "60"))
-PEAK_BYTES = 100e6
-
-FUZZ = settings(
-    max_examples=EXAMPLES,
-    derandomize=True,
-    database=None,
-    deadline=None,  # memory is bounded below; time by the example count
-    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large, HealthCheck.filter_too_much],
-)
+# test_fuzz's settings and memory bound, with fewer examples a fuzzer (a config builds its runs).
+BENCH = settings(FUZZ, max_examples=max(1, int(os.environ.get("MPRRT_FUZZ_EXAMPLES", "60"))))
 
 
 @pytest.fixture(scope="module")
@@ -55,18 +47,15 @@ def workdir(tmp_path_factory) -> FilePath:
 
 
 def only_project_errors(read: Callable[[], object]) -> object:
-    """Run ``read``; an MprrtError is an answer, anything else (or 100 MB) fails the test."""
-    tracemalloc.start()
-    try:
+    """:func:`test_fuzz.only_project_errors` of ``read``, its warnings silenced: a skipped record
+    warns, and that is an answer too."""
+
+    def quietly() -> object:
         with warnings.catch_warnings():
-            warnings.simplefilter("ignore")  # (skipped records warn: that is an answer too)
+            warnings.simplefilter("ignore")
             return read()
-    except MprrtError:
-        return None
-    finally:
-        peak = tracemalloc.get_traced_memory()[1]
-        tracemalloc.stop()
-        assert peak < PEAK_BYTES, f"an example allocated {peak / 1e6:.0f} MB"
+
+    return _only_project_errors(quietly)
 
 
 # --- random structures ---------------------------------------------------------------------------
@@ -265,7 +254,7 @@ punctuation = st.lists(
 ).map(lambda parts: "".join(parts).encode())
 
 
-@FUZZ
+@BENCH
 @given(content=noise | punctuation)
 def test_random_bytes(workdir, content):
     f = workdir / "c.yaml"
@@ -274,7 +263,7 @@ def test_random_bytes(workdir, content):
     read_runs_file(workdir, content)
 
 
-@FUZZ
+@BENCH
 @given(value=structures)
 def test_random_structures(workdir, value):
     read_config_doc(workdir, value)
@@ -284,13 +273,13 @@ def test_random_structures(workdir, value):
     read_runs_file(workdir, json.dumps(value) + "\n")
 
 
-@FUZZ
+@BENCH
 @given(doc=mutated(VALID_CONFIG))
 def test_mutated_configs(workdir, doc):
     read_config_doc(workdir, doc)
 
 
-@FUZZ
+@BENCH
 @given(
     which=st.integers(0, 2),
     record=st.integers(0, 2).flatmap(lambda k: mutated(valid_records()[k])),
