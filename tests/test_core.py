@@ -18,6 +18,7 @@ from mprrt._core.structs import Quadtree as QuadtreeStruct
 from mprrt.planning._common import primitive_table
 from mprrt.planning._common import rng_state as _rng_state
 from mprrt.planning.warmup import warmup
+from mprrt.world import index as index_module
 from naive import Xoshiro128, naive_rrt
 
 
@@ -52,6 +53,42 @@ def test_edge_grid_on_the_paper_mazes(maze_small, maze_large):
         lo, hi = world.bounds[[0, 2]], world.bounds[[1, 3]]
         pts = np.random.default_rng(0).uniform(lo, hi, (50000, 2))
         assert np.array_equal(world.collision_index(0.525).is_clear(pts), world.clearance(pts) >= 0.525)
+
+
+def test_segment_box_distances_match_shapely():
+    """The index measures each edge against the cells near it in numpy: the distances are
+    shapely's (GEOS's) for segments crossing, inside, touching, beside and far from a box, and
+    for segments of no length (a wall of one point)."""
+    import shapely
+
+    rng = np.random.default_rng(3)
+    n = 4000
+    ends = rng.uniform(-2, 3, (n, 4))
+    ends[::7, 2:] = ends[::7, :2]  # points
+    ends[1::7, 3] = ends[1::7, 1]  # horizontal
+    ends[2::7, 2] = ends[2::7, 0]  # vertical
+    ends[3::7] = np.round(ends[3::7])  # through box corners and along box sides
+    lo = np.round(rng.uniform(-1, 1, (n, 2)) * 2) / 2
+    hi = lo + rng.choice([0.5, 1.0], (n, 1))
+    got = index_module._segment_box_distance(ends, lo[:, 0], lo[:, 1], hi[:, 0], hi[:, 1])
+    lines = [
+        shapely.Point(e[:2]) if (e[:2] == e[2:]).all() else shapely.LineString(e.reshape(2, 2)) for e in ends
+    ]
+    want = shapely.distance(shapely.box(lo[:, 0], lo[:, 1], hi[:, 0], hi[:, 1]), lines)
+    np.testing.assert_allclose(got, want, rtol=0, atol=1e-12)
+    assert (want == 0).sum() > 500 and (want > 0.5).sum() > 500  # both kinds occur
+
+
+def test_the_index_is_the_same_measured_in_parts(monkeypatch):
+    """A map of many long edges is measured a bounded number of pairs at a time: in parts of
+    a handful of pairs, the index is the same."""
+    world = cluttered_world(1)
+    whole = index_module.build_index(world, 0.3)
+    monkeypatch.setattr(index_module, "_PAIRS_AT_ONCE", 5)
+    parts = index_module.build_index(world, 0.3)
+    for name in ("cell_start", "cell_edges", "cell_state", "cell_clearance"):
+        assert np.array_equal(getattr(whole, name), getattr(parts, name)), name
+    assert len(whole.cell_edges) > 100
 
 
 @pytest.mark.parametrize("spread", ["lattice", "cluster", "fine"])

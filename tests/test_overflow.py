@@ -220,13 +220,12 @@ def test_polygon_and_reach_kernels_fail_closed(compiled):
 
 def test_index_lists_edges_whose_distance_overflows(monkeypatch):
     world = World([0, 10, 0, 10], walls=[Wall([[0, 5], [10, 5]], 0.1)])
-    real = index_module.shapely
 
-    def distance(a, b):
-        return np.full(np.broadcast(a, b).shape, np.nan)
+    def distance(segments, *box):  # every edge's distance to every cell overflows
+        return np.full(len(segments), np.nan)
 
     honest = index_module.build_index(world, 0.55)
-    monkeypatch.setattr(index_module, "shapely", SimpleNamespace(**{**vars(real), "distance": distance}))
+    monkeypatch.setattr(index_module, "_segment_box_distance", distance)
     index = index_module.build_index(world, 0.55)
     # Every cell near the wall lists it (the exact test decides there) and has no bound.
     listing = np.diff(index.cell_start) > 0

@@ -2,9 +2,10 @@
 
 The planner's compiled checker asks one question: is the clearance at a point at least the
 margin? Only edges closer than the margin (plus their half-width) to a point's cell can say
-no, so each cell lists exactly those, found once with a shapely STRtree. An occupancy grid
-needs no list: a summed-area table of its occupied cells bounds each index cell's clearance to
-it, and a point in a cell that bound cannot clear is tested exactly against the grid's rows
+no, so each cell lists exactly those, found once by measuring each edge against the cells
+near it. An occupancy grid needs no list: a summed-area table of its occupied cells bounds each
+index cell's clearance to it, and a point in a cell that bound cannot clear is tested exactly
+against the grid's rows
 (:func:`mprrt._core.kernels.grid_clear`). The check stays exact (the same answer as
 :meth:`World.is_clear`), with no grid error to add to the margin.
 """
@@ -136,13 +137,92 @@ def _csr(rows: np.ndarray, cols: np.ndarray, n_rows: int) -> tuple[np.ndarray, n
     return np.cumsum(start), cols[order].astype(np.int64)
 
 
-def _edge_geometries(edges: np.ndarray) -> np.ndarray:
-    same = (edges[:, 0] == edges[:, 2]) & (edges[:, 1] == edges[:, 3])
-    geoms = np.empty(len(edges), dtype=object)
-    geoms[same] = shapely.points(edges[same, :2])
-    if np.any(~same):
-        geoms[~same] = shapely.linestrings(edges[~same].reshape(-1, 2, 2))
-    return geoms
+# The most (cell, edge) candidate pairs measured at once: bounds the memory of a map of many
+# long edges (about 200 bytes a pair), which is measured in parts.
+_PAIRS_AT_ONCE = 1 << 21
+
+
+def _point_box_distance(px, py, bx0, by0, bx1, by1):
+    """Distance from points to boxes (0 inside), elementwise."""
+    dx = np.maximum(np.maximum(bx0 - px, px - bx1), 0.0)
+    dy = np.maximum(np.maximum(by0 - py, py - by1), 0.0)
+    return np.hypot(dx, dy)
+
+
+def _point_segment_distance(px, py, ax, ay, dx, dy, length2):
+    """Distance from points to the segments ``a + t (dx, dy)``, ``t`` in [0, 1], elementwise."""
+    with np.errstate(invalid="ignore", divide="ignore"):
+        t = np.where(length2 > 0.0, ((px - ax) * dx + (py - ay) * dy) / length2, 0.0)
+    t = np.clip(t, 0.0, 1.0)
+    return np.hypot(ax + t * dx - px, ay + t * dy - py)
+
+
+def _segment_box_distance(seg: np.ndarray, bx0, by0, bx1, by1) -> np.ndarray:
+    """Distance between segments ``seg`` (N, 4) and closed boxes, elementwise: 0 where they meet.
+
+    Two disjoint convex shapes are nearest at a vertex of one and a side of the other, so the
+    distance is the least of the segment's ends to the box and the box's corners to the
+    segment; whether they meet, Liang and Barsky's clipping of the segment to the box tells.
+    """
+    ax, ay, bx, by = seg.T
+    dx, dy = bx - ax, by - ay
+    length2 = dx * dx + dy * dy
+    d = np.minimum(
+        _point_box_distance(ax, ay, bx0, by0, bx1, by1), _point_box_distance(bx, by, bx0, by0, bx1, by1)
+    )
+    for cx, cy in ((bx0, by0), (bx1, by0), (bx0, by1), (bx1, by1)):
+        d = np.minimum(d, _point_segment_distance(cx, cy, ax, ay, dx, dy, length2))
+    t0, t1 = np.zeros_like(ax), np.ones_like(ax)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        for a, step, lo, hi in ((ax, dx, bx0, bx1), (ay, dy, by0, by1)):
+            moving = step != 0.0
+            enter, leave = (lo - a) / step, (hi - a) / step
+            enter, leave = np.minimum(enter, leave), np.maximum(enter, leave)
+            t0 = np.where(moving, np.maximum(t0, enter), np.where((a >= lo) & (a <= hi), t0, np.inf))
+            t1 = np.where(moving, np.minimum(t1, leave), t1)
+    return np.where(t0 <= t1, 0.0, d)
+
+
+def _cell_edge_pairs(edges, x0, y0, cell, nx, ny, reach) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Every (cell, edge) pair of the grid's cells and ``edges`` less than ``reach`` apart (or
+    not known not to be: a distance that is NaN is kept), with the distance.
+
+    The candidates are the cells that the edge's bounding box, widened by ``reach``, overlaps;
+    each is measured exactly (:func:`_segment_box_distance`), in numpy.
+    """
+    lo_x, hi_x = np.minimum(edges[:, 0], edges[:, 2]) - reach, np.maximum(edges[:, 0], edges[:, 2]) + reach
+    lo_y, hi_y = np.minimum(edges[:, 1], edges[:, 3]) - reach, np.maximum(edges[:, 1], edges[:, 3]) + reach
+    with np.errstate(invalid="ignore"):
+        i0 = np.clip(np.floor((lo_x - x0) / cell), 0, nx - 1)
+        i1 = np.clip(np.floor((hi_x - x0) / cell), 0, nx - 1)
+        j0 = np.clip(np.floor((lo_y - y0) / cell), 0, ny - 1)
+        j1 = np.clip(np.floor((hi_y - y0) / cell), 0, ny - 1)
+    # A NaN end (ruled out by World, kept safe here) spans the whole grid: every cell lists it.
+    i0, j0 = np.nan_to_num(i0, nan=0).astype(np.int64), np.nan_to_num(j0, nan=0).astype(np.int64)
+    i1, j1 = np.nan_to_num(i1, nan=nx - 1).astype(np.int64), np.nan_to_num(j1, nan=ny - 1).astype(np.int64)
+    width = i1 - i0 + 1
+    counts = width * (j1 - j0 + 1)
+    rows, cols, dists = [], [], []
+    first = 0
+    while first < len(edges):  # edges in groups of at most _PAIRS_AT_ONCE candidates
+        ends = np.cumsum(counts[first:])
+        last = first + max(1, int(np.searchsorted(ends, _PAIRS_AT_ONCE, side="right")))
+        e = np.repeat(np.arange(first, last), counts[first:last])
+        k = np.arange(len(e)) - np.repeat(
+            np.cumsum(counts[first:last]) - counts[first:last], counts[first:last]
+        )
+        ix, iy = i0[e] + k % width[e], j0[e] + k // width[e]
+        bx0, by0 = x0 + ix * cell, y0 + iy * cell
+        d = _segment_box_distance(edges[e], bx0, by0, x0 + (ix + 1) * cell, y0 + (iy + 1) * cell)
+        near = ~(d > reach)
+        rows.append(iy[near] * nx + ix[near])
+        cols.append(e[near])
+        dists.append(d[near])
+        first = last
+    if not rows:
+        empty = np.zeros(0, dtype=np.int64)
+        return empty, empty, np.zeros(0)
+    return np.concatenate(rows), np.concatenate(cols), np.concatenate(dists)
 
 
 def _grid_bounds(grid, lo_x: np.ndarray, lo_y: np.ndarray, cell: float, limit: float):
@@ -238,12 +318,9 @@ def build_index(world, margin: float, min_cell: float = 0.0) -> CollisionIndex:
     rows = cols = np.zeros(0, dtype=np.int64)
     edge_bound = np.full(n_cells, margin + _LOOKAHEAD)
     if len(edges):
-        geoms = _edge_geometries(edges)
-        boxes = shapely.box(x0 + ix * cell, y0 + iy * cell, x0 + (ix + 1) * cell, y0 + (iy + 1) * cell)
-        tree = shapely.STRtree(geoms)
         look = margin + _LOOKAHEAD + float(offsets.max()) + _SLACK
-        rows, cols = tree.query(boxes, predicate="dwithin", distance=look)
-        exact = shapely.distance(boxes[rows], geoms[cols]) - offsets[cols]
+        rows, cols, distance = _cell_edge_pairs(edges, x0, y0, cell, nx, ny, look)
+        exact = distance - offsets[cols]
         # Fail closed: a distance that is NaN or inf (an overflow; World's limits rule it out)
         # lists the edge and drops the cell's bound, rather than passing the cell as clear.
         exact = np.where(np.isfinite(exact), exact, -np.inf)
