@@ -213,11 +213,11 @@ def test_path_grows_frame_by_frame(car1_gif):
 def test_in_place_turns_show_as_turns(turtle3, tmp_path):
     _, _, result = turtle3
     kwargs = dict(fps=8, size=SIZE, dpi=DPI, max_frames=2000)
-    anim = viz.render_path_animation(result, **kwargs)
     out = viz.animate_path(result, tmp_path / "turtle.gif", **kwargs)
     frames, _ = _decode(out)
-    assert len(frames) == len(anim.poses)
-    poses = anim.poses
+    poses = viz.path_frame_poses(result.path, fps=8, max_frames=2000)  # what each frame shows
+    assert len(frames) == len(poses)
+    anim = viz.render_path_animation(result, **{**kwargs, "max_frames": 2})  # its pixel mapping
     still = np.hypot(*np.diff(poses[:, :2], axis=0).T) < 1e-9
     turning = np.flatnonzero(still & (np.abs(mprrt.se2.wrap_angle(np.diff(poses[:, 2]))) > 0.1))
     assert len(turning) >= 5
@@ -305,6 +305,37 @@ def test_a_path_is_driven_by_the_robot_given(small_and_large_robots):
         np.testing.assert_array_equal(by_number.frames[k], by_robot.frames[k])
         np.testing.assert_array_equal(by_number.frames[k], from_result.frames[k])
     assert np.any(smaller.frames[0] != by_number.frames[0])
+
+
+def _ink_box(frame: np.ndarray, rows: slice) -> tuple[int, int, int, int, float]:
+    """The box (top, bottom, left, right) of the non-white pixels in ``rows``, and their ink."""
+    ink = 255.0 - np.asarray(frame[rows, :, :3], dtype=float).mean(axis=2)
+    r, c = np.nonzero(ink > 40)
+    return r.min(), r.max(), c.min(), c.max(), float(ink.sum())
+
+
+@pytest.mark.parametrize("text", ["t = 12.3 s  (\u00d72.7 speed)", "363 / 363 nodes \u00b7 path cost 55.50"])
+def test_the_frame_label_sits_where_matplotlib_draws_the_title(text):
+    """The clock and the node count are drawn by Pillow in place of the title matplotlib lays
+    out: the same text inks the same box (within a pixel or two) with about the same ink."""
+    fig, ax = animation.canvas.map_axes(mprrt.World([0, 10, 0, 10]), SIZE, DPI)
+    title = ax.set_title(text, loc="right", fontsize=9, color="#333333")
+    fig.canvas.draw()
+    by_matplotlib = np.array(fig.canvas.buffer_rgba())
+    label = animation.label.FrameLabel(title, by_matplotlib.shape[0])
+    fig.canvas.draw()  # the title is empty now
+    blank = np.array(fig.canvas.buffer_rgba())
+    by_pillow = label.draw(blank.copy(), text)
+    above = slice(0, int(by_matplotlib.shape[0] - ax.bbox.y1) - 1)  # the band over the axes
+    assert not (255 - blank[above, :, :3] > 40).any()  # nothing there but the label
+    want, got = _ink_box(by_matplotlib, above), _ink_box(by_pillow, above)
+    # Right-aligned on the same baseline; hinting and kerning make Pillow's line a few pixels
+    # narrower over its 150 to 200 (the left end moves), with the same ink to 1 %.
+    top, bottom, left, right, ink = got
+    assert abs(top - want[0]) <= 1 and abs(bottom - want[1]) <= 1 and abs(right - want[3]) <= 1, (got, want)
+    assert abs(left - want[2]) <= 0.04 * (want[3] - want[2]), (got, want)
+    assert ink == pytest.approx(want[4], rel=0.01)
+    assert label.draw(blank.copy(), "") is not None and (label.draw(blank.copy(), "") == blank).all()
 
 
 # --- encoders, through their one protocol -------------------------------------------------------

@@ -24,6 +24,7 @@ from ..figures import (
 from .canvas import GROWTH_TREE_COLOR, map_axes, pixel_mapper, rgb
 from .checks import check_output, check_result, check_size, integer, positive
 from .encoders import progress_bar, write_frames
+from .label import FrameLabel
 
 if TYPE_CHECKING:  # pragma: no cover - typing only
     from ...planning.result import PlanResult
@@ -62,7 +63,6 @@ class _GrowthScene:
         self, result: PlanResult, *, size: tuple[float, float], dpi: float, title: str | None
     ) -> None:
         from matplotlib.collections import LineCollection
-        from matplotlib.transforms import Bbox
 
         world, robot, tree = result.world, result.robot, result.tree
         self.segments = _tree_segments(tree, result.primitives)
@@ -81,8 +81,9 @@ class _GrowthScene:
             [], colors=GROWTH_TREE_COLOR, linewidths=0.7, zorder=1, animated=True, capstyle="round"
         )
         ax.add_collection(self.edges)
-        self.counter = ax.set_title("", loc="right", fontsize=9, color="#333333")
-        self.counter.set_animated(True)
+        # Laid out by matplotlib (a sample of its text places it), drawn by FrameLabel.
+        counter = ax.set_title("1 / 1 nodes", loc="right", fontsize=9, color="#333333")
+        counter.set_animated(True)  # not in the static picture
         # Drawn over the finished tree: the start and goal marks, the path, the robot's body at its end.
         self.overlay = []
         self.path = result.path
@@ -107,32 +108,26 @@ class _GrowthScene:
         self.fig, self.ax, self.canvas = fig, ax, fig.canvas
         self.canvas.draw()
         self.background = self.canvas.copy_from_bbox(fig.bbox)
-        # The counter sits above the axes, where tree edges (clipped to the axes) never draw.
-        fb, ab = fig.bbox, ax.bbox
-        self.counter_region = self.canvas.copy_from_bbox(
-            Bbox([[ab.x0 + 0.45 * ab.width, ab.y1 + 1], [fb.x1, fb.y1]])
-        )
         self.height, self.width = np.asarray(self.canvas.buffer_rgba()).shape[:2]
+        self.counter = FrameLabel(counter, self.height)
         self.to_pixel = pixel_mapper(ax, self.height)
 
     def reset(self) -> None:
         self.canvas.restore_region(self.background)
 
-    def _count(self, nodes: int, done: bool) -> None:
-        self.canvas.restore_region(self.counter_region)
+    def _count(self, nodes: int, done: bool) -> np.ndarray:
+        """The canvas as a new RGBA array, with the node count over it."""
         label = f"{nodes} / {self.n_nodes} nodes"
         if done and self.path is not None:
             label += f" · path cost {self.path.cost:.2f}"
-        self.counter.set_text(label)
-        self.ax.draw_artist(self.counter)
+        return self.counter.draw(np.array(self.canvas.buffer_rgba()), label)
 
     def add_edges(self, lo: int, hi: int, nodes: int) -> np.ndarray:
-        """Draw edges ``lo:hi`` (0-based over non-root nodes) over the canvas; return its buffer."""
+        """Draw edges ``lo:hi`` (0-based over non-root nodes) over the canvas; return the frame."""
         if hi > lo:
             self.edges.set_segments(self.segments[lo:hi])
             self.ax.draw_artist(self.edges)
-        self._count(nodes, False)
-        return np.asarray(self.canvas.buffer_rgba())
+        return self._count(nodes, False)
 
     def finish(self, drawn: int) -> np.ndarray:
         """Draw the edges after ``drawn``, then the start and goal marks and the path over them."""
@@ -141,8 +136,7 @@ class _GrowthScene:
             self.ax.draw_artist(self.edges)
         for artist in self.overlay:
             self.ax.draw_artist(artist)
-        self._count(self.n_nodes, True)
-        return np.asarray(self.canvas.buffer_rgba())
+        return self._count(self.n_nodes, True)
 
     def palette(self) -> np.ndarray:
         """The finished tree alone, then with the path over it: every colour the animation shows."""

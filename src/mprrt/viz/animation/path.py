@@ -23,6 +23,7 @@ from ..figures import (
 from .canvas import map_axes, pixel_mapper, rgb
 from .checks import Subject, check_output, check_size, integer, non_negative, positive, resolve_subject
 from .encoders import progress_bar, write_frames
+from .label import FrameLabel
 from .robot import RobotSprite
 from .timing import FramePlan, frame_plan
 
@@ -117,28 +118,30 @@ class _PathScene:
             animated=True,
         )
         self.robot = RobotSprite(ax, robot, animated=True)
-        self.clock = ax.set_title("", loc="right", fontsize=9, color="#333333")
-        self.clock.set_animated(True)
+        # Laid out by matplotlib (a sample of its text places it), drawn by FrameLabel.
+        clock = ax.set_title("t = 0.0 s", loc="right", fontsize=9, color="#333333")
         self.clock_suffix = f"  (\u00d7{plan.speedup:.1f} speed)" if plan.speedup > 1.05 else ""
         self.fig, self.ax, self.canvas = fig, ax, fig.canvas
+        clock.set_animated(True)  # not in the static picture
         self.canvas.draw()
         self.background = self.canvas.copy_from_bbox(fig.bbox)
         self.height, self.width = np.asarray(self.canvas.buffer_rgba()).shape[:2]
+        self.clock = FrameLabel(clock, self.height)
         self.to_pixel = pixel_mapper(ax, self.height)
-        self._dynamic = [self.trail, *self.robot.artists, self.clock]
+        self._dynamic = [self.trail, *self.robot.artists]
 
     def render(self, k: int) -> np.ndarray:
-        """Draw frame ``k``; return the canvas's RGBA buffer (valid until the next call)."""
+        """Draw frame ``k``; return it as a new RGBA array."""
         pose = self.plan.poses[k]
         n = int(self.plan.trail[k])
         trail = np.vstack([self.plan.xy[:n], pose[None, :2]])
         self.trail.set_data(trail[:, 0], trail[:, 1])
         self.robot.place(pose)
-        self.clock.set_text(f"t = {self.plan.times[k]:.1f} s{self.clock_suffix}")
         self.canvas.restore_region(self.background)
         for artist in self._dynamic:
             self.ax.draw_artist(artist)
-        return np.asarray(self.canvas.buffer_rgba())
+        frame = np.array(self.canvas.buffer_rgba())
+        return self.clock.draw(frame, f"t = {self.plan.times[k]:.1f} s{self.clock_suffix}")
 
 
 def _checked_plan(
