@@ -3,8 +3,8 @@
 Each reader gets random bytes, random YAML/JSON structures (extreme floats, huge integers,
 booleans, strings, nesting) and structure-aware mutations of a valid document (one field replaced,
 deleted or nudged). An exception that is not an :class:`mprrt.errors.MprrtError` fails the test,
-and so does an example whose Python allocations peak above 100 MB. ``validate_document`` returning
-a report with problems is fine: that is its answer, not an exception.
+and so does an example that needs 100 MB more memory (:func:`memory_bound`). ``validate_document``
+returning a report with problems is fine: that is its answer, not an exception.
 
 Deterministic (``derandomize=True``, no example database). ``MPRRT_FUZZ_EXAMPLES=5000`` runs
 every fuzzer that many times instead of the default, to hunt for crashes locally.
@@ -15,8 +15,11 @@ from __future__ import annotations
 import json
 import math
 import os
+import subprocess
+import sys
 import tracemalloc
 from collections.abc import Callable
+from contextlib import contextmanager
 from importlib import resources
 from pathlib import Path as FilePath
 
@@ -51,17 +54,63 @@ def workdir(tmp_path_factory) -> FilePath:
     return tmp_path_factory.mktemp("fuzz")
 
 
+def _address_space() -> int | None:
+    """The bytes of address space this process has mapped (Linux), or None where unknown."""
+    try:
+        with open("/proc/self/statm", "rb") as statm:
+            return int(statm.read().split()[0]) * os.sysconf("SC_PAGE_SIZE")
+    except (OSError, ValueError, IndexError):
+        return None
+
+
+@contextmanager
+def memory_bound(extra: float):
+    """Fail the test when the process's memory grows by more than ``extra`` bytes inside.
+
+    On Linux the process's address space is capped at what it holds now plus ``extra``
+    (RLIMIT_AS), so that an allocation past it raises MemoryError at once, before it could fill
+    the machine; the cap is lifted afterwards. Memory the process already holds (an earlier
+    test's, freed but kept by the allocator) may be used again inside without counting: the
+    bound is on how far the process grows. Elsewhere (no /proc, or a cap the system will not
+    set) tracemalloc measures Python's allocations instead: stricter, but it makes every
+    allocation several times slower, which cost the fuzz tests a third of their time.
+    """
+    import resource
+
+    held = _address_space()
+    soft, hard = resource.getrlimit(resource.RLIMIT_AS)
+    cap = None if held is None else held + int(extra)
+    if cap is not None and (hard == resource.RLIM_INFINITY or cap <= hard):
+        try:
+            resource.setrlimit(resource.RLIMIT_AS, (cap, hard))
+        except (ValueError, OSError):
+            cap = None
+    else:
+        cap = None
+    if cap is None:
+        tracemalloc.start()
+    peak = 0
+    try:
+        yield
+    except MemoryError:
+        pytest.fail(f"an example needed more than {extra / 1e6:.0f} MB of memory")
+    finally:
+        if cap is None:
+            peak = tracemalloc.get_traced_memory()[1]
+            tracemalloc.stop()
+        else:
+            resource.setrlimit(resource.RLIMIT_AS, (soft, hard))
+    if peak >= extra:
+        pytest.fail(f"an example needed more than {extra / 1e6:.0f} MB of memory ({peak / 1e6:.0f} MB)")
+
+
 def only_project_errors(read: Callable[[], object]) -> object:
     """Run ``read``; an MprrtError is an answer, anything else (or 100 MB) fails the test."""
-    tracemalloc.start()
-    try:
-        return read()
-    except MprrtError:
-        return None
-    finally:
-        peak = tracemalloc.get_traced_memory()[1]
-        tracemalloc.stop()
-        assert peak < PEAK_BYTES, f"an example allocated {peak / 1e6:.0f} MB"
+    with memory_bound(PEAK_BYTES):
+        try:
+            return read()
+        except MprrtError:
+            return None
 
 
 # --- random structures -----------------------------------------------------------------------
@@ -224,6 +273,25 @@ def mutated(draw, base: dict) -> dict:
         else:
             parent[key] = draw(scalars)
     return doc
+
+
+def _runaway_is_stopped() -> None:
+    """400 MB more fails the test, 20 MB does not, and the bound is lifted afterwards."""
+    with pytest.raises(pytest.fail.Exception, match="more than 100 MB"):
+        only_project_errors(lambda: bytearray(400_000_000))
+    assert len(only_project_errors(lambda: bytearray(20_000_000))) == 20_000_000
+    assert len(bytearray(400_000_000)) == 400_000_000
+
+
+def test_the_memory_bound_stops_a_runaway_reader(monkeypatch):
+    """The bound the fuzzers rely on, both ways. The address-space cap is tried in a new
+    process: in this one, memory an earlier test freed may be free to use again (see
+    :func:`memory_bound`)."""
+    script = "import sys; sys.path[:0] = sys.argv[1:]; import test_fuzz; test_fuzz._runaway_is_stopped()"
+    here = FilePath(__file__).parent
+    subprocess.run([sys.executable, "-c", script, str(here)], check=True, timeout=120)
+    monkeypatch.setitem(globals(), "_address_space", lambda: None)  # as where /proc cannot tell
+    _runaway_is_stopped()
 
 
 def test_valid_documents_are_valid():
