@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -206,20 +207,25 @@ def naive_corner_dijkstra(passes, sources, cell):
 
     ny, nx = passes.shape
 
-    def crossed(i, j, dx, dy):
+    @functools.cache
+    def crossed_from_origin(dx, dy):
         if dy == 0:
-            c = i + min(dx, 0)
-            return [(c, j), (c, j - 1)]
+            c = min(dx, 0)
+            return [(c, 0), (c, -1)]
         if dx == 0:
-            c = j + min(dy, 0)
-            return [(i, c), (i - 1, c)]
+            c = min(dy, 0)
+            return [(0, c), (-1, c)]
         cells = set()
         for k in range(1, 200):  # sample the open segment; skip points on grid lines
             t = k / 200
-            x, y = i + t * dx, j + t * dy
+            x, y = t * dx, t * dy
             if x != math.floor(x) and y != math.floor(y):
                 cells.add((math.floor(x), math.floor(y)))
         return sorted(cells)
+
+    def crossed(i, j, dx, dy):
+        # From corner (i, j) a move crosses the cells it crosses from (0, 0), shifted by (i, j).
+        return [(i + a, j + b) for a, b in crossed_from_origin(dx, dy)]
 
     def ok(ci, cj):
         return not (0 <= ci < nx and 0 <= cj < ny) or bool(passes[cj, ci])

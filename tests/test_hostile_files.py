@@ -392,7 +392,10 @@ def test_huge_accepted_curvatures_give_paths_that_validate(curvature, length):
             "cost": path.cost,
             "length": path.length,
         }
-        doc = json.loads(json.dumps(doc))  # as a path file holds it
+        # As a path file holds it. The 100,000 poses are floats already (tolist), which JSON
+        # gives back unchanged: encoding them took most of this test's time.
+        poses = doc.pop("poses")
+        doc = {**json.loads(json.dumps(doc)), "poses": poses}
         report = validate_document(doc, world, check_goal=False)
         assert report.ok, report.problems
 

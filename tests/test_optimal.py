@@ -51,7 +51,8 @@ def test_lattice_solves_every_paper_configuration(map_name, set_name, request):
 @pytest.mark.parametrize("set_name", ["CAR1", "CAR4", "TURTLE2", "TURTLE3"])
 def test_anytime_planners_solve_paper_mazes_over_seeds(planner, set_name, maze_large):
     problem = problem_for(maze_large, set_name)
-    results = [plan_and_validate(problem, planner, seed=s, max_iterations=60_000) for s in range(4)]
+    # First paths come within 4,400 iterations (sst and ao-rrt, every set and seed here)
+    results = [plan_and_validate(problem, planner, seed=s, max_iterations=20_000) for s in range(4)]
     assert sum(r.found for r in results) == 4
     for r in results:
         _check_tree(r)
@@ -156,8 +157,8 @@ def test_lattice_heading_goal_is_met_exactly(maze_small):
     problem = problem_for(
         maze_small, "CAR1", goal=mprrt.Goal([8.0, -8.0], 0.5, yaw=math.pi / 2, yaw_tolerance=0.01)
     )
-    for planner in OPTIMISING:
-        result = plan_and_validate(problem, planner, max_iterations=200_000)
+    for planner in OPTIMISING:  # sst's first path comes at 13,753 iterations, ao-rrt's at 9,625
+        result = plan_and_validate(problem, planner, max_iterations=50_000)
         assert result.found
         assert abs(math.remainder(result.path.end[2] - math.pi / 2, 2 * math.pi)) <= 0.01
 
