@@ -18,12 +18,20 @@ $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
 
 # Stamps record what was installed, so a change to pyproject.toml reinstalls.
+# pip compiles the packages it installs to bytecode one file after another (16 of its 42 s here);
+# compileall does the same on every core. As with pip, a file that does not compile is left to
+# compile when imported.
+INSTALL = $(BIN)/python -m pip install --quiet --no-compile
+BYTECODE = $(BIN)/python -m compileall -q -j 0 $(VENV)/lib >/dev/null || true
+
 $(VENV)/.stamp-run: pyproject.toml | $(BIN)/python
-	$(BIN)/python -m pip install --quiet -e .
+	$(INSTALL) -e .
+	$(BYTECODE)
 	touch $@
 
 $(DEV_STAMP): pyproject.toml | $(BIN)/python
-	$(BIN)/python -m pip install --quiet -e '.[$(EXTRAS)]'
+	$(INSTALL) -e '.[$(EXTRAS)]'
+	$(BYTECODE)
 	touch $@ $(VENV)/.stamp-run
 
 demo: $(VENV)/.stamp-run
@@ -55,7 +63,8 @@ optimality: $(VENV)/.stamp-run
 
 # The speed table of the README, OMPL included (its PyPI package comes with the [ompl] extra).
 $(VENV)/.stamp-bench: pyproject.toml | $(BIN)/python
-	$(BIN)/python -m pip install --quiet -e '.[ompl]'
+	$(INSTALL) -e '.[ompl]'
+	$(BYTECODE)
 	touch $@ $(VENV)/.stamp-run
 
 bench: $(VENV)/.stamp-bench
