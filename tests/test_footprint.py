@@ -36,17 +36,19 @@ def _obstacles(world: World):
     return polys, walls
 
 
-def _exact_distance(world: World, robot, pose) -> float:
-    """Distance from the placed footprint to the nearest obstacle or bound; 0 when they overlap."""
-    body = shapely.Polygon(robot.outline(pose))
+def _exact_distances(world: World, robot, poses) -> np.ndarray:
+    """Distance from the footprint placed at each pose to the nearest obstacle or bound; 0 when
+    they overlap."""
+    outlines = np.stack([robot.outline(pose) for pose in poses])
+    bodies = shapely.polygons(outlines)
     polys, walls = _obstacles(world)
     b = world.bounds
-    v = robot.outline(pose)
-    d = float(np.min([v[:, 0] - b[0], b[1] - v[:, 0], v[:, 1] - b[2], b[3] - v[:, 1]]))
+    x, y = outlines[..., 0], outlines[..., 1]
+    d = np.minimum.reduce([(x - b[0]).min(1), (b[1] - x).min(1), (y - b[2]).min(1), (b[3] - y).min(1)])
     for poly in polys:
-        d = min(d, float(shapely.distance(body, poly)))
+        d = np.minimum(d, shapely.distance(bodies, poly))
     for line, half in walls:
-        d = min(d, float(shapely.distance(body, line)) - half)
+        d = np.minimum(d, shapely.distance(bodies, line) - half)
     return d
 
 
@@ -61,8 +63,7 @@ def test_start_check_agrees_with_exact_footprint_distance(vertices):
         checker = problem.checker
         poses = np.column_stack([rng.uniform(0, 12, (300, 2)), rng.uniform(-np.pi, np.pi, 300)])
         got = checker.start_clear(poses)
-        for pose, ok in zip(poses, got, strict=True):
-            d = _exact_distance(world, robot, pose)
+        for pose, ok, d in zip(poses, got, _exact_distances(world, robot, poses), strict=True):
             if d >= checker.edge_margin + 1e-9:
                 assert ok, (pose, d)  # clear by the margin: every boundary point is
                 clear_seen += 1
@@ -136,6 +137,7 @@ def test_certified_motions_never_overlap_an_obstacle_between_samples(vertices):
             problem = mprrt.Problem(world, pset, [6, 6, 0], [7, 7], robot=robot)
             prims, body = mprrt.planning._common.primitive_table(problem), problem.checker.body
             polys, walls = _obstacles(world)
+            shapely.prepare(polys)
             for _ in range(30):
                 start = np.array([*rng.uniform(1, 11, 2), rng.uniform(-np.pi, np.pi)])
                 if not problem.checker.start_clear(start[None])[0]:
@@ -155,12 +157,13 @@ def test_certified_motions_never_overlap_an_obstacle_between_samples(vertices):
                     c, s, v = np.cos(placed[:, 2:]), np.sin(placed[:, 2:]), robot.vertex_array
                     bodies = shapely.polygons(np.stack([placed[:, :1] + c * v[:, 0] - s * v[:, 1],
                                                         placed[:, 1:2] + s * v[:, 0] + c * v[:, 1]], axis=-1))  # fmt: skip
-                    least = np.inf
+                    # No dense pose meets a polygon (a distance would be 0, touching or inside)
+                    # or comes nearer a wall's centreline than its half-width.
                     for poly in polys:
-                        least = min(least, float(shapely.distance(bodies, poly).min()))
+                        assert not shapely.intersects(bodies, poly).any(), (set_name, prim.name, start)
                     for line, half in walls:
-                        least = min(least, float(shapely.distance(bodies, line).min()) - half)
-                    assert least >= -1e-9, (set_name, prim.name, start, least)
+                        least = float(shapely.distance(bodies, line).min()) - half
+                        assert least >= -1e-9, (set_name, prim.name, start, least)
     assert passed > 250 and refused > 100
 
 
