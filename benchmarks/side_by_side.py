@@ -1,15 +1,20 @@
-"""Microseconds per iteration of two mprrt source trees, measured side by side in one run.
+"""Two mprrt source trees timed side by side in one run: planning, collision indexes, animations.
 
 Each round runs one process per tree, alternating, so that both see the same machine load; the
 table keeps each tree's best over the rounds, and the ratio new / old. Use it to check that a
-change to the core costs no speed, e.g. against a git worktree of the commit before it::
+change costs no speed, e.g. against a git worktree of the commit before it::
 
     git worktree add /tmp/old <commit>
     python benchmarks/side_by_side.py /tmp/old/src src --rounds 3
+    python benchmarks/side_by_side.py /tmp/old/src src --cases index
 
-The measurements are maze_large with CAR1 and seed 0: ``rrt`` with ``keep_going`` at 10^4, 10^5
-and 10^6 iterations, ``sst`` and ``ao-rrt`` at 10^5 iterations, ``lattice`` for 3000
-expansions (each the best of several runs in its process).
+``--cases planning`` (the default): microseconds per iteration on maze_large with CAR1 and seed
+0, ``rrt`` with ``keep_going`` at 10^4, 10^5 and 10^6 iterations, ``sst`` and ``ao-rrt`` at
+10^5 iterations, ``lattice`` for 3000 expansions (each the best of several runs in its
+process). ``--cases index``: milliseconds to build one collision index of maze_large at three
+margins and of the depot (an occupancy grid), and a 1.2 x 0.6 m rectangle's five. ``--cases
+animation``: milliseconds per frame of the robot GIF and the growth GIF of a TURTLE3 plan on
+maze_small, with their default settings, encoding included.
 """
 
 from __future__ import annotations
@@ -21,8 +26,8 @@ import subprocess
 import sys
 from pathlib import Path
 
-# The child: plan with whichever mprrt is first on sys.path, print {label: microseconds}.
-_CHILD = r"""
+# Each child times with whichever mprrt is first on sys.path and prints {label: figure}.
+_PLANNING = r"""
 import json, time
 import mprrt
 world = mprrt.load_map("maze_large")
@@ -48,10 +53,66 @@ for label, planner, n, repeats, options in cases:
 print(json.dumps(out))
 """
 
+_INDEX = r"""
+import json, sys, time
+import mprrt
+from mprrt.world.index import build_index
+maze, depot = mprrt.load_map("maze_large"), mprrt.load_map(sys.argv[1])
+rect = mprrt.Robot.polygon([[-0.6, -0.3], [0.6, -0.3], [0.6, 0.3], [-0.6, 0.3]])
 
-def measure(src: Path) -> dict[str, float]:
+def footprint():  # a new world each time: its index cache would answer the second call
+    world = mprrt.load_map("maze_large")
+    mprrt.Problem(world, mprrt.builtin_set("CAR1"), world.start, world.goal, robot=rect).checker.body
+
+cases = [(f"maze_large, margin {m}", lambda m=m: build_index(maze, m)) for m in (0.05, 0.3, 0.55)]
+cases += [("depot, margin 0.3", lambda: build_index(depot, 0.3)), ("maze_large, a rectangle's 5", footprint)]
+out = {}
+for label, build in cases:
+    best = float("inf")
+    for _ in range(5):
+        t0 = time.perf_counter()
+        build()
+        best = min(best, time.perf_counter() - t0)
+    out[label] = best * 1e3
+print(json.dumps(out))
+"""
+
+_ANIMATION = r"""
+import json, sys, tempfile, time
+from pathlib import Path
+import mprrt
+from mprrt.viz import animate_growth, animate_path
+from PIL import Image
+world = mprrt.load_map("maze_small")
+result = mprrt.plan(mprrt.Problem(world, mprrt.builtin_set("TURTLE3"), world.start, world.goal), seed=0)
+out = {}
+with tempfile.TemporaryDirectory() as folder:
+    for label, draw in (("robot GIF", animate_path), ("growth GIF", animate_growth)):
+        best = float("inf")
+        for k in range(3):
+            gif = Path(folder) / f"{k}.gif"
+            t0 = time.perf_counter()
+            draw(result, gif)
+            best = min(best, time.perf_counter() - t0)
+        with Image.open(gif) as img:
+            out[label] = best / img.n_frames * 1e3
+print(json.dumps(out))
+"""
+
+ROOT = Path(__file__).resolve().parents[1]
+CASES = {
+    "planning": (_PLANNING, [], "µs per iteration (expansion)"),
+    "index": (_INDEX, [str(ROOT / "tests" / "data" / "maps" / "depot.yaml")], "ms per build"),
+    "animation": (_ANIMATION, [], "ms per frame, encoding included"),
+}
+
+
+def measure(src: Path, cases: str = "planning") -> dict[str, float]:
+    child, argv, _ = CASES[cases]
     env = {**os.environ, "PYTHONPATH": str(src)}
-    done = subprocess.run([sys.executable, "-c", _CHILD], env=env, capture_output=True, text=True, check=True)
+    done = subprocess.run(
+        [sys.executable, "-c", child, *argv], env=env, capture_output=True, text=True, check=True
+    )
     return json.loads(done.stdout.strip().splitlines()[-1])
 
 
@@ -60,6 +121,9 @@ def main() -> None:
     parser.add_argument("old", type=Path, help="the old tree's src folder (the one holding mprrt/)")
     parser.add_argument("new", type=Path, help="the new tree's src folder")
     parser.add_argument("--rounds", type=int, default=3, help="processes per tree, alternating (default 3)")
+    parser.add_argument(
+        "--cases", choices=sorted(CASES), default="planning", help="what to time (default planning)"
+    )
     args = parser.parse_args()
     for src in (args.old, args.new):
         if not (src / "mprrt" / "__init__.py").is_file():
@@ -67,10 +131,10 @@ def main() -> None:
     best: dict[str, dict[str, float]] = {"old": {}, "new": {}}
     for round_ in range(args.rounds):
         for which, src in (("old", args.old), ("new", args.new)):
-            for label, us in measure(src).items():
-                best[which][label] = min(us, best[which].get(label, float("inf")))
+            for label, figure in measure(src, args.cases).items():
+                best[which][label] = min(figure, best[which].get(label, float("inf")))
             print(f"round {round_ + 1}: {which} done", file=sys.stderr, flush=True)
-    print(f"Best of {args.rounds} alternating processes per tree, µs per iteration (expansion).\n")
+    print(f"Best of {args.rounds} alternating processes per tree, {CASES[args.cases][2]}.\n")
     print("| case | old | new | new / old |")
     print("|---|---|---|---|")
     for label, old in best["old"].items():

@@ -297,7 +297,7 @@ def build_index(world, margin: float, min_cell: float = 0.0) -> CollisionIndex:
     x0, x1, y0, y1 = (float(v) for v in world.bounds)
     width, height = x1 - x0, y1 - y0
     # Cells as wide as the margin: a thin band of them near walls needs exact tests, and the
-    # index builds in tens of milliseconds (finer cells plan a little faster, build slower).
+    # index builds in milliseconds (finer cells plan a little faster, build slower).
     cell = max(margin, float(min_cell), math.sqrt(width * height / _MAX_CELLS))
     nx, ny = max(1, math.ceil(width / cell)), max(1, math.ceil(height / cell))
     n_cells = nx * ny
