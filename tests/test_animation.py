@@ -338,6 +338,21 @@ def test_the_frame_label_sits_where_matplotlib_draws_the_title(text):
     assert label.draw(blank.copy(), "") is not None and (label.draw(blank.copy(), "") == blank).all()
 
 
+def test_the_frame_label_draws_with_pillows_font_when_it_cannot_open_matplotlibs(monkeypatch, tmp_path):
+    bogus = tmp_path / "font.ttf"
+    bogus.write_bytes(b"not a font")
+    monkeypatch.setattr("matplotlib.font_manager.findfont", lambda prop, **kw: str(bogus))
+    fig, ax = animation.canvas.map_axes(mprrt.World([0, 10, 0, 10]), SIZE, DPI)
+    title = ax.set_title("t = 0.0 s", loc="right", fontsize=9)
+    fig.canvas.draw()
+    label = animation.label.FrameLabel(title, int(fig.bbox.height))
+    fig.canvas.draw()  # without the title's text
+    blank = np.array(fig.canvas.buffer_rgba())
+    drawn = label.draw(blank.copy(), "t = 1.0 s")
+    above = slice(0, int(blank.shape[0] - ax.bbox.y1) - 1)
+    assert (drawn[above] != blank[above]).any() and (drawn[above.stop :] == blank[above.stop :]).all()
+
+
 # --- encoders, through their one protocol -------------------------------------------------------
 
 
