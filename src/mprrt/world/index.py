@@ -5,9 +5,8 @@ margin? Only edges closer than the margin (plus their half-width) to a point's c
 no, so each cell lists exactly those, found once by measuring each edge against the cells
 near it. An occupancy grid needs no list: a summed-area table of its occupied cells bounds each
 index cell's clearance to it, and a point in a cell that bound cannot clear is tested exactly
-against the grid's rows
-(:func:`mprrt._core.kernels.grid_clear`). The check stays exact (the same answer as
-:meth:`World.is_clear`), with no grid error to add to the margin.
+against the grid's rows (:func:`mprrt._core.kernels.grid_clear`). The check stays exact (the
+same answer as :meth:`World.is_clear`), with no grid error to add to the margin.
 """
 
 from __future__ import annotations
@@ -137,8 +136,8 @@ def _csr(rows: np.ndarray, cols: np.ndarray, n_rows: int) -> tuple[np.ndarray, n
     return np.cumsum(start), cols[order].astype(np.int64)
 
 
-# The most (cell, edge) candidate pairs measured at once: bounds the memory of a map of many
-# long edges (about 200 bytes a pair), which is measured in parts.
+# The most (cell, edge) candidate pairs measured at once (a few hundred bytes each): a map of
+# many long edges is measured in parts. One edge has at most _MAX_CELLS.
 _PAIRS_AT_ONCE = 1 << 21
 
 
@@ -184,7 +183,7 @@ def _segment_box_distance(seg: np.ndarray, bx0, by0, bx1, by1) -> np.ndarray:
 
 
 def _cell_edge_pairs(edges, x0, y0, cell, nx, ny, reach) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Every (cell, edge) pair of the grid's cells and ``edges`` less than ``reach`` apart (or
+    """Every (cell, edge) pair of the grid's cells and ``edges`` at most ``reach`` apart (or
     not known not to be: a distance that is NaN is kept), with the distance.
 
     The candidates are the cells that the edge's bounding box, widened by ``reach``, overlaps;

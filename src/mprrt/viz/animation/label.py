@@ -1,10 +1,10 @@
 """A line of text that changes every frame (an animation's clock or node count), drawn by Pillow.
 
-Matplotlib's Agg backend lays text out and renders it glyph by glyph in Python: about 2.3 ms for
-the path animation's 25-character clock, a third of the time a frame takes to draw. Pillow
-renders the same font file with FreeType in C, in a tenth of that. The label takes the place,
-font, size and colour of an axes title that matplotlib has laid out, so it reads as that title
-would: the two differ by a pixel here and there in anti-aliasing and kerning.
+Matplotlib's Agg backend lays text out and renders it glyph by glyph in Python: about 4 ms for
+the path animation's 25-character clock, half the time a frame took, encoding included. Pillow
+renders the same font file with FreeType in C in 0.4 ms. The label takes the place, font, size
+and colour of an axes title that matplotlib has laid out, so it reads as that title would: the
+two differ by a pixel here and there in anti-aliasing and kerning.
 """
 
 from __future__ import annotations
