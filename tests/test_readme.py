@@ -26,7 +26,7 @@ def blocks(lang: str) -> list[str]:
 
 def test_python_examples_run(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    stepping_clock(monkeypatch, rate=100_000)  # its sst's 2 s are 200,000 iterations on any machine
+    stepping_clock(monkeypatch)  # its sst's 2 s are 51,200 iterations on any machine
     namespace: dict = {}
     for code in blocks("python"):  # in order, each going on from the one before
         exec(compile(code, "README.md", "exec"), namespace)
@@ -93,6 +93,7 @@ def command_outcomes(tmp_path_factory) -> list[tuple[int, str, bool | None]]:
     outcomes = []
     with pytest.MonkeyPatch.context() as mp:
         mp.chdir(folder)
+        # The maze512 lattice command needs 515,496 expansions: its default 10 s are 10^6.
         stepping_clock(mp, rate=100_000)
         for command in COMMANDS:
             argv = shlex.split(command)[1:]
