@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import itertools
 import math
+import os
 import shutil
 import subprocess
 import sys
@@ -338,10 +339,20 @@ def test_the_frame_label_sits_where_matplotlib_draws_the_title(text):
     assert label.draw(blank.copy(), "") is not None and (label.draw(blank.copy(), "") == blank).all()
 
 
-def test_the_frame_label_draws_with_pillows_font_when_it_cannot_open_matplotlibs(monkeypatch, tmp_path):
-    bogus = tmp_path / "font.ttf"
-    bogus.write_bytes(b"not a font")
-    monkeypatch.setattr("matplotlib.font_manager.findfont", lambda prop, **kw: str(bogus))
+def test_the_frame_label_draws_with_pillows_font_when_it_cannot_open_matplotlibs(monkeypatch):
+    # Pillow refuses every font file (its own font, which load_default reads from memory, stays).
+    # matplotlib is left alone: its caches would keep a font it was handed here for later tests.
+    from PIL import ImageFont
+
+    real, refused = ImageFont.truetype, []
+
+    def refuse_files(font, *args, **kwargs):
+        if isinstance(font, (str, os.PathLike)):
+            refused.append(font)
+            raise OSError("cannot open resource")
+        return real(font, *args, **kwargs)
+
+    monkeypatch.setattr(ImageFont, "truetype", refuse_files)
     fig, ax = animation.canvas.map_axes(mprrt.World([0, 10, 0, 10]), SIZE, DPI)
     title = ax.set_title("t = 0.0 s", loc="right", fontsize=9)
     fig.canvas.draw()
@@ -350,6 +361,7 @@ def test_the_frame_label_draws_with_pillows_font_when_it_cannot_open_matplotlibs
     blank = np.array(fig.canvas.buffer_rgba())
     drawn = label.draw(blank.copy(), "t = 1.0 s")
     above = slice(0, int(blank.shape[0] - ax.bbox.y1) - 1)
+    assert refused  # matplotlib's font file was tried first
     assert (drawn[above] != blank[above]).any() and (drawn[above.stop :] == blank[above.stop :]).all()
 
 
