@@ -323,7 +323,7 @@ def test_the_frame_label_sits_where_matplotlib_draws_the_title(text):
     title = ax.set_title(text, loc="right", fontsize=9, color="#333333")
     fig.canvas.draw()
     by_matplotlib = np.array(fig.canvas.buffer_rgba())
-    label = animation.label.FrameLabel(title, by_matplotlib.shape[0])
+    label = animation.label.FrameLabel(title)
     fig.canvas.draw()  # the title is empty now
     blank = np.array(fig.canvas.buffer_rgba())
     by_pillow = label.draw(blank.copy(), text)
@@ -356,7 +356,7 @@ def test_the_frame_label_draws_with_pillows_font_when_it_cannot_open_matplotlibs
     fig, ax = animation.canvas.map_axes(mprrt.World([0, 10, 0, 10]), SIZE, DPI)
     title = ax.set_title("t = 0.0 s", loc="right", fontsize=9)
     fig.canvas.draw()
-    label = animation.label.FrameLabel(title, int(fig.bbox.height))
+    label = animation.label.FrameLabel(title)
     fig.canvas.draw()  # without the title's text
     blank = np.array(fig.canvas.buffer_rgba())
     drawn = label.draw(blank.copy(), "t = 1.0 s")

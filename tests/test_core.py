@@ -19,6 +19,7 @@ from mprrt.planning._common import primitive_table
 from mprrt.planning._common import rng_state as _rng_state
 from mprrt.planning.warmup import warmup
 from mprrt.world import index as index_module
+from mprrt.world.geometry import segment_box_distance
 from naive import Xoshiro128, naive_rrt
 
 
@@ -70,7 +71,7 @@ def test_segment_box_distances_match_shapely():
     ends[3::7] = np.round(ends[3::7])  # through box corners and along box sides
     lo = np.round(rng.uniform(-1, 1, (n, 2)) * 2) / 2
     hi = lo + rng.choice([0.5, 1.0], (n, 1))
-    got = index_module._segment_box_distance(ends, lo[:, 0], lo[:, 1], hi[:, 0], hi[:, 1])
+    got = segment_box_distance(ends, lo, hi)
     lines = [
         shapely.Point(e[:2]) if (e[:2] == e[2:]).all() else shapely.LineString(e.reshape(2, 2)) for e in ends
     ]

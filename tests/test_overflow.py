@@ -25,7 +25,7 @@ from mprrt.robot import Robot
 from mprrt.validate import _arc_segment, _point_segment, validate
 from mprrt.world import Wall, World, map_from_dict
 from mprrt.world import index as index_module
-from mprrt.world.geometry import point_segment_distance, points_in_polygons
+from mprrt.world.geometry import point_segment_distance, points_in_polygons, segment_box_distance
 from mprrt.world.world import BOUNDS_LIMIT, COORDINATE_LIMIT
 
 HUGE = 1e154  # squares overflow to inf, inf / inf is NaN
@@ -136,6 +136,9 @@ def test_geometry_gives_nan_not_a_wrong_distance():
     with np.errstate(over="ignore", invalid="ignore"):  # as validate() calls it
         dv = _point_segment(5.0, 5.0, ax, ay, bx, by)
     assert np.isnan(dv[:2]).all() and dv[2] == pytest.approx(1.0)
+    # The same segments against a box around (5, 5): they meet it, or cannot be told; never apart.
+    box = segment_box_distance(segs, np.full((3, 2), 4.9), np.full((3, 2), 5.1))
+    assert all(v == 0.0 or np.isnan(v) for v in box[:2]) and box[2] == pytest.approx(0.9)
     # An overflowing crossing cannot be told: inside (blocked).
     edges = np.array([[-1e308, 0.0, 1e308, 10.0], [1e308, 10.0, -1e308, 0.0]])
     inside = points_in_polygons(np.array([[0.0, 5.0], [np.nan, 5.0]]), edges, np.array([0]))
@@ -221,11 +224,11 @@ def test_polygon_and_reach_kernels_fail_closed(compiled):
 def test_index_lists_edges_whose_distance_overflows(monkeypatch):
     world = World([0, 10, 0, 10], walls=[Wall([[0, 5], [10, 5]], 0.1)])
 
-    def distance(segments, *box):  # every edge's distance to every cell overflows
+    def distance(segments, lo, hi):  # every edge's distance to every cell overflows
         return np.full(len(segments), np.nan)
 
     honest = index_module.build_index(world, 0.55)
-    monkeypatch.setattr(index_module, "_segment_box_distance", distance)
+    monkeypatch.setattr(index_module, "segment_box_distance", distance)
     index = index_module.build_index(world, 0.55)
     # Every cell near the wall lists it (the exact test decides there) and has no bound.
     listing = np.diff(index.cell_start) > 0

@@ -18,6 +18,7 @@ import numpy as np
 import shapely
 
 from ..errors import InvalidInputError
+from .geometry import segment_box_distance
 
 __all__ = ["CollisionIndex", "build_index"]
 
@@ -141,53 +142,12 @@ def _csr(rows: np.ndarray, cols: np.ndarray, n_rows: int) -> tuple[np.ndarray, n
 _PAIRS_AT_ONCE = 1 << 21
 
 
-def _point_box_distance(px, py, bx0, by0, bx1, by1):
-    """Distance from points to boxes (0 inside), elementwise."""
-    dx = np.maximum(np.maximum(bx0 - px, px - bx1), 0.0)
-    dy = np.maximum(np.maximum(by0 - py, py - by1), 0.0)
-    return np.hypot(dx, dy)
-
-
-def _point_segment_distance(px, py, ax, ay, dx, dy, length2):
-    """Distance from points to the segments ``a + t (dx, dy)``, ``t`` in [0, 1], elementwise."""
-    with np.errstate(invalid="ignore", divide="ignore"):
-        t = np.where(length2 > 0.0, ((px - ax) * dx + (py - ay) * dy) / length2, 0.0)
-    t = np.clip(t, 0.0, 1.0)
-    return np.hypot(ax + t * dx - px, ay + t * dy - py)
-
-
-def _segment_box_distance(seg: np.ndarray, bx0, by0, bx1, by1) -> np.ndarray:
-    """Distance between segments ``seg`` (N, 4) and closed boxes, elementwise: 0 where they meet.
-
-    Two disjoint convex shapes are nearest at a vertex of one and a side of the other, so the
-    distance is the least of the segment's ends to the box and the box's corners to the
-    segment; whether they meet, Liang and Barsky's clipping of the segment to the box tells.
-    """
-    ax, ay, bx, by = seg.T
-    dx, dy = bx - ax, by - ay
-    length2 = dx * dx + dy * dy
-    d = np.minimum(
-        _point_box_distance(ax, ay, bx0, by0, bx1, by1), _point_box_distance(bx, by, bx0, by0, bx1, by1)
-    )
-    for cx, cy in ((bx0, by0), (bx1, by0), (bx0, by1), (bx1, by1)):
-        d = np.minimum(d, _point_segment_distance(cx, cy, ax, ay, dx, dy, length2))
-    t0, t1 = np.zeros_like(ax), np.ones_like(ax)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        for a, step, lo, hi in ((ax, dx, bx0, bx1), (ay, dy, by0, by1)):
-            moving = step != 0.0
-            enter, leave = (lo - a) / step, (hi - a) / step
-            enter, leave = np.minimum(enter, leave), np.maximum(enter, leave)
-            t0 = np.where(moving, np.maximum(t0, enter), np.where((a >= lo) & (a <= hi), t0, np.inf))
-            t1 = np.where(moving, np.minimum(t1, leave), t1)
-    return np.where(t0 <= t1, 0.0, d)
-
-
 def _cell_edge_pairs(edges, x0, y0, cell, nx, ny, reach) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Every (cell, edge) pair of the grid's cells and ``edges`` at most ``reach`` apart (or
     not known not to be: a distance that is NaN is kept), with the distance.
 
     The candidates are the cells that the edge's bounding box, widened by ``reach``, overlaps;
-    each is measured exactly (:func:`_segment_box_distance`), in numpy.
+    each is measured exactly (:func:`~mprrt.world.geometry.segment_box_distance`).
     """
     lo_x, hi_x = np.minimum(edges[:, 0], edges[:, 2]) - reach, np.maximum(edges[:, 0], edges[:, 2]) + reach
     lo_y, hi_y = np.minimum(edges[:, 1], edges[:, 3]) - reach, np.maximum(edges[:, 1], edges[:, 3]) + reach
@@ -211,9 +171,10 @@ def _cell_edge_pairs(edges, x0, y0, cell, nx, ny, reach) -> tuple[np.ndarray, np
             np.cumsum(counts[first:last]) - counts[first:last], counts[first:last]
         )
         ix, iy = i0[e] + k % width[e], j0[e] + k // width[e]
-        bx0, by0 = x0 + ix * cell, y0 + iy * cell
-        d = _segment_box_distance(edges[e], bx0, by0, x0 + (ix + 1) * cell, y0 + (iy + 1) * cell)
-        near = ~(d > reach)
+        lo = np.column_stack([x0 + ix * cell, y0 + iy * cell])
+        hi = np.column_stack([x0 + (ix + 1) * cell, y0 + (iy + 1) * cell])
+        d = segment_box_distance(edges[e], lo, hi)
+        near = ~(d > reach)  # NaN is kept
         rows.append(iy[near] * nx + ix[near])
         cols.append(e[near])
         dists.append(d[near])

@@ -109,7 +109,7 @@ class _GrowthScene:
         self.canvas.draw()
         self.background = self.canvas.copy_from_bbox(fig.bbox)
         self.height, self.width = np.asarray(self.canvas.buffer_rgba()).shape[:2]
-        self.counter = FrameLabel(counter, self.height)
+        self.counter = FrameLabel(counter)
         self.to_pixel = pixel_mapper(ax, self.height)
 
     def reset(self) -> None:

@@ -24,10 +24,9 @@ class FrameLabel:
 
     ``title`` must have been drawn once (``canvas.draw()``), so that matplotlib has placed it;
     it is left empty, and the label is drawn into each frame instead of onto the canvas.
-    ``height`` is the canvas's height in pixels.
     """
 
-    def __init__(self, title: Text, height: int) -> None:
+    def __init__(self, title: Text) -> None:
         from matplotlib.colors import to_rgb
         from matplotlib.font_manager import findfont
         from PIL import ImageFont
@@ -39,6 +38,7 @@ class FrameLabel:
         except OSError:  # a font file FreeType can read but Pillow cannot open: Pillow's own
             self._font = ImageFont.load_default(size=pixels)
         x, y = title.get_transform().transform(title.get_position())
+        height = title.figure.canvas.get_width_height()[1]
         self._right, self._baseline = float(x), float(height - y)  # image coordinates
         self._colour = np.array(to_rgb(title.get_color()), dtype=np.float32) * 255.0
         title.set_text("")

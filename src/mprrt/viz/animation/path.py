@@ -126,7 +126,7 @@ class _PathScene:
         self.canvas.draw()
         self.background = self.canvas.copy_from_bbox(fig.bbox)
         self.height, self.width = np.asarray(self.canvas.buffer_rgba()).shape[:2]
-        self.clock = FrameLabel(clock, self.height)
+        self.clock = FrameLabel(clock)
         self.to_pixel = pixel_mapper(ax, self.height)
         self._dynamic = [self.trail, *self.robot.artists]
 
