@@ -2,26 +2,25 @@
 
 from __future__ import annotations
 
-import itertools
 import math
 import numbers
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Mapping
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from .clearance import _clearance_problems
-from .footprint import _footprint_problems, _reach, _read_vertices
+from .document_fields import _close, _Fields
+from .document_sections import _cost_model, _document_goal, _document_primitives, _document_radius
+from .footprint import _footprint_problems
 from .geometry import _compose, _pose_error, _wrap
-from .motions import _bin_problem, _Motion, _motion, _path_cost, _Prim, _prim_from_entry
-from .path_check import _goal_problems
+from .motions import _bin_problem, _Motion, _motion, _path_cost, _Prim
 from .report import (
     DOC_TOL,
     FORMAT,
     MAX_HEADING_STEP,
-    MAX_SPACING,
     SLACK,
-    SPACING,
     START_HEADINGS,
     TERMINATIONS,
     ValidationReport,
@@ -32,72 +31,6 @@ from .report import (
 
 if TYPE_CHECKING:
     from ..world import World
-
-
-class _Fields:
-    """Defensive readers for a JSON document; each failure becomes a problem."""
-
-    def __init__(self, problems: list[str]) -> None:
-        self.problems = problems
-
-    def number(self, value: Any, what: str) -> float | None:
-        if not _is_number(value):
-            self.problems.append(f"{what} must be a number, got {value!r}")
-            return None
-        if not math.isfinite(value):
-            self.problems.append(f"{what} must be finite, got {value!r}")
-            return None
-        return float(value)
-
-    def array(self, value: Any, what: str, width: int) -> np.ndarray | None:
-        """One row of ``width`` finite numbers, or a list of such rows."""
-        arr = None
-        if isinstance(value, (list, tuple)):
-            if value and all(isinstance(row, (list, tuple)) for row in value):
-                if all(len(row) == width for row in value) and _all_numbers(
-                    list(itertools.chain.from_iterable(value))
-                ):
-                    arr = np.array(value, dtype=np.float64)
-            elif len(value) == width and _all_numbers(value):
-                arr = np.array(value, dtype=np.float64)
-        if arr is None:
-            self.problems.append(f"{what} must be {width} numbers per row, got {_short(value)}")
-            return None
-        if not np.all(np.isfinite(arr)):
-            self.problems.append(f"{what} must be finite numbers, got {_short(value)}")
-            return None
-        return arr
-
-    def pose(self, value: Any, what: str) -> np.ndarray | None:
-        arr = self.array(value, what, 3)
-        if arr is not None and arr.ndim != 1:
-            self.problems.append(f"{what} must be one pose [x, y, yaw]")
-            return None
-        return arr
-
-    def poses(self, value: Any, what: str) -> np.ndarray | None:
-        arr = self.array(value, what, 3)
-        if arr is not None and (arr.ndim != 2 or len(arr) == 0):
-            self.problems.append(f"{what} must be a non-empty list of poses [x, y, yaw]")
-            return None
-        return arr
-
-
-def _all_numbers(values: Sequence[Any]) -> bool:
-    """Whether every value passes :func:`_is_number`; a path file's poses (plain floats, as JSON
-    gives them, some ints) are told apart by their types at once, not value by value."""
-    kinds = set(map(type, values))
-    if kinds <= {float}:
-        return True
-    if kinds <= {float, int}:
-        return all(abs(v) < 2**1024 for v in values if type(v) is int)
-    return all(_is_number(v) for v in values)
-
-
-def _is_number(value: Any) -> bool:
-    if isinstance(value, numbers.Integral) and not isinstance(value, (bool, np.bool_)):
-        return abs(int(value)) < 2**1024  # a larger int has no float: isfinite() would raise
-    return isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
 
 
 def _scale(poses: np.ndarray) -> float:
@@ -200,10 +133,6 @@ def _pose_problems(
     _check_gaps(poses, what, problems, spacing)
 
 
-def _close(a: float, b: float) -> bool:
-    return math.isclose(a, b, rel_tol=1e-6, abs_tol=1e-9)
-
-
 def validate_document(doc: dict, world: World, *, check_goal: bool = True) -> ValidationReport:
     """Check a ``mprrt-path/1`` path-file dict against ``world``.
 
@@ -253,275 +182,147 @@ def validate_document(doc: dict, world: World, *, check_goal: bool = True) -> Va
         return ValidationReport(False, tuple(problems), -math.inf, None if not check_goal else False)
     if doc.get("format") != FORMAT:
         problems.append(f"field 'format' must be {FORMAT!r}, got {doc.get('format')!r}")
-    footprint = None
-    if doc.get("robot") is None:
-        radius = fields.number(doc.get("robot_radius"), "field 'robot_radius'")
-        if radius is not None and radius < 0:
-            problems.append(f"field 'robot_radius' must be >= 0, got {radius}")
-            radius = None
-    else:
-        radius, footprint = _document_robot(doc, fields)
+    radius, footprint = _document_radius(doc, fields)
     reverse_penalty, gear_change_penalty = _cost_model(doc.get("cost_model"), fields)
     start = fields.pose(doc.get("start"), "field 'start'")
     # "free": the problem gave no start heading, and "start" holds the one the planner chose,
     # which the segments chain from like any other; absent (older files) means "given".
-    heading = doc.get("start_heading", "given")
-    if heading not in START_HEADINGS:
-        problems.append(
-            f"field 'start_heading' must be one of {', '.join(START_HEADINGS)}, got {_short(heading)}"
-        )
+    _choice_problem(doc, "start_heading", START_HEADINGS, problems)
 
-    segments = doc.get("segments")
-    if not isinstance(segments, list):
-        problems.append(f"field 'segments' must be a list, got {_short(segments)}")
-        segments = []
-    pset = doc.get("primitive_set")
-    entries: Iterable[Any] = []
-    if isinstance(pset, Mapping) and isinstance(pset.get("primitives"), list):
-        entries = pset["primitives"]
-    elif pset is not None or segments:
-        problems.append("field 'primitive_set' must be a mapping with a list 'primitives'")
-    spacing = SPACING
-    if isinstance(pset, Mapping) and "spacing" in pset:
-        declared = fields.number(pset.get("spacing"), "field 'primitive_set.spacing'")
-        if declared is not None and 0 < declared <= MAX_SPACING:
-            spacing = declared
-        elif declared is not None:
-            problems.append(
-                f"field 'primitive_set.spacing' must be > 0 and at most {MAX_SPACING:g} (the poses a "
-                f"controller follows are at most that far apart), got {declared:g}"
-            )
-            spacing = MAX_SPACING if declared > 0 else SPACING
-    prims = [_prim_from_entry(e, i, fields, spacing) for i, e in enumerate(entries)]
-    headings = _headings(pset, prims, fields) if isinstance(pset, Mapping) else None
-
-    motions: list[_Motion] = []
-    tracks: list[tuple[str, np.ndarray, _Prim | None]] = []
-    chain: list[_Prim] = []
-    unbuilt = radius is None
-    length_sum, sums_known = 0.0, True
-    previous_end = start
-    for k, seg in enumerate(segments):
-        where = f"segment {k}"
-        if not isinstance(seg, Mapping):
-            problems.append(f"{where} must be a mapping, got {_short(seg)}")
-            unbuilt, sums_known = True, False
-            previous_end = None
-            continue
-        index = seg.get("primitive")
-        seg_start = fields.pose(seg.get("start"), f"{where} start")
-        seg_end = fields.pose(seg.get("end"), f"{where} end")
-        if not isinstance(index, numbers.Integral) or isinstance(index, bool) or not 0 <= index < len(prims):
-            problems.append(f"{where}: primitive index {index!r} is outside 0..{len(prims) - 1}")
-            prim = None
-        else:
-            prim = prims[index]
-            where = f"segment {k} (primitive {index} {prim.name if prim else '?'!r})"
-        if seg_start is not None and previous_end is not None:
-            off, _, _ = _off(seg_start, previous_end, allowance(DOC_TOL, _scale(seg_start)))
-            if off:
-                what = "the document start" if k == 0 else f"segment {k - 1} end"
-                problems.append(f"{where}: start {_fmt(seg_start)} is not {what} {_fmt(previous_end)}")
-        previous_end = seg_end
-        if prim is None or prim.cost is None:
-            sums_known = False
-        else:
-            chain.append(prim)
-            length_sum += prim.length
-        if prim is not None and seg_start is not None and headings is not None and prim.start_bin is not None:
-            problem = _bin_problem(where, float(seg_start[2]), prim.start_bin, headings)
-            if problem:
-                problems.append(problem)
-        if prim is None or seg_start is None:
-            unbuilt = True
-            continue
-        end = _compose(seg_start, prim.local_end())
-        if seg_end is not None:
-            off, dpos, dyaw = _off(seg_end, end, allowance(DOC_TOL, _scale(seg_start)))
-            if off:
-                problems.append(
-                    f"{where}: end {_fmt(seg_end)} is not where the primitive ends from its start, "
-                    f"{_fmt(end)} (off by {dpos:.3g} in position, {dyaw:.3g} rad in heading)"
-                )
-        motions.append(_motion(where, seg_start, prim))
-        tracks.append((where, seg_start, prim))
-    if not segments and start is not None:
-        motions.append(_Motion("start", lines=[start[None, :2].copy()]))
-        tracks.append(("start", start, None))
-    final = previous_end
-
-    if sums_known:
-        cost_sum = _path_cost(chain, reverse_penalty, gear_change_penalty)
-        for key, total in (("cost", cost_sum), ("length", length_sum)):
-            value = doc.get(key)
-            if value is None and not segments:
-                continue
-            number = fields.number(value, f"field {key!r}")
-            if number is not None and not _close(number, total):
-                model = ""
-                if key == "cost" and (reverse_penalty, gear_change_penalty) != (1.0, 0.0):
-                    model = (
-                        f" (with reverse_penalty {reverse_penalty:g} and gear_change_penalty "
-                        f"{gear_change_penalty:g})"
-                    )
-                problems.append(
-                    f"field {key!r} is {number:.9g} but the segments' primitives sum to {total:.9g}{model}"
-                )
+    segments = _segment_list(doc, problems)
+    prims, headings, spacing = _document_primitives(doc.get("primitive_set"), bool(segments), fields)
+    chain = _chain_segments(segments, prims, headings, start, fields)
+    if chain.sums_known:
+        _sum_problems(doc, bool(segments), chain, reverse_penalty, gear_change_penalty, fields)
 
     poses = fields.poses(doc.get("poses"), "field 'poses'")
     if poses is not None:
-        built = [t for t in tracks if t[2] is not None]
+        built = [t for t in chain.tracks if t[2] is not None]
         known = built if len(built) == len(segments) else None  # every segment's motion known
-        _pose_problems(poses, start, final, known, spacing, problems)
+        _pose_problems(poses, start, chain.final, known, spacing, problems)
 
-    termination = doc.get("termination")
-    if "termination" in doc and termination not in TERMINATIONS:
-        problems.append(
-            f"field 'termination' must be one of {', '.join(TERMINATIONS)}, got {_short(termination)}"
-        )
+    _choice_problem(doc, "termination", TERMINATIONS, problems)
 
     if footprint is not None:
-        min_clear = _footprint_problems(tracks, world, footprint, problems)
+        min_clear = _footprint_problems(chain.tracks, world, footprint, problems)
     else:
-        min_clear = _clearance_problems(motions, world, 0.0 if radius is None else radius, problems)
-    if unbuilt:
+        min_clear = _clearance_problems(chain.motions, world, 0.0 if radius is None else radius, problems)
+    if chain.unbuilt or radius is None:
         min_clear = -math.inf
 
-    reached: bool | None = None
-    if check_goal:
-        reached = _document_goal(doc, final, fields)
+    reached = _document_goal(doc, chain.final, fields) if check_goal else None
     return ValidationReport(not problems, tuple(problems), min_clear, reached)
 
 
-def _document_goal(doc: Mapping[str, Any], final: np.ndarray | None, fields: _Fields) -> bool:
-    """Check ``doc["goal"]`` against the final pose and the ``reached_goal`` claim."""
-    problems = fields.problems
-    claim = doc.get("reached_goal")
-    if claim is not True:
-        problems.append(f"field 'reached_goal' must be true, got {claim!r}")
-    goal = doc.get("goal")
-    if not isinstance(goal, Mapping):
-        problems.append(f"field 'goal' must be a mapping, got {_short(goal)}")
-        return False
-    before = len(problems)
-    position = fields.array(goal.get("position"), "goal position", 2)
-    if position is not None and position.ndim != 1:
-        problems.append("goal position must be [x, y]")
-    tolerance = fields.number(goal.get("tolerance"), "goal tolerance")
-    if tolerance is not None and tolerance <= 0:
-        problems.append(f"goal tolerance must be > 0, got {tolerance}")
-    yaw = yaw_tol = None
-    if goal.get("yaw") is not None:
-        yaw = fields.number(goal.get("yaw"), "goal yaw")
-        if goal.get("yaw_tolerance") is not None:
-            yaw_tol = fields.number(goal.get("yaw_tolerance"), "goal yaw_tolerance")
-            if yaw_tol is not None and not 0 < yaw_tol <= math.pi:
-                problems.append(f"goal yaw_tolerance must be in (0, pi], got {yaw_tol}")
-    if len(problems) > before or final is None:
-        return False
-    assert position is not None and tolerance is not None
-    return _goal_problems(final, position, tolerance, yaw, yaw_tol, problems)
+def _segment_list(doc: Mapping[str, Any], problems: list[str]) -> list:
+    """The document's ``segments``; none when that is not a list."""
+    segments = doc.get("segments")
+    if not isinstance(segments, list):
+        problems.append(f"field 'segments' must be a list, got {_short(segments)}")
+        return []
+    return segments
 
 
-def _document_robot(doc: Mapping[str, Any], fields: _Fields) -> tuple[float | None, np.ndarray | None]:
-    """The document's ``robot`` field: a disc's radius, or a footprint's reach and vertices;
-    ``robot_radius``, when given too, must agree (a disc's radius, a footprint's reach)."""
-    problems = fields.problems
-    robot = doc["robot"]
-    if not isinstance(robot, Mapping) or robot.get("shape") not in ("disc", "polygon"):
-        problems.append(
-            f"field 'robot' must be a mapping with shape 'disc' or 'polygon', got {_short(robot)}"
-        )
-        return None, None
-    declared = None
-    if doc.get("robot_radius") is not None:
-        declared = fields.number(doc.get("robot_radius"), "field 'robot_radius'")
-    if robot["shape"] == "disc":
-        radius = fields.number(robot.get("radius"), "field 'robot' radius")
-        if radius is None or radius < 0:
-            if radius is not None:
-                problems.append(f"field 'robot' radius must be >= 0, got {radius}")
-            return None, None
-        if declared is not None and not _close(declared, radius):
-            problems.append(
-                f"field 'robot_radius' {declared:.9g} disagrees with the radius {radius:.9g} of field 'robot'"
-            )
-        return radius, None
-    verts, problem = _read_vertices(robot.get("vertices"), "field 'robot' vertices")
-    if verts is None:
-        problems.append(str(problem))
-        return None, None
-    reach = _reach(verts)
-    if declared is not None and not _close(declared, reach):
-        problems.append(
-            f"field 'robot_radius' {declared:.9g} is not the reach {reach:.9g} of the footprint in field 'robot'"
-        )
-    return reach, verts
+def _choice_problem(doc: Mapping[str, Any], key: str, choices: tuple[str, ...], problems: list[str]) -> None:
+    """An optional field, when present, must be one of ``choices``."""
+    if key in doc and doc[key] not in choices:
+        problems.append(f"field {key!r} must be one of {', '.join(choices)}, got {_short(doc[key])}")
 
 
-def _cost_model(value: Any, fields: _Fields) -> tuple[float, float]:
-    """``cost_model``'s ``reverse_penalty`` (> 0) and ``gear_change_penalty`` (>= 0); absent
-    means 1.0 and 0.0 (a bad value is a problem, and the defaults are used)."""
-    if value is None:
-        return 1.0, 0.0
-    if not isinstance(value, Mapping):
-        fields.problems.append(f"field 'cost_model' must be a mapping, got {_short(value)}")
-        return 1.0, 0.0
-    out = []
-    for key, default, positive in (("reverse_penalty", 1.0, True), ("gear_change_penalty", 0.0, False)):
-        number = (
-            default if value.get(key) is None else fields.number(value.get(key), f"field 'cost_model.{key}'")
-        )
-        if number is not None and not (number > 0 if positive else number >= 0):
-            fields.problems.append(
-                f"field 'cost_model.{key}' must be {'> 0' if positive else '>= 0'}, got {number}"
-            )
-            number = None
-        out.append(default if number is None else number)
-    return out[0], out[1]
+@dataclass
+class _Chain:
+    """The segments as read: each one's motion and track (label, start pose, primitive), the
+    primitives whose costs sum to the path's, and what could not be built or summed."""
+
+    motions: list[_Motion] = field(default_factory=list)
+    tracks: list[tuple[str, np.ndarray, _Prim | None]] = field(default_factory=list)
+    prims: list[_Prim] = field(default_factory=list)
+    length_sum: float = 0.0
+    sums_known: bool = True
+    unbuilt: bool = False  # a segment's motion is unknown: the clearance cannot be certified
+    final: np.ndarray | None = None  # the last segment's end (the start without segments)
 
 
-#: Most heading bins a path file's set may have (one per degree, as a PrimitiveSet).
-_MAX_BINS = 360
-
-
-def _headings(pset: Mapping[str, Any], prims: list[_Prim | None], fields: _Fields) -> np.ndarray | None:
-    """A heading-dependent set's bin headings, checked with every primitive's ``start_bin``;
-    None for a fixed set (no ``headings``: then no primitive may have a ``start_bin``)."""
-    problems = fields.problems
-    value = pset.get("headings")
-    if "resolution" in pset and pset.get("resolution") is not None:
-        resolution = fields.number(pset.get("resolution"), "field 'primitive_set.resolution'")
-        if resolution is not None and not resolution > 0:
-            problems.append(f"field 'primitive_set.resolution' must be > 0, got {resolution}")
-    if value is None:
-        binned = [i for i, p in enumerate(prims) if p is not None and p.start_bin is not None]
-        if binned:
-            problems.append(
-                f"primitive {binned[0]} has a start_bin but field 'primitive_set.headings' is missing"
-            )
-        return None
-    if not isinstance(value, list) or not 1 <= len(value) <= _MAX_BINS:
-        problems.append(
-            f"field 'primitive_set.headings' must be a list of 1 to {_MAX_BINS} angles, got {_short(value)}"
-        )
-        return None
-    numbers_ = [fields.number(v, f"field 'primitive_set.headings' [{i}]") for i, v in enumerate(value)]
-    if any(v is None for v in numbers_):
-        return None
-    headings = np.array(numbers_, dtype=np.float64)
-    gaps = np.abs(_wrap(headings[:, None] - headings[None, :])) + np.eye(len(headings))
-    if (gaps < 1e-9).any():
-        i, j = (int(v) for v in np.argwhere(gaps < 1e-9)[0])
-        problems.append(f"field 'primitive_set.headings': headings {i} and {j} are the same angle")
-        return None
-    for i, p in enumerate(prims):
-        if p is None:
+def _chain_segments(segments: list, prims: list[_Prim | None], headings: np.ndarray | None,
+                    start: np.ndarray | None, fields: _Fields) -> _Chain:  # fmt: skip
+    """Read each segment: its primitive, chained from the previous end, in its heading bin,
+    ending where its primitive ends."""
+    chain = _Chain(final=start)
+    for k, seg in enumerate(segments):
+        where = f"segment {k}"
+        if not isinstance(seg, Mapping):
+            fields.problems.append(f"{where} must be a mapping, got {_short(seg)}")
+            chain.unbuilt, chain.sums_known = True, False
+            chain.final = None
             continue
-        if p.start_bin is None:
-            problems.append(f"primitive {i} {p.name!r}: start_bin is missing (the set has headings)")
-        elif not p.start_bin < len(headings):
+        _read_segment(k, seg, prims, headings, chain, fields)
+    if not segments and start is not None:
+        chain.motions.append(_Motion("start", lines=[start[None, :2].copy()]))
+        chain.tracks.append(("start", start, None))
+    return chain
+
+
+def _read_segment(k: int, seg: Mapping[str, Any], prims: list[_Prim | None], headings: np.ndarray | None,
+                  chain: _Chain, fields: _Fields) -> None:  # fmt: skip
+    """Read segment ``k`` into ``chain``, appending the problems with it."""
+    problems = fields.problems
+    where = f"segment {k}"
+    index = seg.get("primitive")
+    seg_start = fields.pose(seg.get("start"), f"{where} start")
+    seg_end = fields.pose(seg.get("end"), f"{where} end")
+    if not isinstance(index, numbers.Integral) or isinstance(index, bool) or not 0 <= index < len(prims):
+        problems.append(f"{where}: primitive index {index!r} is outside 0..{len(prims) - 1}")
+        prim = None
+    else:
+        prim = prims[index]
+        where = f"segment {k} (primitive {index} {prim.name if prim else '?'!r})"
+    previous_end = chain.final
+    if seg_start is not None and previous_end is not None:
+        off, _, _ = _off(seg_start, previous_end, allowance(DOC_TOL, _scale(seg_start)))
+        if off:
+            what = "the document start" if k == 0 else f"segment {k - 1} end"
+            problems.append(f"{where}: start {_fmt(seg_start)} is not {what} {_fmt(previous_end)}")
+    chain.final = seg_end
+    if prim is None or prim.cost is None:
+        chain.sums_known = False
+    else:
+        chain.prims.append(prim)
+        chain.length_sum += prim.length
+    if prim is not None and seg_start is not None and headings is not None and prim.start_bin is not None:
+        problem = _bin_problem(where, float(seg_start[2]), prim.start_bin, headings)
+        if problem:
+            problems.append(problem)
+    if prim is None or seg_start is None:
+        chain.unbuilt = True
+        return
+    end = _compose(seg_start, prim.local_end())
+    if seg_end is not None:
+        off, dpos, dyaw = _off(seg_end, end, allowance(DOC_TOL, _scale(seg_start)))
+        if off:
             problems.append(
-                f"primitive {i} {p.name!r}: start_bin {p.start_bin} is outside 0..{len(headings) - 1}"
+                f"{where}: end {_fmt(seg_end)} is not where the primitive ends from its start, "
+                f"{_fmt(end)} (off by {dpos:.3g} in position, {dyaw:.3g} rad in heading)"
             )
-    return headings
+    chain.motions.append(_motion(where, seg_start, prim))
+    chain.tracks.append((where, seg_start, prim))
+
+
+def _sum_problems(doc: Mapping[str, Any], has_segments: bool, chain: _Chain, reverse_penalty: float,
+                  gear_change_penalty: float, fields: _Fields) -> None:  # fmt: skip
+    """The document's ``cost`` and ``length`` against the sums over its segments' primitives."""
+    cost_sum = _path_cost(chain.prims, reverse_penalty, gear_change_penalty)
+    for key, total in (("cost", cost_sum), ("length", chain.length_sum)):
+        value = doc.get(key)
+        if value is None and not has_segments:
+            continue
+        number = fields.number(value, f"field {key!r}")
+        if number is not None and not _close(number, total):
+            model = ""
+            if key == "cost" and (reverse_penalty, gear_change_penalty) != (1.0, 0.0):
+                model = (
+                    f" (with reverse_penalty {reverse_penalty:g} and gear_change_penalty "
+                    f"{gear_change_penalty:g})"
+                )
+            fields.problems.append(
+                f"field {key!r} is {number:.9g} but the segments' primitives sum to {total:.9g}{model}"
+            )

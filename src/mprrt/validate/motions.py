@@ -19,7 +19,7 @@ from .geometry import _TWO_PI, _compose, _pose_error, _wrap
 from .report import DOC_TOL, MAX_HEADING_STEP, NEAR_STRAIGHT, SLACK, SPACING, _fmt, _short
 
 if TYPE_CHECKING:
-    from .document import _Fields
+    from .document_fields import _Fields
 
 _KINDS = ("arc", "turn_then_straight", "sampled")
 
