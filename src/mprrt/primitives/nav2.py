@@ -70,7 +70,7 @@ from .lattice_checks import (
     turning_parts,
     yaw_0_2pi,
 )
-from .primitive import DEFAULT_SPACING, MAX_COST, MAX_SAMPLES_PER_PRIMITIVE, MAX_TURN
+from .primitive import DEFAULT_SPACING, MAX_COST, MAX_SAMPLES_PER_PRIMITIVE, MAX_TURN, MotionPrimitive
 from .primitive_set import MAX_BINS, PrimitiveSet
 
 __all__ = ["NAV2_ROTATION_PENALTY", "load_nav2_lattice", "save_nav2_lattice"]
@@ -138,6 +138,27 @@ def load_nav2_lattice(
     doc = parse_json(text, src, PrimitiveError)
     if not isinstance(doc, dict):
         raise PrimitiveError(f"{src}: expected a JSON object with lattice_metadata and primitives")
+    meta, res, headings = _metadata(doc, src)
+    entries = doc.get("primitives")
+    if not isinstance(entries, list):
+        raise PrimitiveError(f"{src}: field 'primitives' must be a list, got {short_repr(entries)}")
+    if not entries:
+        raise PrimitiveError(f"{src}: field 'primitives' is empty")
+    where = f"{src}: lattice_metadata"
+    declared = _integer(
+        meta["number_of_trajectories"], f"{where}: field 'number_of_trajectories'", 0, _MAX_ID
+    )
+    if declared != len(entries):
+        raise PrimitiveError(
+            f"{where}: number_of_trajectories is {declared} but the file lists {len(entries)} primitives"
+        )
+    penalty = _number(rotation_penalty, "rotation_penalty", low=0.0, high=MAX_COST, exclusive_low=True)
+    prims, bins = _primitives(entries, src, headings, res, penalty * res, spacing)
+    return lattice_set(prims, p.stem, headings, bins, res, src)
+
+
+def _metadata(doc: dict, src: str) -> tuple[dict, float, list[float]]:
+    """The file's ``lattice_metadata``, checked: the object, its resolution and its headings."""
     meta = doc.get("lattice_metadata")
     if not isinstance(meta, dict):
         raise PrimitiveError(f"{src}: field 'lattice_metadata' must be an object, got {short_repr(meta)}")
@@ -163,24 +184,17 @@ def load_nav2_lattice(
         _number(a, f"{where}: heading_angles[{i}]", low=-2 * math.pi, high=2 * math.pi)
         for i, a in enumerate(angles)
     ]
-    entries = doc.get("primitives")
-    if not isinstance(entries, list):
-        raise PrimitiveError(f"{src}: field 'primitives' must be a list, got {short_repr(entries)}")
-    if not entries:
-        raise PrimitiveError(f"{src}: field 'primitives' is empty")
-    declared = _integer(
-        meta["number_of_trajectories"], f"{where}: field 'number_of_trajectories'", 0, _MAX_ID
-    )
-    if declared != len(entries):
-        raise PrimitiveError(
-            f"{where}: number_of_trajectories is {declared} but the file lists {len(entries)} primitives"
-        )
-    penalty = _number(rotation_penalty, "rotation_penalty", low=0.0, high=MAX_COST, exclusive_low=True)
+    return meta, res, headings
 
+
+def _primitives(entries: list, src: str, headings: list[float], res: float, rotation_cost: float,
+                spacing: float) -> tuple[list, list[int]]:  # fmt: skip
+    """Every entry's primitive and start bin: listed by start heading, no two alike, every
+    heading with at least one."""
     prims, bins, names = [], [], {}
     previous_start = 0
     for i, entry in enumerate(entries):
-        prim, start = _primitive(entry, i, src, headings, res, penalty * res, spacing)
+        prim, start = _primitive(entry, i, src, headings, res, rotation_cost, spacing)
         if start < previous_start:
             raise PrimitiveError(
                 f"{src}: primitives[{i}]: start_angle_index {start} after {previous_start}: nav2 "
@@ -195,13 +209,13 @@ def load_nav2_lattice(
         names[prim.name] = i
         prims.append(prim)
         bins.append(start)
-    missing = sorted(set(range(n_headings)) - set(bins))
+    missing = sorted(set(range(len(headings))) - set(bins))
     if missing:
         raise PrimitiveError(
             f"{src}: no primitive starts at heading {missing[0]} "
             f"({math.degrees(headings[missing[0]]):.6g} deg): every heading needs at least one"
         )
-    return lattice_set(prims, p.stem, headings, bins, res, src)
+    return prims, bins
 
 
 def _primitive(
@@ -339,35 +353,11 @@ def save_nav2_lattice(
     ids = _trajectory_ids(pset)
     entries, radii, turns_in_place = [], [], False
     for row, p in enumerate(pset):
-        b = int(pset.start_bins[row])
-        h = float(pset.bin_headings[b])
-        _, _, end = lattice_end(pset, row, pset.bin_headings, "nav2")
-        arc, straight, turned = turning_parts(p)
-        in_place = p.length < _IN_PLACE_LENGTH
-        if not in_place and p.cost < _IN_PLACE_LENGTH:
-            raise PrimitiveError(
-                f"primitive {p.name!r} costs {p.cost:g}, under nav2's {_IN_PLACE_LENGTH:g}, which would "
-                "take it for a turn in place (trajectory_length is the cost)"
-            )
+        entry, in_place = _entry(pset, row, p, ids[row])
         turns_in_place |= in_place
-        radius = arc / turned if arc > 0.0 and turned > 1e-9 else 0.0
-        if radius > 0.0:
-            radii.append(radius)
-        poses = tidy(to_absolute(p.samples, h))
-        poses[:, 2] = yaw_0_2pi(poses[:, 2])
-        entries.append(
-            {
-                "trajectory_id": ids[row],
-                "start_angle_index": b,
-                "end_angle_index": end,
-                "left_turn": bool(p.end[2] >= -1e-12),  # nav2's generator: straights are left turns
-                "trajectory_radius": radius,
-                "trajectory_length": 0.0 if in_place else p.cost,
-                "arc_length": arc,
-                "straight_length": straight,
-                "poses": poses.tolist(),
-            }
-        )
+        if entry["trajectory_radius"] > 0.0:
+            radii.append(entry["trajectory_radius"])
+        entries.append(entry)
     if turning_radius is None:
         turning_radius = min(radii) if radii else float(pset.resolution)
     radius = _number(turning_radius, "turning_radius", low=0.0, high=MAX_COORDINATE)
@@ -387,6 +377,36 @@ def save_nav2_lattice(
         "primitives": entries,
     }
     atomic_write_text(path, json.dumps(doc, indent="\t", allow_nan=False) + "\n")
+
+
+def _entry(pset: PrimitiveSet, row: int, p: MotionPrimitive, trajectory_id: int) -> tuple[dict, bool]:
+    """Primitive ``p`` (row ``row`` of ``pset``) as an entry of the file's ``primitives``, and
+    whether it turns in place."""
+    b = int(pset.start_bins[row])
+    h = float(pset.bin_headings[b])
+    _, _, end = lattice_end(pset, row, pset.bin_headings, "nav2")
+    arc, straight, turned = turning_parts(p)
+    in_place = p.length < _IN_PLACE_LENGTH
+    if not in_place and p.cost < _IN_PLACE_LENGTH:
+        raise PrimitiveError(
+            f"primitive {p.name!r} costs {p.cost:g}, under nav2's {_IN_PLACE_LENGTH:g}, which would "
+            "take it for a turn in place (trajectory_length is the cost)"
+        )
+    radius = arc / turned if arc > 0.0 and turned > 1e-9 else 0.0
+    poses = tidy(to_absolute(p.samples, h))
+    poses[:, 2] = yaw_0_2pi(poses[:, 2])
+    entry = {
+        "trajectory_id": trajectory_id,
+        "start_angle_index": b,
+        "end_angle_index": end,
+        "left_turn": bool(p.end[2] >= -1e-12),  # nav2's generator: straights are left turns
+        "trajectory_radius": radius,
+        "trajectory_length": 0.0 if in_place else p.cost,
+        "arc_length": arc,
+        "straight_length": straight,
+        "poses": poses.tolist(),
+    }
+    return entry, in_place
 
 
 def _trajectory_ids(pset: PrimitiveSet) -> list[int]:

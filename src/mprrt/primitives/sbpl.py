@@ -204,30 +204,7 @@ def load_sbpl_mprim(
     if not (math.isfinite(r_turn) and r_turn >= 0):
         raise PrimitiveError(f"turn_cost_radius must be a finite number >= 0, got {turn_cost_radius!r}")
     tok = _Tokens(text, src)
-    tok.keyword("resolution_m:")
-    res = tok.number("resolution_m")
-    if not 1e-6 <= res <= 1e6:
-        raise PrimitiveError(f"{tok.where()}: resolution_m must be from 1e-6 to 1e6, got {res:g}")
-    listed = tok.peek() == "min_turning_radius_m:"
-    if listed:  # SBPL's sign that the file lists its (non-uniform) angles
-        tok.keyword("min_turning_radius_m:")
-        radius = tok.number("min_turning_radius_m")
-        if not 0 <= radius <= MAX_COORDINATE:
-            raise PrimitiveError(f"{tok.where()}: min_turning_radius_m must be >= 0, got {radius:g}")
-    tok.keyword("numberofangles:")
-    n = tok.integer("numberofangles", 1, MAX_BINS)
-    if listed:
-        headings = []
-        for i in range(n):
-            tok.keyword(f"angle:{i}")
-            a = tok.number(f"angle:{i}")
-            if not 0.0 <= a < _TWO_PI + 1e-9 or (headings and a <= headings[-1]):
-                raise PrimitiveError(
-                    f"{tok.where()}: angle:{i} is {a:g}: SBPL needs the angles ascending in [0, 2 pi)"
-                )
-            headings.append(a)
-    else:
-        headings = [_TWO_PI * i / n for i in range(n)]
+    res, headings, listed = _header(tok)
     tok.keyword("totalnumberofprimitives:")
     total = tok.integer("totalnumberofprimitives", 1, MAX_SET_SAMPLES)
     heading_array = np.array(headings)
@@ -249,7 +226,7 @@ def load_sbpl_mprim(
             f"{tok.where()}: {_short(extra)} after the last of the {total} primitives that "
             "totalnumberofprimitives declares"
         )
-    counts = np.bincount(np.array(bins), minlength=n)
+    counts = np.bincount(np.array(bins), minlength=len(headings))
     if (counts != counts[0]).any():
         odd = int(np.argmax(counts != counts[0]))
         raise PrimitiveError(
@@ -258,6 +235,34 @@ def load_sbpl_mprim(
             f"(totalnumberofprimitives = numberofangles x primitives per angle)"
         )
     return lattice_set(prims, p.stem, headings, bins, res, src)
+
+
+def _header(tok: _Tokens) -> tuple[float, list[float], bool]:
+    """The file's resolution, its headings, and whether it lists them (else they are uniform)."""
+    tok.keyword("resolution_m:")
+    res = tok.number("resolution_m")
+    if not 1e-6 <= res <= 1e6:
+        raise PrimitiveError(f"{tok.where()}: resolution_m must be from 1e-6 to 1e6, got {res:g}")
+    listed = tok.peek() == "min_turning_radius_m:"
+    if listed:  # SBPL's sign that the file lists its (non-uniform) angles
+        tok.keyword("min_turning_radius_m:")
+        radius = tok.number("min_turning_radius_m")
+        if not 0 <= radius <= MAX_COORDINATE:
+            raise PrimitiveError(f"{tok.where()}: min_turning_radius_m must be >= 0, got {radius:g}")
+    tok.keyword("numberofangles:")
+    n = tok.integer("numberofangles", 1, MAX_BINS)
+    if not listed:
+        return res, [_TWO_PI * i / n for i in range(n)], listed
+    headings: list[float] = []
+    for i in range(n):
+        tok.keyword(f"angle:{i}")
+        a = tok.number(f"angle:{i}")
+        if not 0.0 <= a < _TWO_PI + 1e-9 or (headings and a <= headings[-1]):
+            raise PrimitiveError(
+                f"{tok.where()}: angle:{i} is {a:g}: SBPL needs the angles ascending in [0, 2 pi)"
+            )
+        headings.append(a)
+    return res, headings, listed
 
 
 def _primitive(
