@@ -339,18 +339,7 @@ def load_map(
     # A .map file is a MovingAI grid, unless it is a YAML map under that name (maps export
     # writes whatever name it is given).
     movingai = suffix == ".map" and not _starts_like_yaml(p)
-    if half_width is not None and suffix != ".txt":
-        raise InvalidInputError(
-            f"map {text!r}: a wall half-width (--wall-half-width) applies only to .txt vertex maps; "
-            "this map's walls have their own"
-        )
-    if resolution is not None and not movingai:
-        raise InvalidInputError(
-            f"map {text!r}: a cell size (--resolution) applies only to MovingAI .map grids; "
-            "this map gives its own"
-        )
-    if unknown is not None:
-        check_unknown(unknown)
+    _check_options(text, suffix, movingai, half_width, resolution, unknown)
     if builtin:
         _refuse_unknown(unknown, text)
         data = resources.files("mprrt").joinpath("data", "maps", f"{text}.yaml").read_text("utf-8")
@@ -370,23 +359,45 @@ def load_map(
             "'image', 'resolution', 'origin', ...)"
         )
     if suffix in (".yaml", ".yml", ".map") or _is_file(p):
-        doc = read_yaml(p, "map file", MapFormatError)
-        keys = set(doc) if isinstance(doc, dict) else set()
-        own = bool(keys & {"bounds", "grid"})
-        ros = not own and (is_ros_map(doc) or bool(keys & set(ROS_KEYS) and not keys & _FIELDS))
-        if ros:  # (a ROS map missing a field is told which)
-            return load_ros_map(p, unknown=unknown or "occupied", doc=doc)
-        if not keys & _FIELDS:
-            raise MapFormatError(
-                f"{p}: not a map: an mprrt map has 'bounds' or 'grid' (fields {sorted(_FIELDS)}); a ROS "
-                f"map_server map has 'image' and 'resolution' (fields {list(ROS_KEYS)}, 'mode'); "
-                f"this file has {_names(keys) if keys else 'neither'}"
-            )
-        _refuse_unknown(unknown, text)
-        return map_from_dict(doc, str(p), default_name=p.stem, base_dir=p.parent)
+        return _load_yaml_map(p, text, unknown)
     raise InvalidInputError(
         f"unknown map {text!r}: not a file, and the built-in maps are {', '.join(BUILTIN_MAPS)}"
     )
+
+
+def _check_options(text: str, suffix: str, movingai: bool, half_width: float | None,
+                   resolution: float | None, unknown: str | None) -> None:  # fmt: skip
+    """Refuse an option given for a kind of map it does not apply to, or an unknown ``unknown``."""
+    if half_width is not None and suffix != ".txt":
+        raise InvalidInputError(
+            f"map {text!r}: a wall half-width (--wall-half-width) applies only to .txt vertex maps; "
+            "this map's walls have their own"
+        )
+    if resolution is not None and not movingai:
+        raise InvalidInputError(
+            f"map {text!r}: a cell size (--resolution) applies only to MovingAI .map grids; "
+            "this map gives its own"
+        )
+    if unknown is not None:
+        check_unknown(unknown)
+
+
+def _load_yaml_map(p: Path, text: str, unknown: str | None) -> World:
+    """A YAML map file: the project's own format, or a ROS map_server map."""
+    doc = read_yaml(p, "map file", MapFormatError)
+    keys = set(doc) if isinstance(doc, dict) else set()
+    own = bool(keys & {"bounds", "grid"})
+    ros = not own and (is_ros_map(doc) or bool(keys & set(ROS_KEYS) and not keys & _FIELDS))
+    if ros:  # (a ROS map missing a field is told which)
+        return load_ros_map(p, unknown=unknown or "occupied", doc=doc)
+    if not keys & _FIELDS:
+        raise MapFormatError(
+            f"{p}: not a map: an mprrt map has 'bounds' or 'grid' (fields {sorted(_FIELDS)}); a ROS "
+            f"map_server map has 'image' and 'resolution' (fields {list(ROS_KEYS)}, 'mode'); "
+            f"this file has {_names(keys) if keys else 'neither'}"
+        )
+    _refuse_unknown(unknown, text)
+    return map_from_dict(doc, str(p), default_name=p.stem, base_dir=p.parent)
 
 
 def _starts_like_yaml(p: Path) -> bool:

@@ -30,6 +30,7 @@ import math
 import os
 import re
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -319,20 +320,7 @@ def load_scenarios(path: str | os.PathLike) -> list[Scenario]:
     """
     p = input_path(path, "scenario file", InvalidInputError)
     lines = read_text(p, "scenario file", MapFormatError).splitlines()
-    first = next((i for i, line in enumerate(lines) if line.strip()), None)
-    version, body = 0, 0
-    if first is not None and lines[first].split()[0] == "version":
-        words = lines[first].split()
-        try:
-            number = float(words[1]) if len(words) == 2 else math.nan
-        except ValueError:
-            number = math.nan
-        if number not in (0.0, 1.0):
-            raise MapFormatError(
-                f"{p}: line {first + 1}: unknown scenario version {short_repr(lines[first])}: "
-                "versions 1 and 0 are read"
-            )
-        version, body = int(number), first + 1
+    version, body = _scenario_version(lines, p)
     fields = 9 if version == 1 else 7
     names = (
         ("bucket", "map", "width", "height", "start x", "start y", "goal x", "goal y", "optimal length")
@@ -352,28 +340,48 @@ def load_scenarios(path: str | os.PathLike) -> list[Scenario]:
                 f"{where}: expected {fields} fields ({', '.join(names)}) in a version {version} "
                 f"scenario file, got {len(parts)}"
             )
-        values = dict(zip(names, parts, strict=True))
-        ints = {
-            k: _int_field(v, k, where, 1 if k in ("width", "height") else 0)
-            for k, v in values.items()
-            if k not in ("map", "optimal length")
-        }
-        text = values["optimal length"]
-        optimal = float(text) if _DECIMAL.fullmatch(text) else math.nan
-        if not (math.isfinite(optimal) and optimal >= 0):
-            raise MapFormatError(
-                f"{where}: optimal length must be a number of at least 0, got {short_repr(values['optimal length'])}"
-            )
-        out.append(
-            Scenario(
-                bucket=ints["bucket"],
-                map_name=values["map"],
-                width=ints.get("width"),
-                height=ints.get("height"),
-                start=(ints["start x"], ints["start y"]),
-                goal=(ints["goal x"], ints["goal y"]),
-                optimal_length=optimal,
-                source=where,
-            )
-        )
+        out.append(_scenario(dict(zip(names, parts, strict=True)), where))
     return out
+
+
+def _scenario_version(lines: list[str], p: Path) -> tuple[int, int]:
+    """The file's version (0 without a version line) and the index of its first problem's line."""
+    first = next((i for i, line in enumerate(lines) if line.strip()), None)
+    if first is None or lines[first].split()[0] != "version":
+        return 0, 0
+    words = lines[first].split()
+    try:
+        number = float(words[1]) if len(words) == 2 else math.nan
+    except ValueError:
+        number = math.nan
+    if number not in (0.0, 1.0):
+        raise MapFormatError(
+            f"{p}: line {first + 1}: unknown scenario version {short_repr(lines[first])}: "
+            "versions 1 and 0 are read"
+        )
+    return int(number), first + 1
+
+
+def _scenario(values: dict[str, str], where: str) -> Scenario:
+    """One problem from its line's fields, by name."""
+    ints = {
+        k: _int_field(v, k, where, 1 if k in ("width", "height") else 0)
+        for k, v in values.items()
+        if k not in ("map", "optimal length")
+    }
+    text = values["optimal length"]
+    optimal = float(text) if _DECIMAL.fullmatch(text) else math.nan
+    if not (math.isfinite(optimal) and optimal >= 0):
+        raise MapFormatError(
+            f"{where}: optimal length must be a number of at least 0, got {short_repr(values['optimal length'])}"
+        )
+    return Scenario(
+        bucket=ints["bucket"],
+        map_name=values["map"],
+        width=ints.get("width"),
+        height=ints.get("height"),
+        start=(ints["start x"], ints["start y"]),
+        goal=(ints["goal x"], ints["goal y"]),
+        optimal_length=optimal,
+        source=where,
+    )
