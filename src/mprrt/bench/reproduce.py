@@ -275,29 +275,7 @@ def reproduce(
     dict
         The report (also written to ``out/report.json``; ``out/REPORT.md`` has the tables).
     """
-    if isinstance(seeds, bool) or not isinstance(seeds, int) or seeds < 1:
-        raise InvalidInputError(f"seeds must be a positive integer, got {seeds!r}")
-    if jobs is None:
-        jobs = os.cpu_count() or 1
-    check_jobs(jobs)  # at most max_jobs(); the pools start no more workers than they have runs
-    if isinstance(maps, str) or isinstance(sets, str):
-        raise InvalidInputError("maps and sets must be sequences of names, not one string")
-    if not maps or not sets:
-        raise InvalidInputError(
-            f"nothing to reproduce: {'maps' if not maps else 'sets'} is empty; name at least one "
-            f"(maps: {', '.join(PAPER_MAPS)}; sets: {', '.join(PAPER_SETS)})"
-        )
-    from ..primitives import BUILTIN_SETS, builtin_set
-    from ..world import BUILTIN_MAPS
-
-    for name in maps:
-        if name not in BUILTIN_MAPS:
-            raise InvalidInputError(f"unknown map {name!r}; the paper's maps are {', '.join(PAPER_MAPS)}")
-    for name in sets:
-        if name.upper() not in BUILTIN_SETS:
-            raise InvalidInputError(
-                f"unknown primitive set {name!r}; built-in sets are {', '.join(BUILTIN_SETS)}"
-            )
+    jobs = _check_arguments(seeds, jobs, maps, sets)
     from .. import __version__
 
     t0 = time.perf_counter()
@@ -310,46 +288,10 @@ def reproduce(
     records = [_legacy(r) for k, r in read_runs(out_dir / RUNS_FILE).items() if k in wanted]
     order = {(m, s.upper()): i for i, (m, s) in enumerate((m, s) for m in maps for s in sets)}
     records.sort(key=lambda r: (order[(r["map_name"], r["set_name"])], r["kind"] != "paper", r["seed"]))
-
-    configurations = []
-    for m in maps:
-        for s in sets:
-            s = s.upper()
-            mine = [r for r in records if r["map_name"] == m and r["set_name"] == s]
-            paper = [r for r in mine if r["kind"] == "paper"]
-            default = [r for r in mine if r["kind"] == "default"]
-            conf = {
-                "map": m,
-                "set": s,
-                "paper": _summary(paper),
-                "default": _summary(default),
-                "paper_figure": paper[0].get("figure"),
-                "default_figure": default[0].get("figure"),
-                "runs": mine,
-            }
-            chosen = next((r for r in paper + default if r.get("found")), None)
-            conf["animated"] = None if chosen is None else chosen["kind"]
-            conf["animated_run"] = None if chosen is None else chosen["folder"]
-            configurations.append(conf)
-
+    configurations = _configurations(records, maps, sets)
     if animations:
-        todo = [c for c in configurations if c["animated_run"]]
-        chosen_records = [next(r for r in c["runs"] if r["folder"] == c["animated_run"]) for c in todo]
-        bar = _progress(len(todo), progress, "animating")
-        rendered = _map_jobs(_animate, chosen_records, jobs, bar, str(out_dir))
-        if bar is not None:
-            bar.close()
-        for conf, anim in zip(todo, rendered, strict=True):
-            conf.update(anim)
-
-    figure_2 = None
-    if figures:
-        from ..viz import plot_primitive_sets
-
-        # Fig. 2: the car-like sets on top, the turtlebot-like ones below (FIG1 is Fig. 1's).
-        fig2 = [builtin_set(s) for s in PAPER_SETS if s != "FIG1"]
-        plot_primitive_sets(fig2, out_dir / "fig2_primitive_sets.png", ncols=4)
-        figure_2 = "fig2_primitive_sets.png"
+        _animate_configurations(configurations, jobs, progress, out_dir)
+    figure_2 = _plot_figure_2(out_dir) if figures else None
 
     report = {
         "format": "mprrt-reproduce/1",
@@ -376,3 +318,78 @@ def reproduce(
     atomic_write_text(out_dir / "report.json", json.dumps(report, indent=1, allow_nan=False) + "\n")
     atomic_write_text(out_dir / "REPORT.md", _markdown(report) + "\n")
     return report
+
+
+def _check_arguments(seeds: int, jobs: int | None, maps: Sequence[str], sets: Sequence[str]) -> int:
+    """Refuse a bad seed count, worker count or grid; return the worker count (default every core)."""
+    if isinstance(seeds, bool) or not isinstance(seeds, int) or seeds < 1:
+        raise InvalidInputError(f"seeds must be a positive integer, got {seeds!r}")
+    if jobs is None:
+        jobs = os.cpu_count() or 1
+    check_jobs(jobs)  # at most max_jobs(); the pools start no more workers than they have runs
+    if isinstance(maps, str) or isinstance(sets, str):
+        raise InvalidInputError("maps and sets must be sequences of names, not one string")
+    if not maps or not sets:
+        raise InvalidInputError(
+            f"nothing to reproduce: {'maps' if not maps else 'sets'} is empty; name at least one "
+            f"(maps: {', '.join(PAPER_MAPS)}; sets: {', '.join(PAPER_SETS)})"
+        )
+    from ..primitives import BUILTIN_SETS
+    from ..world import BUILTIN_MAPS
+
+    for name in maps:
+        if name not in BUILTIN_MAPS:
+            raise InvalidInputError(f"unknown map {name!r}; the paper's maps are {', '.join(PAPER_MAPS)}")
+    for name in sets:
+        if name.upper() not in BUILTIN_SETS:
+            raise InvalidInputError(
+                f"unknown primitive set {name!r}; built-in sets are {', '.join(BUILTIN_SETS)}"
+            )
+    return jobs
+
+
+def _configurations(records: list[dict], maps: Sequence[str], sets: Sequence[str]) -> list[dict]:
+    """Per map and set: the paper-settings and default runs, their summaries, and the run to animate."""
+    configurations = []
+    for m in maps:
+        for s in sets:
+            s = s.upper()
+            mine = [r for r in records if r["map_name"] == m and r["set_name"] == s]
+            paper = [r for r in mine if r["kind"] == "paper"]
+            default = [r for r in mine if r["kind"] == "default"]
+            conf = {
+                "map": m,
+                "set": s,
+                "paper": _summary(paper),
+                "default": _summary(default),
+                "paper_figure": paper[0].get("figure"),
+                "default_figure": default[0].get("figure"),
+                "runs": mine,
+            }
+            chosen = next((r for r in paper + default if r.get("found")), None)
+            conf["animated"] = None if chosen is None else chosen["kind"]
+            conf["animated_run"] = None if chosen is None else chosen["folder"]
+            configurations.append(conf)
+    return configurations
+
+
+def _animate_configurations(configurations: list[dict], jobs: int, progress: bool, out_dir: FilePath) -> None:
+    """Render each configuration's animation (of its chosen run), adding what was written to it."""
+    todo = [c for c in configurations if c["animated_run"]]
+    chosen_records = [next(r for r in c["runs"] if r["folder"] == c["animated_run"]) for c in todo]
+    bar = _progress(len(todo), progress, "animating")
+    rendered = _map_jobs(_animate, chosen_records, jobs, bar, str(out_dir))
+    if bar is not None:
+        bar.close()
+    for conf, anim in zip(todo, rendered, strict=True):
+        conf.update(anim)
+
+
+def _plot_figure_2(out_dir: FilePath) -> str:
+    """The paper's Fig. 2: the car-like sets on top, the turtlebot-like ones below (FIG1 is Fig. 1's)."""
+    from ..primitives import builtin_set
+    from ..viz import plot_primitive_sets
+
+    fig2 = [builtin_set(s) for s in PAPER_SETS if s != "FIG1"]
+    plot_primitive_sets(fig2, out_dir / "fig2_primitive_sets.png", ncols=4)
+    return "fig2_primitive_sets.png"

@@ -192,55 +192,21 @@ def run_bench(
     """
     t0 = time.perf_counter()
     try:
-        _executor_options(executor, jobs, dask, dask_local)
-        if dask is not None:
-            from .dask_executor import DaskExecutor
-
-            # Connected now: a scheduler that does not answer is reported before anything is written.
-            executor = DaskExecutor(address=dask)
+        executor = _given_executor(executor, jobs, dask, dask_local)
         out_dir = FilePath(out)
         out_dir.mkdir(parents=True, exist_ok=True)
-        failed = 0
-        ran = 0
+        failed = ran = 0
         with RunStore(out_dir) as store:
             todo = _Todo(config, store, retry_failed)
             # The first runs to do, before any worker starts: a local cluster gets no more
             # workers than there are runs (a pool sees to that itself).
             first = list(itertools.islice(todo, dask_local or 1))
             if first:
-                if executor is None and dask_local is not None:
-                    from .dask_executor import DaskExecutor
-
-                    executor = DaskExecutor(local_workers=len(first))
-                elif executor is None:
-                    executor = default_executor(jobs)
+                executor = _start_executor(executor, jobs, dask_local, len(first))
                 if executor.inherits_core:
                     warm_planners(config)  # once here: forked workers inherit the compiled core
                 executor.prepare(config.planners)
-                bar = _progress_bar(len(config.runs) - todo.skipped, progress)
-                if bar is not None:
-
-                    def one_less() -> None:  # a run found recorded after the bar was made
-                        bar.total -= 1
-
-                    todo.on_skip = one_less
-                try:
-                    paths_dir = str(out_dir) if config.write_paths else None
-                    for spec, record in executor.imap_unordered(
-                        _execute, itertools.chain(first, todo), paths_dir, path_file, config.write_figures
-                    ):
-                        if isinstance(record, BaseException):
-                            record = _crash_record(spec, record)
-                        store.append(record)
-                        ran += 1
-                        if record["status"] in FAILED_STATUSES:
-                            failed += 1
-                        if bar is not None:
-                            bar.set_postfix(failed=failed, refresh=False)
-                            bar.update()
-                finally:
-                    if bar is not None:
-                        bar.close()
+                ran, failed = _run_todo(executor, first, todo, store, config, out_dir, path_file, progress)
             records = list(store.records.values())
             malformed = len(store.malformed)
     finally:
@@ -255,3 +221,63 @@ def run_bench(
     return SweepSummary(
         total, todo.skipped, ran, failed, time.perf_counter() - t0, out_dir, reports, malformed
     )
+
+
+def _given_executor(
+    executor: SweepExecutor | None, jobs: int | None, dask: str | None, dask_local: int | None
+) -> SweepExecutor | None:
+    """The executor given, once the options are checked; a Dask scheduler's, connected now: one
+    that does not answer is reported before anything is written."""
+    _executor_options(executor, jobs, dask, dask_local)
+    if dask is not None:
+        from .dask_executor import DaskExecutor
+
+        return DaskExecutor(address=dask)
+    return executor
+
+
+def _start_executor(
+    executor: SweepExecutor | None, jobs: int | None, dask_local: int | None, first: int
+) -> SweepExecutor:
+    """The executor given, or the one ``jobs`` or ``dask_local`` say (a local Dask cluster of no
+    more workers than the ``first`` runs to do)."""
+    if executor is None and dask_local is not None:
+        from .dask_executor import DaskExecutor
+
+        return DaskExecutor(local_workers=first)
+    if executor is None:
+        return default_executor(jobs)
+    return executor
+
+
+def _run_todo(executor: SweepExecutor, first: list, todo: _Todo, store: RunStore, config: BenchConfig,
+              out_dir: FilePath, path_file: Callable[[Mapping[str, Any], str], str] | None,
+              progress: bool | None) -> tuple[int, int]:  # fmt: skip
+    """Run ``first``, then the rest of ``todo``, appending each record to ``store`` as it comes;
+    return how many ran and how many of those failed."""
+    ran = failed = 0
+    bar = _progress_bar(len(config.runs) - todo.skipped, progress)
+    if bar is not None:
+
+        def one_less() -> None:  # a run found recorded after the bar was made
+            bar.total -= 1
+
+        todo.on_skip = one_less
+    try:
+        paths_dir = str(out_dir) if config.write_paths else None
+        for spec, record in executor.imap_unordered(
+            _execute, itertools.chain(first, todo), paths_dir, path_file, config.write_figures
+        ):
+            if isinstance(record, BaseException):
+                record = _crash_record(spec, record)
+            store.append(record)
+            ran += 1
+            if record["status"] in FAILED_STATUSES:
+                failed += 1
+            if bar is not None:
+                bar.set_postfix(failed=failed, refresh=False)
+                bar.update()
+    finally:
+        if bar is not None:
+            bar.close()
+    return ran, failed
