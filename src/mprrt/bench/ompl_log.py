@@ -33,6 +33,9 @@ the logs follow what the loader reads:
 
 :func:`read_ompl_log` reads this format (and OMPL's own logs) back, rejecting any line that the
 grammar does not allow.
+
+The writer is :mod:`~mprrt.bench.ompl_log_writer`, the reader :mod:`~mprrt.bench.ompl_log_reader`
+and the format's names :mod:`~mprrt.bench.ompl_log_format`; this module gathers their public names.
 """
 
 from __future__ import annotations

@@ -20,6 +20,10 @@ when every budget is iterations, the 25 %, 50 % and 100 % quantiles of the runs'
 
 Nothing here depends on anything but the records (no clock, no host), so the same records give
 the same report, byte for byte.
+
+The pieces: :mod:`~mprrt.bench.report_numbers` (one run's numbers, quantiles, the report's
+times), :mod:`~mprrt.bench.report_summary` (the summaries), :mod:`~mprrt.bench.report_markdown`
+(the text) and :mod:`~mprrt.bench.report_figures` (the figures); this module writes them.
 """
 
 from __future__ import annotations
@@ -30,7 +34,7 @@ from pathlib import Path as FilePath
 from typing import Any
 
 from .._atomic import atomic_write_text
-from .report_figures import FIGURE_DPI as FIGURE_DPI  # re-exported: the figures' size in pixels
+from .report_figures import FIGURE_DPI as FIGURE_DPI  # re-exported: the figures' size and resolution
 from .report_figures import FIGURE_SIZE as FIGURE_SIZE
 from .report_figures import (
     _file_names,
