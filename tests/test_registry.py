@@ -91,7 +91,7 @@ def test_options_are_the_dataclass_fields_each_with_help():
             "no option 'cell_size', 'foo'; its options are delta_bn, delta_s",
         ),
         ("sst", {"delta_s": 0}, "witness radius"),
-        ("rrt", {"goal_bias": 1.5}, "goal bias must be in"),
+        ("rrt", {"goal_bias": 1.5}, r"rrt option goal_bias \(goal bias\) must be a number in \[0, 1\), got 1.5"),
     ],
 )
 def test_bad_planner_or_option_is_named(name, options, match):
@@ -106,12 +106,15 @@ def test_unknown_planner_budget_is_refused():
         planner_entry("prm")
 
 
-def test_kernel_groups_come_from_the_registry():
+def test_kernel_groups_are_said_once_and_the_registry_reports_them():
     assert GROUPS == ("rrt", "sst", "ao-rrt", "lattice")
     assert {e.kernels for e in REGISTRY.values()} == set(GROUPS)
     assert REGISTRY["rrt-faithful"].kernels == REGISTRY["rrt"].kernels
-    for cls in (MotionPrimitiveRRT, StableSparseRRT, AORRT, HybridAStar):
-        assert "kernels" not in vars(cls)  # the registry is the one place that says it
+    # The planner class is the one place that says it: a planner compiles its own kernels before
+    # its clock starts, without reaching up to the registry, which reads them from the class.
+    assert "kernels" not in {f.name for f in dataclasses.fields(PlannerEntry)}
+    for entry in REGISTRY.values():
+        assert entry.kernels == vars(entry.cls)["kernels"]
 
 
 def test_entry_for_a_planner_object():

@@ -14,7 +14,7 @@ import pytest
 
 import mprrt
 import mprrt._core as core
-from mprrt.planning import warmup as warmup_module
+from mprrt.planning import compilation
 from mprrt.planning.base import Planner
 from mprrt.planning.warmup import CacheWarning, warmup, warmup_for
 
@@ -173,16 +173,16 @@ def test_the_same_exceptions_elsewhere_are_not_cache_errors():
 @pytest.fixture
 def fresh(monkeypatch):
     """A warm-up that has compiled nothing yet, with a fake planner run."""
-    monkeypatch.setattr(warmup_module, "_ready", set())
+    monkeypatch.setattr(compilation, "_ready", set())
     calls = []
 
     def run(errors):
-        def fake(groups):
-            calls.append(set(groups))
+        def fake(planners):
+            calls.append({p.kernels for p in planners})
             if errors:
                 raise errors.pop(0)
 
-        monkeypatch.setattr(warmup_module, "_run_kernels", fake)
+        monkeypatch.setattr(compilation, "_run_kernels", fake)
         return calls
 
     return run
@@ -193,7 +193,7 @@ def test_a_planner_bug_surfaces(fresh, recwarn):
     with pytest.raises(ValueError, match="a planner bug"):
         warmup("sst")
     assert calls == [{"sst"}] and not recwarn.list  # no retry, no warning
-    assert warmup_module._ready == set()  # and the next call tries again
+    assert compilation._ready == set()  # and the next call tries again
     warmup("sst")
     assert calls == [{"sst"}, {"sst"}] and warmup("sst") == 0.0
 
@@ -231,7 +231,7 @@ def test_a_damaged_kernel_is_deleted_alone_then_the_whole_cache(fresh, monkeypat
     assert "(EOFError: one); deleted that kernel's 2 files" in messages[0]
     assert not any(f.exists() for f in kernel)  # the first time, that kernel's files only
     assert "(EOFError: two); deleted its 1 files" in messages[1]  # then the whole cache
-    assert warmup_module._ready == set()
+    assert compilation._ready == set()
 
 
 def test_a_cache_that_fails_again_is_raised(fresh, monkeypatch):
@@ -240,7 +240,7 @@ def test_a_cache_that_fails_again_is_raised(fresh, monkeypatch):
     monkeypatch.setattr(core, "clear_cache", list)
     with pytest.warns(CacheWarning), pytest.raises(EOFError, match="twice"):
         warmup("ao-rrt")
-    assert len(calls) == 2 and warmup_module._ready == set()
+    assert len(calls) == 2 and compilation._ready == set()
 
 
 def test_warmup_for_a_planner_object(fresh):
@@ -270,3 +270,21 @@ def test_warmup_warns_through_the_public_api(fresh, monkeypatch):
         warnings.simplefilter("always")
         mprrt.warmup("lattice")
     assert [w.category for w in caught] == [CacheWarning]
+
+
+def test_warmup_for_a_seeded_planner_compiles_the_lattice_too(fresh):
+    calls = fresh([])
+    warmup_for(mprrt.planning.StableSparseRRT(lattice_seed=True))
+    assert calls == [{"sst", "lattice"}]
+
+
+def test_the_warmup_runs_the_searches_without_solve(monkeypatch):
+    # Each planner's search runs on the tiny problem directly: solve (which warms up) is never
+    # re-entered, for any planner.
+    monkeypatch.setattr(compilation, "_ready", set())
+
+    def refuse(*args, **kwargs):
+        raise AssertionError("the warm-up went through Planner.solve")
+
+    monkeypatch.setattr(Planner, "solve", refuse)
+    assert warmup() > 0.0 and compilation._ready == {"rrt", "sst", "ao-rrt", "lattice"}

@@ -299,7 +299,7 @@ def _converted(name: str, param: str, value: Any, setter) -> Any:
 
 
 def _apply_options(planner, name: str, options: dict) -> None:
-    from .planners import OptionError  # (each error names its parameter, for a config to say where)
+    from ..planning.options import OptionError  # (names its parameter, for a config to say where)
 
     declared = _declared(planner)
     for param, value in options.items():

@@ -11,9 +11,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ._common import primitive_table
-from .base import Run
 from .heuristic import DistanceHeuristic
 from .result import CostTrace, PlanStats, Termination
+from .run import Run
 
 if TYPE_CHECKING:
     from .._core.structs import Body, CostToGo, PrimitiveTable

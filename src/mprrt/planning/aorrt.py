@@ -11,18 +11,20 @@ The loop runs compiled (:func:`mprrt._core.kernels.aorrt_iterate`).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
-from .._checks import finite_float
-from ..errors import InvalidInputError
 from ._common import QUADTREE_NODE_SPEC, NodeArrays, Quadtree, goal_array, rng_state
 from .anytime import UNREACHABLE, run_anytime, setup_search
-from .base import Planner, Run
-from .problem import DEFAULT_HEURISTIC_CELL, Problem
+from .base import Planner
+from .heuristic import DEFAULT_HEURISTIC_CELL
+from .options import Boolean, Interval, option
+from .problem import Problem
 from .result import PlanResult, Tree
-from .seeding import check_seed_option, plant
+from .run import Run
+from .seeding import plant, warmup_planners
 
 __all__ = ["AORRT"]
 
@@ -68,41 +70,43 @@ class AORRT(Planner):
     tuning radii, which makes it a fair, parameter-light contrast to SST.
     """
 
-    heading_weight: float = field(
-        default=0.2,
-        metadata={"help": "metres per radian of heading difference in the state distance |dxy| + w |dtheta|"},
+    heading_weight: float = option(
+        0.2,
+        Interval.at_least(0.0),
+        "metres per radian of heading difference in the state distance |dxy| + w |dtheta|",
+        label="heading weight",
     )
-    cost_weight: float = field(
-        default=1.0,
-        metadata={"help": "metres of state distance per unit of cost difference in the state-cost metric"},
+    cost_weight: float = option(
+        1.0,
+        Interval.at_least(0.0),
+        "metres of state distance per unit of cost difference in the state-cost metric",
+        label="cost weight",
     )
-    goal_bias: float = field(default=0.05, metadata={"help": "probability, in [0, 1), of sampling the goal"})
-    heuristic_cell: float = field(
-        default=DEFAULT_HEURISTIC_CELL,
-        metadata={
-            "help": "largest cell of the obstacle-aware cost-to-go lower bound (smaller: a quarter of the "
-            "robot's inscribed radius)"
-        },
+    goal_bias: float = option(
+        0.05,
+        Interval(0.0, 1.0, closed="left"),
+        "probability, in [0, 1), of sampling the goal",
+        label="goal bias",
     )
-    lattice_seed: bool = field(
-        default=False,
-        metadata={
-            "help": "start from the anytime lattice's first path (epsilon 3), so that pruning bites at once: "
-            "for large maps"
-        },
+    heuristic_cell: float = option(
+        DEFAULT_HEURISTIC_CELL,
+        Interval.positive(),
+        "largest cell of the obstacle-aware cost-to-go lower bound (smaller: a quarter of the "
+        "robot's inscribed radius)",
+        label="heuristic cell",
+    )
+    lattice_seed: bool = option(
+        False,
+        Boolean(),
+        "start from the anytime lattice's first path (epsilon 3), so that pruning bites at once: "
+        "for large maps",
+        label="lattice seed",
     )
     name: str = "ao-rrt"
+    kernels: ClassVar[str] = "ao-rrt"
 
-    def __post_init__(self) -> None:
-        for attr in ("heading_weight", "cost_weight"):
-            if finite_float(getattr(self, attr), attr.replace("_", " ")) < 0:
-                raise InvalidInputError(f"{attr.replace('_', ' ')} must be >= 0, got {getattr(self, attr)!r}")
-        if finite_float(self.heuristic_cell, "heuristic cell") <= 0:
-            raise InvalidInputError(f"heuristic cell must be greater than 0, got {self.heuristic_cell!r}")
-        bias = finite_float(self.goal_bias, "goal bias")
-        if not 0.0 <= bias < 1.0:
-            raise InvalidInputError(f"goal bias must be in [0, 1), got {self.goal_bias!r}")
-        check_seed_option(self.lattice_seed)
+    def _warmup_planners(self) -> tuple[Planner, ...]:
+        return warmup_planners(self)
 
     def _search(self, problem: Problem, run: Run) -> PlanResult:
         from .._core import kernels

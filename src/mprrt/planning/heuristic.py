@@ -45,12 +45,19 @@ from __future__ import annotations
 import itertools
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .problem import DEFAULT_HEURISTIC_CELL, Problem
+if TYPE_CHECKING:
+    from .problem import Problem
 
-__all__ = ["RHO", "STRETCH", "DistanceHeuristic"]
+__all__ = ["DEFAULT_HEURISTIC_CELL", "RHO", "STRETCH", "DistanceHeuristic"]
+
+#: Cell size of the cost-to-go bound that :meth:`Problem.prepare` builds: the planners' default.
+#: It is the largest cell: a robot of inscribed radius under 1 m gets a quarter of its radius
+#: (:class:`DistanceHeuristic`), 0.125 m for the default robot.
+DEFAULT_HEURISTIC_CELL = 0.25
 
 #: The most the 16 corner moves overstate a straight distance: ``1 / cos(atan(1/2) / 2)``.
 STRETCH = 1.0 / math.cos(math.atan(0.5) / 2.0)

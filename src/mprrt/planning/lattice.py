@@ -11,19 +11,21 @@ The loop runs compiled (:func:`mprrt._core.kernels.lattice_expand`).
 from __future__ import annotations
 
 import math
-import numbers
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
-from .._checks import finite_float
 from ..errors import InvalidInputError
 from ._common import NodeArrays, goal_array
 from .anytime import UNREACHABLE, run_anytime, setup_search
-from .base import Planner, Run
-from .problem import DEFAULT_HEURISTIC_CELL, Problem, free_start_poses
+from .base import Planner
+from .heuristic import DEFAULT_HEURISTIC_CELL
+from .options import Integer, Interval, option
+from .problem import Problem, free_start_poses
 from .result import PlanResult, Tree
+from .run import Run
 
 __all__ = ["HybridAStar"]
 
@@ -84,47 +86,34 @@ class HybridAStar(Planner):
     that needs two states in one cell (a tight turn-around) can be missed entirely.
     """
 
-    cell_size: float = field(
-        default=0.0,
-        metadata={
-            "help": "side of the (x, y) cells in metres, the start a cell centre (0: the primitive "
-            "set's lattice resolution, else 0.2)"
-        },
+    cell_size: float = option(
+        0.0,
+        Interval(0.0, None, closed="left", note="0: the default"),
+        "side of the (x, y) cells in metres, the start a cell centre (0: the primitive "
+        "set's lattice resolution, else 0.2)",
+        label="cell size",
     )
-    heading_bins: int = field(
-        default=72, metadata={"help": "heading cells per full turn; bin 0 is centred on the start heading"}
+    heading_bins: int = option(
+        72,
+        Integer(1),
+        "heading cells per full turn; bin 0 is centred on the start heading",
+        label="heading bins",
     )
-    heuristic_cell: float = field(
-        default=DEFAULT_HEURISTIC_CELL,
-        metadata={
-            "help": "largest cell of the obstacle-aware cost-to-go lower bound (smaller: a quarter of the "
-            "robot's inscribed radius)"
-        },
+    heuristic_cell: float = option(
+        DEFAULT_HEURISTIC_CELL,
+        Interval.positive(),
+        "largest cell of the obstacle-aware cost-to-go lower bound (smaller: a quarter of the "
+        "robot's inscribed radius)",
+        label="heuristic cell",
     )
-    epsilon: float = field(
-        default=1.0,
-        metadata={
-            "help": "inflate the heuristic by this much for a fast first path within epsilon of the "
-            "cheapest, then lower it to 1 as the budget allows (ARA*); 1: the cheapest path at once"
-        },
+    epsilon: float = option(
+        1.0,
+        Interval.at_least(1.0),
+        "inflate the heuristic by this much for a fast first path within epsilon of the "
+        "cheapest, then lower it to 1 as the budget allows (ARA*); 1: the cheapest path at once",
     )
     name: str = "lattice"
-
-    def __post_init__(self) -> None:
-        if finite_float(self.cell_size, "cell size") < 0:
-            raise InvalidInputError(
-                f"cell size must be greater than 0 (or 0 for the default), got {self.cell_size!r}"
-            )
-        if finite_float(self.heuristic_cell, "heuristic cell") <= 0:
-            raise InvalidInputError(f"heuristic cell must be greater than 0, got {self.heuristic_cell!r}")
-        if not finite_float(self.epsilon, "epsilon") >= 1.0:
-            raise InvalidInputError(f"epsilon must be at least 1, got {self.epsilon!r}")
-        if (
-            not isinstance(self.heading_bins, numbers.Integral)
-            or isinstance(self.heading_bins, bool)
-            or self.heading_bins < 1
-        ):
-            raise InvalidInputError(f"heading bins must be a positive integer, got {self.heading_bins!r}")
+    kernels: ClassVar[str] = "lattice"
 
     def first_round(self, problem: Problem, run: Run) -> PlanResult:
         """The search's first round only: with ``epsilon > 1``, its first path, within

@@ -16,14 +16,10 @@ from ..robot import DEFAULT_ROBOT_RADIUS, Robot
 from ..se2 import wrap_angle
 from ..world import World
 from ..world.world import COORDINATE_LIMIT, REACH_FACTOR
+from .heuristic import DEFAULT_HEURISTIC_CELL, DistanceHeuristic
 from .validity import ValidityChecker
 
 __all__ = ["DEFAULT_HEADING_TOLERANCE", "FREE_START_HEADINGS", "MAX_START_HEADINGS", "Goal", "Problem"]
-
-#: Cell size of the cost-to-go bound that :meth:`Problem.prepare` builds: the planners' default.
-#: It is the largest cell: a robot of inscribed radius under 1 m gets a quarter of its radius
-#: (:class:`~mprrt.planning.heuristic.DistanceHeuristic`), 0.125 m for the default robot.
-DEFAULT_HEURISTIC_CELL = 0.25
 
 #: Heading tolerance used when a goal heading is given without one, radians (15 degrees).
 DEFAULT_HEADING_TOLERANCE = math.radians(15.0)
@@ -375,8 +371,6 @@ class Problem:
         t1 = time.perf_counter()
         heuristic = None
         if heuristic_cell is not None:
-            from .heuristic import DistanceHeuristic
-
             heuristic = DistanceHeuristic.of(self, heuristic_cell)
         return index, heuristic, {"index_s": t1 - t0, "heuristic_s": time.perf_counter() - t1}
 

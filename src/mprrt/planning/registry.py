@@ -28,6 +28,7 @@ from ..errors import InvalidInputError
 from .aorrt import AORRT
 from .base import Planner
 from .lattice import HybridAStar
+from .options import OptionError
 from .rrt import MotionPrimitiveRRT
 from .sst import StableSparseRRT
 
@@ -55,8 +56,6 @@ class PlannerEntry:
         ``(max_iterations, time_limit)`` when the caller gives neither.
     anytime : bool
         It keeps improving its path until the budget is spent, and records a cost trace.
-    kernels : str
-        The group of compiled kernels it runs (:func:`mprrt.warmup` compiles them by group).
     fixed : mapping
         Options the entry sets and the caller cannot change (``rrt-faithful``: the paper's).
     keep_going_budget : tuple, optional
@@ -69,9 +68,14 @@ class PlannerEntry:
     summary: str
     budget: tuple[int | None, float | None]
     anytime: bool
-    kernels: str
     fixed: Mapping[str, Any] = field(default_factory=dict)
     keep_going_budget: tuple[int | None, float | None] | None = None
+
+    @property
+    def kernels(self) -> str:
+        """The group of compiled kernels it runs, its class's ``kernels`` (:func:`mprrt.warmup`
+        compiles them by group)."""
+        return self.cls.kernels
 
     @property
     def options(self) -> tuple[str, ...]:
@@ -92,13 +96,15 @@ class PlannerEntry:
         """
         unknown = sorted(set(options) - set(self.options))
         if unknown and not self.options:
-            raise InvalidInputError(
-                f"planner {self.name!r} takes no options ({self.summary}), got {', '.join(map(repr, unknown))}"
+            raise OptionError(
+                unknown[0],
+                f"planner {self.name!r} takes no options ({self.summary}), got {', '.join(map(repr, unknown))}",
             )
         if unknown:
-            raise InvalidInputError(
+            raise OptionError(
+                unknown[0],
                 f"planner {self.name!r} has no option {', '.join(map(repr, unknown))}; "
-                f"its options are {', '.join(self.options)}"
+                f"its options are {', '.join(self.options)}",
             )
         try:
             return self.cls(**options, **self.fixed)
@@ -118,7 +124,6 @@ _ENTRIES = (
         summary="improved RRT, first path",
         budget=(None, DEFAULT_TIME_LIMIT),
         anytime=False,
-        kernels="rrt",
         # With keep_going it uses its whole budget, like the anytime planners: without a budget
         # from the caller it runs this many iterations, deterministically.
         keep_going_budget=(50_000, None),
@@ -129,7 +134,6 @@ _ENTRIES = (
         summary="the paper's Algorithm 1 exactly",
         budget=(6000, None),  # the paper's K = 6000 iterations
         anytime=False,
-        kernels="rrt",
         fixed=MappingProxyType(_settings(MotionPrimitiveRRT.faithful())),
     ),
     # The anytime planners keep a deterministic iteration budget (about a second of refinement
@@ -140,7 +144,6 @@ _ENTRIES = (
         summary="keeps improving until the budget is spent",
         budget=(300_000, None),
         anytime=True,
-        kernels="sst",
     ),
     PlannerEntry(
         name="ao-rrt",
@@ -148,7 +151,6 @@ _ENTRIES = (
         summary="keeps improving until the budget is spent",
         budget=(100_000, None),
         anytime=True,
-        kernels="ao-rrt",
     ),
     PlannerEntry(
         name="lattice",
@@ -156,7 +158,6 @@ _ENTRIES = (
         summary="Hybrid A*, deterministic",
         budget=(None, DEFAULT_TIME_LIMIT),
         anytime=False,
-        kernels="lattice",
     ),
 )
 

@@ -13,12 +13,11 @@ the result.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
-from .._checks import finite_float
-from ..errors import InvalidInputError
 from ._common import (
     QUADTREE_NODE_SPEC,
     NodeArrays,
@@ -28,9 +27,11 @@ from ._common import (
     primitive_table,
     rng_state,
 )
-from .base import Planner, Run
+from .base import Planner
+from .options import Boolean, Interval, option
 from .problem import Problem
 from .result import PlanResult, Tree
+from .run import Run
 
 __all__ = ["MotionPrimitiveRRT"]
 
@@ -74,33 +75,36 @@ class MotionPrimitiveRRT(Planner):
     every root, use them all too.
     """
 
-    goal_bias: float = field(default=0.1, metadata={"help": "probability, in [0, 1), of sampling the goal"})
-    no_repeat: bool = field(
-        default=True, metadata={"help": "never apply the same primitive twice from one node"}
+    goal_bias: float = option(
+        0.1,
+        Interval(0.0, 1.0, closed="left"),
+        "probability, in [0, 1), of sampling the goal",
+        label="goal bias",
     )
-    retire_exhausted: bool = field(
-        default=True,
-        metadata={"help": "stop choosing a node as nearest once all its primitives are used or blocked"},
+    no_repeat: bool = option(
+        True,
+        Boolean(),
+        "never apply the same primitive twice from one node",
     )
-    prune_duplicates: bool = field(
-        default=True,
-        metadata={"help": "skip an end pose already in the tree (within 1e-4) for the next closest one"},
+    retire_exhausted: bool = option(
+        True,
+        Boolean(),
+        "stop choosing a node as nearest once all its primitives are used or blocked",
     )
-    heading_weight: float = field(
-        default=0.5,
-        metadata={
-            "help": "metres per radian of heading error when choosing the end pose closest to a goal "
-            "sample with a heading; 0 ignores the heading"
-        },
+    prune_duplicates: bool = option(
+        True,
+        Boolean(),
+        "skip an end pose already in the tree (within 1e-4) for the next closest one",
+    )
+    heading_weight: float = option(
+        0.5,
+        Interval.at_least(0.0),
+        "metres per radian of heading error when choosing the end pose closest to a goal "
+        "sample with a heading; 0 ignores the heading",
+        label="heading weight",
     )
     name: str = "rrt"
-
-    def __post_init__(self) -> None:
-        bias = finite_float(self.goal_bias, "goal bias")
-        if not 0.0 <= bias < 1.0:
-            raise InvalidInputError(f"goal bias must be in [0, 1), got {self.goal_bias!r}")
-        if finite_float(self.heading_weight, "heading weight") < 0:
-            raise InvalidInputError(f"heading weight must be >= 0, got {self.heading_weight!r}")
+    kernels: ClassVar[str] = "rrt"
 
     @classmethod
     def faithful(cls) -> MotionPrimitiveRRT:

@@ -19,11 +19,20 @@ import numpy as np
 
 from ..errors import InvalidInputError
 from ._common import first_in_goal
-from .base import Run
+from .lattice import HybridAStar
 from .problem import Problem
 from .result import PlanStats
+from .run import Run
 
-__all__ = ["SEED_EPSILON", "SEED_SHARE", "Seed", "check_seed_option", "graft", "lattice_seed", "plant"]
+__all__ = [
+    "SEED_EPSILON",
+    "SEED_SHARE",
+    "Seed",
+    "graft",
+    "lattice_seed",
+    "plant",
+    "warmup_planners",
+]
 
 #: The anytime lattice's inflation for the seed: a first path fast, within this of its optimum.
 SEED_EPSILON = 3.0
@@ -67,8 +76,6 @@ def lattice_seed(problem: Problem, run: Run, heuristic_cell: float, prims) -> Se
         too fine for it: then ``"error"`` says why); ``run.stats.details["seed"]`` says what
         the search did either way.
     """
-    from .lattice import HybridAStar
-
     now = time.perf_counter()
     limit = None if run.deadline is None else max(0.0, SEED_SHARE * (run.deadline - now))
     stats = PlanStats("lattice", None, max_iterations=run.max_iterations, time_limit=limit)
@@ -121,10 +128,11 @@ def graft(seed: Seed, roots: np.ndarray, n_rows: int, add_node) -> tuple[int, in
     return n_rows, parent
 
 
-def check_seed_option(value) -> None:
-    """Refuse a ``lattice_seed`` that is not a bool: a string such as ``"no"`` would be true."""
-    if not isinstance(value, bool | np.bool_):
-        raise InvalidInputError(f"lattice seed (lattice_seed) must be True or False, got {value!r}")
+def warmup_planners(planner) -> tuple:
+    """What compiles the kernels of an optimising planner that may be seeded: a default planner
+    of its class, and with ``lattice_seed`` the lattice search that seeds it."""
+    own = (type(planner)(),)
+    return (*own, HybridAStar()) if planner.lattice_seed else own
 
 
 def plant(

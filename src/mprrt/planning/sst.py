@@ -15,18 +15,20 @@ The loop runs compiled (:func:`mprrt._core.kernels.sst_iterate`).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
-from .._checks import finite_float
-from ..errors import InvalidInputError
 from ._common import QUADTREE_NODE_SPEC, NodeArrays, Quadtree, goal_array, rng_state
 from .anytime import UNREACHABLE, run_anytime, setup_search
-from .base import Planner, Run
-from .problem import DEFAULT_HEURISTIC_CELL, Problem
+from .base import Planner
+from .heuristic import DEFAULT_HEURISTIC_CELL
+from .options import Boolean, Interval, option
+from .problem import Problem
 from .result import PlanResult, Tree
-from .seeding import check_seed_option, plant
+from .run import Run
+from .seeding import plant, warmup_planners
 
 __all__ = ["StableSparseRRT"]
 
@@ -83,65 +85,62 @@ class StableSparseRRT(Planner):
     the representative of its own witness: they all cost 0, so none is dominated.
     """
 
-    delta_bn: float = field(
-        default=1.0,
-        metadata={"help": "best-near radius: expand the cheapest active node this close to the sample"},
+    delta_bn: float = option(
+        1.0,
+        Interval.positive(),
+        "best-near radius: expand the cheapest active node this close to the sample",
+        label="best-near radius",
     )
-    delta_s: float = field(
-        default=0.2,
-        metadata={
-            "help": "witness radius: of the nodes this close to a witness only the cheapest survives; "
-            "smaller is closer to the optimum, and slower"
-        },
+    delta_s: float = option(
+        0.2,
+        Interval.positive(),
+        "witness radius: of the nodes this close to a witness only the cheapest survives; "
+        "smaller is closer to the optimum, and slower",
+        label="witness radius",
     )
-    heading_weight: float = field(
-        default=0.2,
-        metadata={"help": "metres per radian of heading difference in the state distance |dxy| + w |dtheta|"},
+    heading_weight: float = option(
+        0.2,
+        Interval.at_least(0.0),
+        "metres per radian of heading difference in the state distance |dxy| + w |dtheta|",
+        label="heading weight",
     )
-    goal_bias: float = field(default=0.05, metadata={"help": "probability, in [0, 1), of sampling the goal"})
-    heuristic_cell: float = field(
-        default=DEFAULT_HEURISTIC_CELL,
-        metadata={
-            "help": "largest cell of the obstacle-aware cost-to-go lower bound (smaller: a quarter of the "
-            "robot's inscribed radius)"
-        },
+    goal_bias: float = option(
+        0.05,
+        Interval(0.0, 1.0, closed="left"),
+        "probability, in [0, 1), of sampling the goal",
+        label="goal bias",
     )
-    shrink: float = field(
-        default=0.5,
-        metadata={
-            "help": "factor, in (0, 1), the radii shrink by when nothing is left to try at the current ones"
-        },
+    heuristic_cell: float = option(
+        DEFAULT_HEURISTIC_CELL,
+        Interval.positive(),
+        "largest cell of the obstacle-aware cost-to-go lower bound (smaller: a quarter of the "
+        "robot's inscribed radius)",
+        label="heuristic cell",
     )
-    min_delta_s: float = field(
-        default=0.01,
-        metadata={"help": "smallest witness radius: the radii stop shrinking there and the run ends"},
+    shrink: float = option(
+        0.5,
+        Interval(0.0, 1.0, closed="neither"),
+        "factor, in (0, 1), the radii shrink by when nothing is left to try at the current ones",
+        label="shrink factor",
     )
-    lattice_seed: bool = field(
-        default=False,
-        metadata={
-            "help": "start from the anytime lattice's first path (epsilon 3), so that pruning bites at once: "
-            "for large maps"
-        },
+    min_delta_s: float = option(
+        0.01,
+        Interval.positive(),
+        "smallest witness radius: the radii stop shrinking there and the run ends",
+        label="smallest witness radius",
+    )
+    lattice_seed: bool = option(
+        False,
+        Boolean(),
+        "start from the anytime lattice's first path (epsilon 3), so that pruning bites at once: "
+        "for large maps",
+        label="lattice seed",
     )
     name: str = "sst"
+    kernels: ClassVar[str] = "sst"
 
-    def __post_init__(self) -> None:
-        for attr, what in (("delta_bn", "best-near radius"), ("delta_s", "witness radius"),
-                            ("heuristic_cell", "heuristic cell")):  # fmt: skip
-            if finite_float(getattr(self, attr), what) <= 0:
-                raise InvalidInputError(
-                    f"{what} ({attr}) must be greater than 0, got {getattr(self, attr)!r}"
-                )
-        if finite_float(self.heading_weight, "heading weight") < 0:
-            raise InvalidInputError(f"heading weight must be >= 0, got {self.heading_weight!r}")
-        if not 0.0 < finite_float(self.shrink, "shrink factor") < 1.0:
-            raise InvalidInputError(f"shrink factor must be in (0, 1), got {self.shrink!r}")
-        check_seed_option(self.lattice_seed)
-        if finite_float(self.min_delta_s, "smallest witness radius") <= 0:
-            raise InvalidInputError(f"smallest witness radius must be > 0, got {self.min_delta_s!r}")
-        bias = finite_float(self.goal_bias, "goal bias")
-        if not 0.0 <= bias < 1.0:
-            raise InvalidInputError(f"goal bias must be in [0, 1), got {self.goal_bias!r}")
+    def _warmup_planners(self) -> tuple[Planner, ...]:
+        return warmup_planners(self)
 
     def _search(self, problem: Problem, run: Run) -> PlanResult:
         from .._core import kernels
