@@ -105,10 +105,10 @@ def stepping_clock(monkeypatch, rate: int = 25_600) -> SteppingClock:
     runs ``rate / 100`` iterations (the first call's size, set here too), and a time limit of
     ``T`` seconds is about ``rate * T`` iterations on any machine, however slow or busy.
     """
-    from mprrt.planning import base
+    from mprrt.planning import run
 
-    clock = SteppingClock(base._CHUNK_SECONDS)
-    for module in ("base", "lattice", "seeding"):
+    clock = SteppingClock(run._CHUNK_SECONDS)
+    for module in ("base", "run", "lattice", "seeding"):
         monkeypatch.setattr(f"mprrt.planning.{module}.time", clock)
-    monkeypatch.setattr(base, "_FIRST_CHUNK", int(rate * base._CHUNK_SECONDS))
+    monkeypatch.setattr(run, "_FIRST_CHUNK", int(rate * run._CHUNK_SECONDS))
     return clock

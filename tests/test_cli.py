@@ -362,7 +362,10 @@ def test_plan_with_the_other_optimising_planners(tmp_path, capsys, maze_small, p
         (["--planner", "astar"], "invalid choice: 'astar'"),
         (["--planner", "sst", "--no-no-repeat"], "planner 'sst' has no option 'no_repeat'"),
         (["--planner", "rrt-faithful", "--goal-bias", "0.2"], "planner 'rrt-faithful' takes no options"),
-        (["--planner", "lattice", "--heading-bins", "1.5"], "invalid int value: '1.5'"),
+        (
+            ["--planner", "lattice", "--heading-bins", "1.5"],
+            "heading_bins (heading bins) must be an integer of at least 1",
+        ),
         (["--planner", "rrt", "--no-repeat", "yes"], "unrecognized arguments: yes"),
     ],
 )

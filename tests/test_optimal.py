@@ -207,7 +207,7 @@ def test_start_in_collision_is_a_status(planner, maze_small):
         ("lattice", {"heading_bins": 0}, "heading bins"),
         ("lattice", {"cell_size": -0.2}, "cell size"),
         ("lattice", {"goal_bias": 0.1}, "its options are cell_size, heading_bins, heuristic_cell"),
-        ("lattice", {"epsilon": 0.5}, "epsilon must be at least 1"),
+        ("lattice", {"epsilon": 0.5}, "epsilon must be a finite number of at least 1"),
         ("lattice", {"epsilon": float("nan")}, "epsilon"),
     ],
 )

@@ -91,7 +91,11 @@ def test_options_are_the_dataclass_fields_each_with_help():
             "no option 'cell_size', 'foo'; its options are delta_bn, delta_s",
         ),
         ("sst", {"delta_s": 0}, "witness radius"),
-        ("rrt", {"goal_bias": 1.5}, r"rrt option goal_bias \(goal bias\) must be a number in \[0, 1\), got 1.5"),
+        (
+            "rrt",
+            {"goal_bias": 1.5},
+            r"rrt option goal_bias \(goal bias\) must be a finite number in \[0, 1\), got 1.5",
+        ),
     ],
 )
 def test_bad_planner_or_option_is_named(name, options, match):

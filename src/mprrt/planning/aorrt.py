@@ -85,7 +85,7 @@ class AORRT(Planner):
     goal_bias: float = option(
         0.05,
         Interval(0.0, 1.0, closed="left"),
-        "probability, in [0, 1), of sampling the goal",
+        "probability of sampling the goal",
         label="goal bias",
     )
     heuristic_cell: float = option(

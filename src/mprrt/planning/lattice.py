@@ -88,7 +88,7 @@ class HybridAStar(Planner):
 
     cell_size: float = option(
         0.0,
-        Interval(0.0, None, closed="left", note="0: the default"),
+        Interval.at_least(0.0),
         "side of the (x, y) cells in metres, the start a cell centre (0: the primitive "
         "set's lattice resolution, else 0.2)",
         label="cell size",

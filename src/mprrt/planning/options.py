@@ -17,13 +17,13 @@ So one bad value reads the same from all three: ``make_planner("sst", delta_s=-1
 Examples
 --------
 >>> Interval(0.0, 1.0, closed="left").describe()
-'a number in [0, 1)'
+'a finite number in [0, 1)'
 >>> check_value("sst", "delta_s", -1, Interval.positive(), label="witness radius")
 Traceback (most recent call last):
 ...
-mprrt.planning.options.OptionError: sst option delta_s (witness radius) must be a number greater than 0, got -1
->>> parse_text("0.5"), parse_text("3"), parse_text("fast")
-(0.5, 3, 'fast')
+mprrt.planning.options.OptionError: sst option delta_s (witness radius) must be a finite number greater than 0, got -1
+>>> Interval.positive().parse("0.5"), Integer(1).parse("3"), Integer(1).parse("1.5"), Interval().parse("fast")
+(0.5, 3, 1.5, 'fast')
 """
 
 from __future__ import annotations
@@ -84,6 +84,22 @@ class Constraint:
     def describe(self) -> str:
         raise NotImplementedError
 
+    def parse(self, text: str) -> Any:
+        """A command-line value as the API would take it. It refuses nothing: what cannot be
+        read as the option's type stays text, for :func:`check_value` to refuse in the same
+        words as from the API."""
+        return text
+
+
+def _number(text: str) -> Any:
+    """``text`` as an int (an integer literal), else a float, else itself."""
+    for kind in (int, float):
+        try:
+            return kind(text.strip())
+        except ValueError:
+            pass
+    return text
+
 
 def _is_number(value: Any) -> bool:
     """A real number, not a bool: ``True`` is 1 to Python, but an option set to true is a mistake."""
@@ -137,14 +153,20 @@ class Interval(Constraint):
     def describe(self) -> str:
         low_in, high_in = self.closed in ("both", "left"), self.closed in ("both", "right")
         if self.low is not None and self.high is not None:
-            text = f"a number in {'[' if low_in else '('}{_bound(self.low)}, {_bound(self.high)}{']' if high_in else ')'}"
+            text = f"a finite number in {'[' if low_in else '('}{_bound(self.low)}, {_bound(self.high)}{']' if high_in else ')'}"
         elif self.low is not None:
-            text = f"a number {'of at least' if low_in else 'greater than'} {_bound(self.low)}"
+            text = f"a finite number {'of at least' if low_in else 'greater than'} {_bound(self.low)}"
         elif self.high is not None:
-            text = f"a number {'of at most' if high_in else 'less than'} {_bound(self.high)}"
+            text = f"a finite number {'of at most' if high_in else 'less than'} {_bound(self.high)}"
         else:
             text = "a finite number"
         return f"{text} ({self.note})" if self.note else text
+
+    def parse(self, text: str) -> Any:
+        try:
+            return float(text.strip())
+        except ValueError:
+            return text
 
 
 @dataclass(frozen=True)
@@ -160,6 +182,9 @@ class Integer(Constraint):
 
     def describe(self) -> str:
         return "an integer" if self.low is None else f"an integer of at least {self.low}"
+
+    def parse(self, text: str) -> Any:
+        return _number(text)  # 1.5 stays 1.5, for the check to say it is no integer
 
 
 @dataclass(frozen=True)
@@ -189,6 +214,9 @@ class Choice(Constraint):
     def describe(self) -> str:
         return "one of " + ", ".join(map(repr, self.values))
 
+    def parse(self, text: str) -> Any:
+        return next((v for v in self.values if str(v) == text), text)
+
 
 @dataclass(frozen=True)
 class Optional(Constraint):
@@ -201,6 +229,9 @@ class Optional(Constraint):
 
     def describe(self) -> str:
         return f"None or {self.inner.describe()}"
+
+    def parse(self, text: str) -> Any:
+        return None if text.strip().lower() == "none" else self.inner.parse(text)
 
 
 def option(default: Any, constraint: Constraint, help: str, label: str = "") -> Any:
@@ -220,12 +251,20 @@ def constraint_of(f: dataclasses.Field) -> Constraint | None:
 def check_value(planner: str, name: str, value: Any, constraint: Constraint, label: str = "") -> None:
     """Raise :class:`OptionError` unless ``constraint`` accepts ``value``, naming the planner,
     the option (and its label) and what was expected:
-    ``sst option delta_s (witness radius) must be a number greater than 0, got -1``."""
+    ``sst option delta_s (witness radius) must be a finite number greater than 0, got -1``."""
     if not constraint.accepts(value):
         what = f"{name} ({label})" if label else name
         raise OptionError(
-            name, f"{planner} option {what} must be {constraint.describe()}, got {short_repr(value)}"
+            name, f"{planner} option {what} must be {constraint.describe()}, got {_shown(value)}"
         )
+
+
+def _shown(value: Any) -> str:
+    """A value as an error shows it: a whole float as an integer, so that ``-1`` from the API,
+    ``--delta-s -1`` (read as -1.0) and ``delta_s: -1`` in a config read the same."""
+    if isinstance(value, float | np.floating) and float(value).is_integer() and abs(value) < 2**53:
+        return str(int(value))
+    return short_repr(value)
 
 
 def check_options(planner: Any) -> None:
@@ -239,20 +278,12 @@ def check_options(planner: Any) -> None:
             )
 
 
-def parse_text(text: str) -> Any:
-    """A command-line value as the API would take it: an int for an integer literal (``"3"``,
-    ``"-1"``), a float for any other number (``"0.5"``, ``"1e308"``, ``"nan"``, ``"inf"``), and
-    the text itself otherwise. It refuses nothing: the planner's check (:func:`check_value`)
-    then says what is wrong in the same words as for the API."""
-    stripped = text.strip()
-    try:
-        return int(stripped)
-    except ValueError:
-        pass
-    try:
-        return float(stripped)
-    except ValueError:
-        return text
+def parse_text(f: dataclasses.Field, text: str) -> Any:
+    """The value of field ``f`` that a command-line ``text`` stands for, read by the field's
+    constraint (:meth:`Constraint.parse`): ``"0.5"`` is 0.5 for a number, ``"3"`` is 3 for an
+    integer; text that is no such value is passed on as it is, for the planner to refuse."""
+    constraint = constraint_of(f)
+    return text if constraint is None else constraint.parse(text)
 
 
 def describe(fields: Sequence[dataclasses.Field]) -> str:

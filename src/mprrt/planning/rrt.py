@@ -78,7 +78,7 @@ class MotionPrimitiveRRT(Planner):
     goal_bias: float = option(
         0.1,
         Interval(0.0, 1.0, closed="left"),
-        "probability, in [0, 1), of sampling the goal",
+        "probability of sampling the goal",
         label="goal bias",
     )
     no_repeat: bool = option(

@@ -107,7 +107,7 @@ class StableSparseRRT(Planner):
     goal_bias: float = option(
         0.05,
         Interval(0.0, 1.0, closed="left"),
-        "probability, in [0, 1), of sampling the goal",
+        "probability of sampling the goal",
         label="goal bias",
     )
     heuristic_cell: float = option(
@@ -120,7 +120,7 @@ class StableSparseRRT(Planner):
     shrink: float = option(
         0.5,
         Interval(0.0, 1.0, closed="neither"),
-        "factor, in (0, 1), the radii shrink by when nothing is left to try at the current ones",
+        "factor the radii shrink by when nothing is left to try at the current ones",
         label="shrink factor",
     )
     min_delta_s: float = option(
