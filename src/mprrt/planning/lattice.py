@@ -123,13 +123,38 @@ class HybridAStar(Planner):
 
     def _search(self, problem: Problem, run: Run, *, first_round: bool = False) -> PlanResult:
         from .._core import kernels
-        from .._core.structs import Heap, LatticeNodes, LatticeSettings
 
-        pset = problem.primitives
         s = setup_search(problem, self.heuristic_cell, run.stats)
+        grid = self._grid(problem, s.bounds)
+        search = _Search(problem, s, grid, float(self.epsilon), run.t0, first_round)
+        search.push_roots(self._roots(problem, grid.n_bins))
+        counters = search.counters
+        if search.epsilon == 1.0:
+            termination = run.loop(search.step, counters, stop_at_goal=True)
+            trace = None
+            if counters[kernels.C_BEST] >= 0:
+                search.rounds.append({"epsilon": 1.0, "bound": 1.0, "time_s": time.perf_counter() - run.t0})
+        else:
+            trace, termination = run_anytime(
+                search.step, counters, lambda: search.nodes.g, run, on_exhausted=search.next_round
+            )
+        n = int(counters[kernels.C_NODES])
+        nodes = search.nodes
+        # Views, not copies: copies, made while the heap and the cell table still live, would add
+        # 48 bytes a node to the peak. The rows past n were never touched (zero fills).
+        tree = Tree(nodes.poses[:n], nodes.parents[:n], nodes.prims[:n], nodes.g[:n])
+        pruned = int(counters[kernels.C_PRUNED])
+        _record(run.stats.details, pruned, search.rounds)
+        why = UNREACHABLE if s.start_unreachable else _exhausted_why(pruned, grid)
+        return run.finish(problem, tree, int(counters[kernels.C_BEST]), counters, termination,
+                          exhausted_why=why, trace=trace, converges=search.epsilon > 1.0)  # fmt: skip
+
+    def _grid(self, problem: Problem, bounds: np.ndarray) -> _Grid:
+        """The (x, y, heading) cells of the search over ``bounds``, the start a cell centre."""
+        pset = problem.primitives
         start = problem.start
         cell = float(self.cell_size) or (pset.resolution or _DEFAULT_CELL)
-        xmin, xmax, ymin, ymax = (float(b) for b in s.bounds)
+        xmin, xmax, ymin, ymax = (float(b) for b in bounds)
         ix0 = math.floor((xmin - start[0]) / cell + 0.5)
         iy0 = math.floor((ymin - start[1]) / cell + 0.5)
         nx = math.floor((xmax - start[0]) / cell + 0.5) - ix0 + 1
@@ -148,35 +173,73 @@ class HybridAStar(Planner):
         lyaws = np.array(
             pset.bin_headings if pset.heading_dependent else np.zeros(n_bins + 1), dtype=np.float64
         )
-        epsilon = float(self.epsilon)
+        return _Grid(cell, n_bins, lmeta, lyaws)
+
+    @staticmethod
+    def _roots(problem: Problem, n_bins: int) -> np.ndarray:
+        """The roots: the start, or with a free start heading one state per heading bin, at the
+        bin's centre (bin 0 on heading 0), so that every root is a cell centre of its own."""
+        pset = problem.primitives
+        if not problem.start_heading_free:
+            return problem.start[None, :]
+        if pset.heading_dependent:
+            return problem.clear_roots()
+        return problem.clear_roots(free_start_poses(problem.start[:2], n_bins))
+
+
+@dataclass(frozen=True)
+class _Grid:
+    """The search's cells: their size, the heading bins, and the grid as the kernels take it."""
+
+    cell: float
+    n_bins: int
+    lmeta: np.ndarray
+    lyaws: np.ndarray
+
+
+class _Search:
+    """One lattice search's arrays (nodes, open list, cell table, counters) and its steps: a
+    chunk of expansions (:meth:`step`), and ARA*'s next round (:meth:`next_round`)."""
+
+    def __init__(
+        self, problem: Problem, s, grid: _Grid, epsilon: float, t0: float, first_round: bool
+    ) -> None:
+        from .._core import kernels
+        from .._core.structs import LatticeSettings
+
+        self.s, self.grid, self.epsilon, self.t0, self.first_round = s, grid, epsilon, t0, first_round
+        lmeta, lyaws = grid.lmeta, grid.lyaws
         search = np.array([epsilon, np.inf, 1.0])
-        n_prims = pset.max_bin_size
+        self.search = search
+        self.n_prims = problem.primitives.max_bin_size
         cap = 4096
         # Every row is written when its node is made (the roots below, the others in the kernel)
         # and every heap entry when it is pushed, so the fills are zeros: room reserved but not
         # yet used costs no memory (see NodeArrays), which on a 384 m maze is hundreds of MB.
         # Node indices are int32 (the search stops short of _MAX_NODES): on a 384 m maze the peak,
         # at the cell table's doubling (12.6 M nodes), went from 1991 to 1771 MiB.
-        nodes = NodeArrays({"poses": ((3,), np.float64, 0.0), "parents": ((), np.int32, 0),
-                            "prims": ((), np.int32, 0), "g": ((), np.float64, 0.0),
-                            "closed": ((), np.int32, 0), "h": ((), np.float64, 0.0),
-                            "incons": ((), np.bool_, False)}, cap)  # fmt: skip
-        heap = NodeArrays({"keys": ((), np.float64, 0.0), "ties": ((), np.float64, 0.0),
-                           "values": ((), np.int32, 0)}, cap)  # fmt: skip
-        table = _CellTable(2 * cap)
-        # The roots: the start, or with a free start heading one state per heading bin, at the
-        # bin's centre (bin 0 on heading 0), so that every root is a cell centre of its own. They
-        # go on the open list in bin order; the kernel checks the goal as it pops each.
-        if not problem.start_heading_free:
-            roots = start[None, :]
-        elif pset.heading_dependent:
-            roots = problem.clear_roots()
-        else:
-            roots = problem.clear_roots(free_start_poses(start[:2], n_bins))
+        self.nodes = NodeArrays({"poses": ((3,), np.float64, 0.0), "parents": ((), np.int32, 0),
+                                 "prims": ((), np.int32, 0), "g": ((), np.float64, 0.0),
+                                 "closed": ((), np.int32, 0), "h": ((), np.float64, 0.0),
+                                 "incons": ((), np.bool_, False)}, cap)  # fmt: skip
+        self.heap = NodeArrays({"keys": ((), np.float64, 0.0), "ties": ((), np.float64, 0.0),
+                                "values": ((), np.int32, 0)}, cap)  # fmt: skip
+        self.table = _CellTable(2 * cap)
+        self.h0 = float(s.heuristic.at(problem.start[None, :2])[0])
+        self.counters = np.zeros(kernels.N_COUNTERS, dtype=np.int64)
+        self.settings = LatticeSettings(goal_array(problem.goal), lmeta, lyaws, search)
+        self.rounds: list[dict] = []
+
+    def push_roots(self, roots: np.ndarray) -> None:
+        """Put ``roots`` on the open list in order; the kernel checks the goal as it pops each."""
+        from .._core import kernels
+        from .._core.structs import Heap
+
+        nodes, heap, table = self.nodes, self.heap, self.table
+        lmeta, lyaws, epsilon, h0 = self.grid.lmeta, self.grid.lyaws, self.epsilon, self.h0
         nodes.reserve(len(roots))
         heap.reserve(len(roots))
         table.reserve(len(roots))
-        h0 = float(s.heuristic.at(start[None, :2])[0])
         size = 0
         for k, root in enumerate(roots):
             nodes.poses[k] = root
@@ -188,97 +251,90 @@ class HybridAStar(Planner):
                 table.keys, table.values, kernels.lattice_cell(root[0], root[1], root[2], 1, lmeta, lyaws), k
             )
             size = kernels.heap_push(heap.struct(Heap), size, epsilon * h0, 0.0, k)
-        counters = np.zeros(kernels.N_COUNTERS, dtype=np.int64)
+        counters = self.counters
         counters[kernels.C_NODES] = len(roots)
         counters[kernels.C_BEST] = -1
         counters[kernels.C_HEAP] = size
-        settings = LatticeSettings(goal_array(problem.goal), lmeta, lyaws, search)
 
-        def step(target: int) -> None:
-            room = (target - int(counters[kernels.C_ITER])) * n_prims
-            if int(counters[kernels.C_NODES]) + room > _MAX_NODES:
-                raise InvalidInputError(
-                    f"the lattice search would pass {_MAX_NODES:,} nodes (about 200 GB): raise "
-                    f"cell_size (now {cell:g}) or lower heading_bins (now {n_bins}), or give it a "
-                    "time limit"
-                )
-            nodes.reserve(int(counters[kernels.C_NODES]) + room)
-            heap.reserve(int(counters[kernels.C_HEAP]) + room)
-            table.reserve(int(counters[kernels.C_NODES]) + room)
-            kernels.lattice_expand(target, settings, s.prims, s.body, s.cost_to_go,
-                                   nodes.struct(LatticeNodes, ckeys=table.keys, cvals=table.values),
-                                   heap.struct(Heap), counters)  # fmt: skip
+    def step(self, target: int) -> None:
+        """Expand nodes until ``target`` expansions in all (or the kernel stops)."""
+        from .._core import kernels
+        from .._core.structs import Heap, LatticeNodes
 
-        rounds: list[dict] = []
-        if epsilon == 1.0:
-            termination = run.loop(step, counters, stop_at_goal=True)
-            trace = None
-            if counters[kernels.C_BEST] >= 0:
-                rounds.append({"epsilon": 1.0, "bound": 1.0, "time_s": time.perf_counter() - run.t0})
-        else:
-
-            def next_round() -> bool:
-                """ARA*'s next round: the suboptimality bound the round proved, then a smaller
-                epsilon over the open and waiting nodes, re-keyed; False when done."""
-                incumbent = float(search[1])
-                if not math.isfinite(incumbent):
-                    return False  # the open list ran out: no path at all
-                n = int(counters[kernels.C_NODES])
-                open_ = nodes.closed[:n] == 0
-                f = nodes.g[:n] + nodes.h[:n]
-                least = float(f[open_].min()) if open_.any() else np.inf
-                bound = min(float(search[0]), incumbent / least) if least > 0 else float(search[0])
-                bound = max(1.0, bound)
-                rounds.append(
-                    {"epsilon": float(search[0]), "bound": bound, "time_s": time.perf_counter() - run.t0}
-                )
-                if search[0] <= 1.0 or bound <= 1.0 + 1e-12:
-                    rounds[-1]["bound"] = 1.0
-                    return False
-                if first_round:
-                    return False
-                search[0] = _next_epsilon(float(search[0]), bound)
-                search[2] += 1.0
-                keep = np.flatnonzero(open_ & (f < incumbent))
-                keys = nodes.g[keep] + search[0] * nodes.h[keep]
-                order = np.lexsort((keep, -nodes.g[keep], keys))  # sorted: already a heap
-                heap.reserve(len(keep) + 1)
-                heap.keys[: len(keep)] = keys[order]
-                heap.ties[: len(keep)] = -nodes.g[keep][order]
-                heap.values[: len(keep)] = keep[order]
-                counters[kernels.C_HEAP] = len(keep)
-                nodes.incons[:n] = False
-                return True
-
-            trace, termination = run_anytime(step, counters, lambda: nodes.g, run, on_exhausted=next_round)
-        n = int(counters[kernels.C_NODES])
-        # Views, not copies: copies, made while the heap and the cell table still live, would add
-        # 48 bytes a node to the peak. The rows past n were never touched (zero fills).
-        tree = Tree(nodes.poses[:n], nodes.parents[:n], nodes.prims[:n], nodes.g[:n])
-        pruned = int(counters[kernels.C_PRUNED])
-        run.stats.details["pruned"] = pruned
-        if rounds:
-            # The suboptimality bound reached (1: the cheapest over the cell-pruned graph), and
-            # when each round ended.
-            run.stats.details["epsilon"] = rounds[-1]["bound"]
-            run.stats.details["rounds"] = rounds
-            if rounds[-1]["bound"] <= 1.0:
-                run.stats.details["optimal_s"] = rounds[-1]["time_s"]
-        if s.start_unreachable:
-            why = UNREACHABLE
-        elif pruned == 0:
-            # No arrival was dropped for another state in its cell, so the search covered every
-            # chain of primitives: running out of states proves that none reaches the goal.
-            why = "every chain of primitives from the start is blocked before the goal (search exhausted)"
-        else:
-            why = (
-                f"the lattice search expanded every open cell without reaching the goal, but it "
-                f"dropped {pruned:,} arrivals at cells already holding another state, so a path "
-                f"may still exist: try a smaller cell size (now {cell:g}) or more heading bins "
-                f"(now {n_bins}), or --planner rrt"
+        counters, nodes, heap, table, s = self.counters, self.nodes, self.heap, self.table, self.s
+        room = (target - int(counters[kernels.C_ITER])) * self.n_prims
+        if int(counters[kernels.C_NODES]) + room > _MAX_NODES:
+            raise InvalidInputError(
+                f"the lattice search would pass {_MAX_NODES:,} nodes (about 200 GB): raise "
+                f"cell_size (now {self.grid.cell:g}) or lower heading_bins (now {self.grid.n_bins}), or give it a "
+                "time limit"
             )
-        return run.finish(problem, tree, int(counters[kernels.C_BEST]), counters, termination,
-                          exhausted_why=why, trace=trace, converges=epsilon > 1.0)  # fmt: skip
+        nodes.reserve(int(counters[kernels.C_NODES]) + room)
+        heap.reserve(int(counters[kernels.C_HEAP]) + room)
+        table.reserve(int(counters[kernels.C_NODES]) + room)
+        kernels.lattice_expand(target, self.settings, s.prims, s.body, s.cost_to_go,
+                               nodes.struct(LatticeNodes, ckeys=table.keys, cvals=table.values),
+                               heap.struct(Heap), counters)  # fmt: skip
+
+    def next_round(self) -> bool:
+        """ARA*'s next round: the suboptimality bound the round proved, then a smaller
+        epsilon over the open and waiting nodes, re-keyed; False when done."""
+        from .._core import kernels
+
+        search, counters, nodes, heap, rounds = self.search, self.counters, self.nodes, self.heap, self.rounds
+        incumbent = float(search[1])
+        if not math.isfinite(incumbent):
+            return False  # the open list ran out: no path at all
+        n = int(counters[kernels.C_NODES])
+        open_ = nodes.closed[:n] == 0
+        f = nodes.g[:n] + nodes.h[:n]
+        least = float(f[open_].min()) if open_.any() else np.inf
+        bound = min(float(search[0]), incumbent / least) if least > 0 else float(search[0])
+        bound = max(1.0, bound)
+        rounds.append({"epsilon": float(search[0]), "bound": bound, "time_s": time.perf_counter() - self.t0})
+        if search[0] <= 1.0 or bound <= 1.0 + 1e-12:
+            rounds[-1]["bound"] = 1.0
+            return False
+        if self.first_round:
+            return False
+        search[0] = _next_epsilon(float(search[0]), bound)
+        search[2] += 1.0
+        keep = np.flatnonzero(open_ & (f < incumbent))
+        keys = nodes.g[keep] + search[0] * nodes.h[keep]
+        order = np.lexsort((keep, -nodes.g[keep], keys))  # sorted: already a heap
+        heap.reserve(len(keep) + 1)
+        heap.keys[: len(keep)] = keys[order]
+        heap.ties[: len(keep)] = -nodes.g[keep][order]
+        heap.values[: len(keep)] = keep[order]
+        counters[kernels.C_HEAP] = len(keep)
+        nodes.incons[:n] = False
+        return True
+
+
+def _record(details: dict, pruned: int, rounds: list[dict]) -> None:
+    """What the search did, in the run's ``stats.details``: the arrivals it dropped and, with
+    rounds, the suboptimality bound reached (1: the cheapest over the cell-pruned graph) and
+    when each round ended."""
+    details["pruned"] = pruned
+    if rounds:
+        details["epsilon"] = rounds[-1]["bound"]
+        details["rounds"] = rounds
+        if rounds[-1]["bound"] <= 1.0:
+            details["optimal_s"] = rounds[-1]["time_s"]
+
+
+def _exhausted_why(pruned: int, grid: _Grid) -> str:
+    """Why a search that expanded every open cell found no path: proof when it dropped nothing."""
+    if pruned == 0:
+        # No arrival was dropped for another state in its cell, so the search covered every
+        # chain of primitives: running out of states proves that none reaches the goal.
+        return "every chain of primitives from the start is blocked before the goal (search exhausted)"
+    return (
+        f"the lattice search expanded every open cell without reaching the goal, but it "
+        f"dropped {pruned:,} arrivals at cells already holding another state, so a path "
+        f"may still exist: try a smaller cell size (now {grid.cell:g}) or more heading bins "
+        f"(now {grid.n_bins}), or --planner rrt"
+    )
 
 
 def _next_epsilon(epsilon: float, bound: float) -> float:

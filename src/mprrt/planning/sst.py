@@ -14,6 +14,7 @@ The loop runs compiled (:func:`mprrt._core.kernels.sst_iterate`).
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import ClassVar
@@ -144,33 +145,16 @@ class StableSparseRRT(Planner):
 
     def _search(self, problem: Problem, run: Run) -> PlanResult:
         from .._core import kernels
-        from .._core.structs import SSTSettings, SSTTree, Witnesses
+        from .._core.structs import SSTSettings, SSTTree
 
         stats = run.stats
-        pset = problem.primitives
         s = setup_search(problem, self.heuristic_cell, stats)
         bounds = s.bounds
-        cap = run.capacity() + len(problem.start_poses) - 1
-        nodes = NodeArrays(
-            {
-                "poses": ((3,), np.float64, 0.0),
-                "parents": ((), np.int64, -1),
-                "prims": ((), np.int64, -1),
-                "costs": ((), np.float64, 0.0),
-                "children": ((), np.int32, 0),
-                "alive": ((), np.int8, 0),
-                "pinned": ((), np.bool_, False),
-                "tried": ((pset.max_bin_size,), np.bool_, False),
-                "free_node": ((), np.bool_, False),
-                "free_rows": ((), np.int64, -1),
-                **QUADTREE_NODE_SPEC,
-            },
-            cap,
+        nodes, witnesses = _tree_arrays(
+            problem.primitives.max_bin_size, run.capacity() + len(problem.start_poses) - 1
         )
-        witnesses = NodeArrays({"wpos": ((3,), np.float64, 0.0), "wrep": ((), np.int64, -1),
-                                "wnext": ((), np.int64, -1)}, cap)  # fmt: skip
-        wmeta, head = _witness_grid(bounds, float(self.delta_s))
-        grid = [head]  # the witness grid's list heads, remade per epoch
+        epochs = _Epochs(self, bounds)
+        wmeta, grid = epochs.wmeta, epochs.grid  # the witness grid's list heads, remade per epoch
         quad = Quadtree(bounds, Quadtree.depth_for(bounds, self.delta_bn))
 
         # The roots (the start, or one per candidate heading of a free start heading): active,
@@ -213,6 +197,7 @@ class StableSparseRRT(Planner):
         counters[kernels.C_BEST] = best
         goal = goal_array(problem.goal)
         rng = rng_state(run.seed)
+        radii = epochs.radii  # the current epoch's delta_BN and delta_s
 
         def step(target: int) -> None:
             room = target - int(counters[kernels.C_ITER])
@@ -222,41 +207,86 @@ class StableSparseRRT(Planner):
                 goal, float(self.goal_bias), float(self.heading_weight), radii[0], radii[1]
             )
             kernels.sst_iterate(target, settings, s.prims, s.body, s.cost_to_go, nodes.struct(SSTTree),
-                                quad.struct(nodes), witness_set(), rng, counters)  # fmt: skip
-
-        def witness_set() -> Witnesses:
-            return Witnesses(wmeta, grid[0], witnesses.wnext, witnesses.wpos, witnesses.wrep)
+                                quad.struct(nodes), epochs.witness_set(witnesses), rng, counters)  # fmt: skip
 
         stats.details["epochs"] = 1
-        radii = [float(self.delta_bn), float(self.delta_s)]  # the current epoch's delta_BN and delta_s
-
-        def refine() -> bool:
-            # SST*'s schedule, driven by convergence: the search at these radii has nothing left
-            # to try, so both radii shrink and every live node may grow again.
-            if radii[1] * self.shrink < self.min_delta_s:
-                return False
-            radii[0] *= self.shrink
-            radii[1] *= self.shrink
-            wmeta[:], grid[0] = _witness_grid(bounds, radii[1])
-            kernels.sst_refine(int(counters[kernels.C_NODES]), int(counters[kernels.C_WITNESSES]), witness_set(),
-                               nodes.struct(SSTTree), quad.struct(nodes))  # fmt: skip
-            stats.details["epochs"] += 1
-            return True
-
+        refine = functools.partial(epochs.refine, counters, nodes, witnesses, quad, stats)
         seeded_at = None if seed is None else seed.details["time_s"]
         trace, termination = run_anytime(step, counters, lambda: nodes.costs, run, on_exhausted=refine,
                                          seeded_at=seeded_at)  # fmt: skip
         tree, best = _alive_tree(nodes, int(counters[kernels.C_NODES]), int(counters[kernels.C_BEST]))
-        why = (
-            UNREACHABLE
-            if s.start_unreachable
-            else (
-                f"sst has nothing left to try at its smallest witness radius ({self.min_delta_s:g}); it "
-                "discards dominated states, so this does not prove that no path exists"
-            )
+        return run.finish(problem, tree, best, counters, termination, trace=trace,
+                          exhausted_why=self._exhausted_why(s.start_unreachable), converges=True)  # fmt: skip
+
+    def _exhausted_why(self, start_unreachable: bool) -> str:
+        """What running out of things to try without a path proves."""
+        if start_unreachable:
+            return UNREACHABLE
+        return (
+            f"sst has nothing left to try at its smallest witness radius ({self.min_delta_s:g}); it "
+            "discards dominated states, so this does not prove that no path exists"
         )
-        return run.finish(problem, tree, best, counters, termination, trace=trace, exhausted_why=why,
-                          converges=True)  # fmt: skip
+
+
+def _tree_arrays(n_prims: int, cap: int) -> tuple[NodeArrays, NodeArrays]:
+    """The tree's per-node arrays and the witnesses' (``n_prims``: the most primitives a node has)."""
+    nodes = NodeArrays(
+        {
+            "poses": ((3,), np.float64, 0.0),
+            "parents": ((), np.int64, -1),
+            "prims": ((), np.int64, -1),
+            "costs": ((), np.float64, 0.0),
+            "children": ((), np.int32, 0),
+            "alive": ((), np.int8, 0),
+            "pinned": ((), np.bool_, False),
+            "tried": ((n_prims,), np.bool_, False),
+            "free_node": ((), np.bool_, False),
+            "free_rows": ((), np.int64, -1),
+            **QUADTREE_NODE_SPEC,
+        },
+        cap,
+    )
+    witnesses = NodeArrays({"wpos": ((3,), np.float64, 0.0), "wrep": ((), np.int64, -1),
+                            "wnext": ((), np.int64, -1)}, cap)  # fmt: skip
+    return nodes, witnesses
+
+
+class _Epochs:
+    """SST*'s schedule, driven by convergence: the current epoch's radii and witness grid.
+
+    When the search at these radii has nothing left to try, both radii shrink and every live
+    node may grow again (:meth:`refine`); the grid's arrays are refilled in place.
+    """
+
+    def __init__(self, planner: StableSparseRRT, bounds: np.ndarray) -> None:
+        self.planner, self.bounds = planner, bounds
+        self.wmeta, head = _witness_grid(bounds, float(planner.delta_s))
+        self.grid = [head]
+        self.radii = [float(planner.delta_bn), float(planner.delta_s)]
+
+    def witness_set(self, witnesses: NodeArrays):
+        """The witnesses as the kernels take them (:class:`mprrt._core.structs.Witnesses`)."""
+        from .._core.structs import Witnesses
+
+        return Witnesses(self.wmeta, self.grid[0], witnesses.wnext, witnesses.wpos, witnesses.wrep)
+
+    def refine(
+        self, counters: np.ndarray, nodes: NodeArrays, witnesses: NodeArrays, quad: Quadtree, stats
+    ) -> bool:
+        """Shrink the radii for the next epoch; False when they would pass ``min_delta_s``."""
+        from .._core import kernels
+        from .._core.structs import SSTTree
+
+        radii, shrink = self.radii, self.planner.shrink
+        if radii[1] * shrink < self.planner.min_delta_s:
+            return False
+        radii[0] *= shrink
+        radii[1] *= shrink
+        self.wmeta[:], self.grid[0] = _witness_grid(self.bounds, radii[1])
+        kernels.sst_refine(int(counters[kernels.C_NODES]), int(counters[kernels.C_WITNESSES]),
+                           self.witness_set(witnesses), nodes.struct(SSTTree), quad.struct(nodes))  # fmt: skip
+        stats.details["epochs"] += 1
+        return True
 
 
 # The witness grid's cells are at least the witness radius across (so that every witness within
