@@ -16,6 +16,7 @@ import yaml
 
 from helpers import DATA
 from mprrt.bench import config as config_module
+from mprrt.bench import config_fields
 from mprrt.bench.config import MAX_RUNS, MAX_TIMEOUT, RunGrid, config_from_dict, load_config, spec_key
 from mprrt.bench.runner import run_spec
 from mprrt.errors import InvalidInputError
@@ -296,9 +297,9 @@ def test_files_are_read_from_the_config_folder(folder, tmp_path, monkeypatch):
     assert d["map"]["path"] == str((folder / "maps" / "depot.yaml").resolve())
     assert d["map"]["image"] == {
         "source": "depot.pgm",
-        "sha256": config_module._sha256(MAPS / "depot.pgm", "map image"),
+        "sha256": config_fields._sha256(MAPS / "depot.pgm", "map image"),
     }
-    assert d["primitives"]["sha256"] == config_module._sha256(
+    assert d["primitives"]["sha256"] == config_fields._sha256(
         PRIMS / "ackermann_0.5m_5cm.json", "primitive set"
     )
     assert d["robot"]["vertices"][1] == [0.3, -0.15]
