@@ -1,10 +1,11 @@
 """The planner registry: one entry per planner, the one place that says what a planner is.
 
 An entry holds the planner's name, its class, the options it fixes, its default budget, whether
-it is anytime, and the group of compiled kernels it runs. :func:`~mprrt.planning.make_planner`,
+it is anytime, and the group of compiled kernels it runs (its class's ``kernels``: a planner
+compiles its own before its clock starts, below the registry). :func:`~mprrt.planning.make_planner`,
 :func:`~mprrt.planning.default_budget`, :func:`mprrt.warmup` and the command line's planner flags
-all read it; a planner's options are its class's dataclass fields, each with its help text in
-the field's ``metadata["help"]``.
+all read it; a planner's options are its class's dataclass fields, each declaring its help text
+and its constraint (:mod:`~mprrt.planning.options`).
 
 Examples
 --------
