@@ -16,7 +16,7 @@ from mprrt.planning.options import (
     Choice,
     Integer,
     Interval,
-    Optional,
+    NoneOr,
     OptionError,
     check_value,
     constraint_of,
@@ -121,7 +121,7 @@ def test_every_planner_option_declares_a_constraint():
         (Integer(), [-3, 0], [0.0, False], "an integer"),
         (Boolean(), [True, False], [0, 1, "no", None], "true or false"),
         (Choice(("a", 2)), ["a", 2, 2.0], ["b", 3, True], "one of 'a', 2"),
-        (Optional(Interval.positive()), [None, 1.0], [0, "None"], "None or a finite number greater than 0"),
+        (NoneOr(Interval.positive()), [None, 1.0], [0, "None"], "None or a finite number greater than 0"),
     ],
 )  # fmt: skip
 def test_constraints_accept_and_describe(constraint, good, bad, words):
@@ -144,7 +144,7 @@ def test_command_line_text_is_read_by_the_fields_constraint():
     assert parse_text(lattice["epsilon"], "2") == 2.0 and type(parse_text(lattice["epsilon"], "2")) is float
     assert parse_text(lattice["epsilon"], "fast") == "fast"
     assert math.isinf(parse_text(lattice["epsilon"], "1e309"))
-    assert Optional(Integer()).parse("None") is None and Optional(Integer()).parse("4") == 4
+    assert NoneOr(Integer()).parse("None") is None and NoneOr(Integer()).parse("4") == 4
     assert Choice(("a", 2)).parse("2") == 2 and Choice(("a", 2)).parse("c") == "c"
 
 

@@ -72,14 +72,13 @@ def _field_default(f: dataclasses.Field) -> object:
 def _option_help(uses: list[tuple[str, dataclasses.Field]]) -> str:
     """One option's help: its text from the field's metadata and what it must be (its declared
     constraint, but for a bool), then the planners that take it with their defaults, e.g.
-    ``...; a number in [0, 1) (rrt 0.1; sst, ao-rrt 0.05)`` or ``... (sst; default 1.0)``."""
-    from .planning.options import Boolean, constraint_of
+    ``...; a finite number in [0, 1) (rrt 0.1; sst, ao-rrt 0.05)`` or ``... (sst; default 1.0)``."""
+    from .planning.options import Boolean, constraint_of, describe
 
     by_text: dict[str, dict[str, list[str]]] = {}
     for planner, f in uses:
-        constraint = constraint_of(f)
-        shown = "" if constraint is None or isinstance(constraint, Boolean) else f"; {constraint.describe()}"
-        text = by_text.setdefault(f.metadata["help"] + shown, {})
+        words = "" if isinstance(constraint_of(f), Boolean) else describe([f])  # a flag needs none
+        text = by_text.setdefault(f.metadata["help"] + (f"; {words}" if words else ""), {})
         text.setdefault(_shown(_field_default(f)), []).append(planner)
     parts = []
     for text, by_default in by_text.items():

@@ -46,8 +46,8 @@ __all__ = [
     "Constraint",
     "Integer",
     "Interval",
+    "NoneOr",
     "OptionError",
-    "Optional",
     "check_options",
     "check_value",
     "constraint_of",
@@ -121,7 +121,6 @@ class Interval(Constraint):
     low: float | None = None
     high: float | None = None
     closed: str = "both"
-    note: str = ""
 
     def __post_init__(self) -> None:
         if self.closed not in ("both", "left", "right", "neither"):
@@ -160,7 +159,7 @@ class Interval(Constraint):
             text = f"a finite number {'of at most' if high_in else 'less than'} {_bound(self.high)}"
         else:
             text = "a finite number"
-        return f"{text} ({self.note})" if self.note else text
+        return text
 
     def parse(self, text: str) -> Any:
         try:
@@ -219,7 +218,7 @@ class Choice(Constraint):
 
 
 @dataclass(frozen=True)
-class Optional(Constraint):
+class NoneOr(Constraint):
     """``None``, or a value ``inner`` accepts."""
 
     inner: Constraint
@@ -234,10 +233,10 @@ class Optional(Constraint):
         return None if text.strip().lower() == "none" else self.inner.parse(text)
 
 
-def option(default: Any, constraint: Constraint, help: str, label: str = "") -> Any:
-    """A planner dataclass field: its default, its constraint, its help text and, optionally,
+def option(default: Any, constraint: Constraint, text: str, label: str = "") -> Any:
+    """A planner dataclass field: its default, its constraint, its help ``text`` and, optionally,
     what it is in a few words (named in error messages beside the field's name)."""
-    metadata = {"help": help, "constraint": constraint}
+    metadata = {"help": text, "constraint": constraint}
     if label:
         metadata["label"] = label
     return dataclasses.field(default=default, metadata=metadata)
@@ -288,6 +287,6 @@ def parse_text(f: dataclasses.Field, text: str) -> Any:
 
 def describe(fields: Sequence[dataclasses.Field]) -> str:
     """The constraints of ``fields`` (one option, as several planners declare it), for a help
-    text: ``"a number in [0, 1)"``, or each different one once, joined by ``"; "``."""
+    text: ``"a finite number in [0, 1)"``, or each different one once, joined by ``"; "``."""
     texts = [c.describe() for c in map(constraint_of, fields) if c is not None]
     return "; ".join(dict.fromkeys(texts))
