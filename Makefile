@@ -12,7 +12,7 @@ JOBS ?= auto
 comma := ,
 DEV_STAMP := $(VENV)/.stamp-$(subst $(comma),-,$(EXTRAS))
 
-.PHONY: demo test lint success optimality bench bench-maps bench-footprint clean
+.PHONY: demo test docs lint success optimality bench bench-maps bench-footprint clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -38,7 +38,7 @@ demo: $(VENV)/.stamp-run
 	$(BIN)/mprrt plan --map maze_small --primitives CAR1 --seed 0 --animate --out $(OUT)
 	@echo "wrote $(OUT)/plan.png, $(OUT)/path.json and $(OUT)/robot.gif"
 
-# Lint first, so a style slip fails here as it would in CI. The tests run on every core
+# Lint first, so a style slip fails here as it would in CI; then build the docs (`make docs`). The tests run on every core
 # (pytest-xdist) in a random order (pytest-randomly: the header gives its seed, and
 # `make test PYTEST_ARGS=--randomly-seed=N` shuffles them the same way again).
 # compileall: the suite starts many Python processes (its workers, the CLI runs, sweep workers),
@@ -46,8 +46,17 @@ demo: $(VENV)/.stamp-run
 # mprrt's bytecode, so each would compile the package's source on import (0.3 s of CPU).
 test: $(DEV_STAMP)
 	$(BIN)/ruff check src tests benchmarks scripts
+	$(MKDOCS)
 	$(BIN)/python -m compileall -q src
 	$(BIN)/python -m pytest -n $(JOBS) --dist loadgroup $(PYTEST_ARGS)
+
+# The documentation site, from docs/ into site/ (git-ignored). --strict: a broken link, anchor or
+# API reference fails the build. Quiet on success; it reads nothing from the network. Material's
+# notice about its successor is switched off, as it says it may be.
+MKDOCS = NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict --quiet --site-dir site
+docs: $(DEV_STAMP)
+	$(MKDOCS)
+	@echo "wrote site/index.html"
 
 lint: $(DEV_STAMP)
 	$(BIN)/ruff check src tests benchmarks scripts
@@ -79,4 +88,4 @@ bench-footprint: $(VENV)/.stamp-run
 	$(BIN)/python benchmarks/footprint.py --seeds 5
 
 clean:
-	rm -rf $(VENV) .venv-dev results .pytest_cache
+	rm -rf $(VENV) .venv-dev results site .pytest_cache
