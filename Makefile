@@ -45,7 +45,7 @@ demo: $(VENV)/.stamp-run
 # and where PYTHONDONTWRITEBYTECODE is set (as it is on these machines) none of them may save
 # mprrt's bytecode, so each would compile the package's source on import (0.3 s of CPU).
 test: $(DEV_STAMP)
-	$(BIN)/ruff check src tests benchmarks scripts
+	$(BIN)/ruff check src tests benchmarks scripts docs/_griffe
 	$(MKDOCS)
 	$(BIN)/python -m compileall -q src
 	$(BIN)/python -m pytest -n $(JOBS) --dist loadgroup $(PYTEST_ARGS)
@@ -59,8 +59,8 @@ docs: $(DEV_STAMP)
 	@echo "wrote site/index.html"
 
 lint: $(DEV_STAMP)
-	$(BIN)/ruff check src tests benchmarks scripts
-	$(BIN)/ruff format --check src tests benchmarks scripts
+	$(BIN)/ruff check src tests benchmarks scripts docs/_griffe
+	$(BIN)/ruff format --check src tests benchmarks scripts docs/_griffe
 
 # The success-rate table of the README: every paper maze and built-in set over 10 seeds.
 success: $(VENV)/.stamp-run

@@ -3,6 +3,9 @@ site_description: Kinodynamically feasible path planning for mobile robots with 
 docs_dir: docs
 site_dir: site
 strict: true
+# The griffe extension that the API reference loads is code, not a page.
+exclude_docs: |
+  _griffe/
 # Broken links and anchors fail the build (make docs and make test build with --strict).
 validation:
   omitted_files: warn
@@ -62,6 +65,9 @@ plugins:
         python:
           paths: [src]
           options:
+            extensions:
+              # the docstrings' :func:`...` roles render as code (docs/_griffe/sphinx_roles.py)
+              - docs/_griffe/sphinx_roles.py:SphinxRoles
             docstring_style: numpy
             # mprrt.__all__ (and each subpackage's) decides what is public.
             filters: public
