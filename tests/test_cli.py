@@ -415,12 +415,12 @@ def test_plan_help_lists_every_planner_option_with_its_defaults(capsys, monkeypa
     assert any(line.startswith("--cell-size") and line.endswith("(lattice; default 0.0)") for line in lines)
 
 
-def test_readme_lists_every_planner_flag():
+def test_cli_reference_lists_every_planner_flag():
     from pathlib import Path
 
-    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    reference = (Path(__file__).resolve().parents[1] / "docs" / "cli.md").read_text()
     for flag in planner_flags():
-        assert f"`{flag} " in readme or f"`{flag}`" in readme, flag
+        assert f"`{flag} " in reference or f"`{flag}`" in reference, flag
 
 
 def test_planner_options_are_passed_only_when_given(tmp_path, monkeypatch):
