@@ -389,7 +389,7 @@ def planner_flags() -> dict[str, list[tuple[str, object]]]:
 def test_plan_help_lists_every_planner_option_with_its_defaults(capsys, monkeypatch):
     import dataclasses
 
-    from mprrt.cli import _shown
+    from mprrt.cli.planner_options import _shown
     from mprrt.planning import REGISTRY
 
     monkeypatch.setenv("COLUMNS", "2000")  # one line per option
@@ -424,17 +424,24 @@ def test_readme_lists_every_planner_flag():
 
 
 def test_planner_options_are_passed_only_when_given(tmp_path, monkeypatch):
-    passed = []
+    import mprrt.planning
+
+    built, passed = [], []
+    real_make_planner = mprrt.planning.make_planner
 
     class Planned(Exception):
         pass
+
+    def make_planner(name, **options):
+        built.append((name, options))
+        return real_make_planner(name, **options)
 
     def fake_plan(problem, planner, *, max_iterations, time_limit, seed, keep_going, **options):
         passed.append((planner, options))
         raise Planned
 
+    monkeypatch.setattr(mprrt.planning, "make_planner", make_planner)
     monkeypatch.setattr(mprrt, "plan", fake_plan)
-    monkeypatch.setattr(mprrt, "warmup", lambda *planners: 0.0)
     base = ["plan", "--map", "maze_small", "--primitives", "CAR1", "--out", str(tmp_path), "--no-figure"]
     for extra in (
         [],
@@ -444,12 +451,14 @@ def test_planner_options_are_passed_only_when_given(tmp_path, monkeypatch):
     ):
         with pytest.raises(Planned):
             main(base + extra)
-    assert passed == [
+    assert built == [
         ("rrt", {}),
         ("rrt", {"goal_bias": 0.2, "no_repeat": False, "retire_exhausted": True}),
         ("lattice", {"heading_bins": 36, "heuristic_cell": 0.2}),
         ("sst", {"shrink": 0.25, "min_delta_s": 0.05}),
     ]
+    # One planner per run, built once: plan() is given it, and no options of its own.
+    assert passed == [(real_make_planner(name, **options), {}) for name, options in built]
 
 
 def test_plan_with_an_improvement_turned_off(tmp_path, capsys, maze_small):

@@ -36,6 +36,8 @@ from .primitives import (
     save_primitive_set,
     turtle_set,
 )
+from .pathfile import load_plan, save_plan
+from .planning.inputs import fit_to_map, pick_scenario
 from .robot import Robot
 from .validate import ValidationReport, validate, validate_document
 from .world import BUILTIN_MAPS, OccupancyGrid, Scenario, Wall, World, load_map, load_scenarios, save_map
@@ -85,12 +87,16 @@ __all__ = [
     "__version__",
     "builtin_set",
     "car_set",
+    "fit_to_map",
     "load_map",
+    "load_plan",
     "load_primitive_set",
     "load_scenarios",
+    "pick_scenario",
     "plan",
     "resolve_primitive_set",
     "save_map",
+    "save_plan",
     "save_primitive_set",
     "turtle_set",
     "validate",

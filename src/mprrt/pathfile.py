@@ -25,11 +25,25 @@ from ._jsonfile import parse_json
 from ._yamlfile import input_path, read_text
 from .errors import InvalidInputError
 from .planning import Path, PlanResult
+from .planning.problem import Goal, Problem, size_on_map
+from .planning.result import CostTrace, PlanStats, Status, Termination
 from .primitives import PrimitiveSet
 from .primitives.files import primitive_set_from_dict
 from .primitives.primitive import DEFAULT_SPACING
+from .robot import Robot
+from .world import World
 
-__all__ = ["FORMAT", "path_document", "path_from_document", "read_path_file", "write_path_file"]
+__all__ = [
+    "FORMAT",
+    "load_plan",
+    "path_document",
+    "path_file_world",
+    "path_from_document",
+    "plan_from_document",
+    "read_path_file",
+    "save_plan",
+    "write_path_file",
+]
 
 FORMAT = "mprrt-path/1"
 
@@ -227,3 +241,219 @@ def recorded_map_options(doc: dict, source: object) -> dict:
             f"{str(options)[:80]}"
         )
     return dict(options)
+
+
+def save_plan(
+    result: PlanResult,
+    out: str | os.PathLike,
+    *,
+    map_label: str | None = None,
+    map_options: dict | None = None,
+) -> FilePath:
+    """Write ``result`` as an ``mprrt-path/1`` file (:func:`path_document`), atomically.
+
+    Parameters
+    ----------
+    result : PlanResult
+    out : str or os.PathLike
+        The ``.json`` file; it appears whole or not at all.
+    map_label, map_options
+        As :func:`path_document`: the map's name or file as the reader should find it again,
+        and the :func:`mprrt.load_map` options it was read with.
+
+    Returns
+    -------
+    pathlib.Path
+        ``out``.
+
+    Examples
+    --------
+    >>> import mprrt, tempfile, pathlib
+    >>> world = mprrt.load_map("maze_small")
+    >>> result = mprrt.plan(mprrt.Problem(world, mprrt.builtin_set("CAR1"), world.start, world.goal))
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     written = mprrt.save_plan(result, pathlib.Path(tmp) / "path.json")
+    ...     again = mprrt.load_plan(written)
+    >>> again.path.cost == result.path.cost, again.robot == result.robot, again.tree is None
+    (True, True, True)
+    """
+    return write_path_file(path_document(result, map_label=map_label, map_options=map_options), out)
+
+
+def load_plan(
+    path_file: str | os.PathLike,
+    map_spec: str | os.PathLike | World | None = None,
+    *,
+    half_width: float | None = None,
+    resolution: float | None = None,
+    unknown: str | None = None,
+) -> PlanResult:
+    """Read a path file back into the :class:`PlanResult` it was written from.
+
+    The result has the file's path, and the problem it solves rebuilt from the file: the
+    world (:func:`path_file_world`), the robot, start, goal, primitive set and cost model;
+    the status, statistics and cost trace the file recorded; no tree. Check it with
+    :func:`mprrt.validate`, draw it with :func:`mprrt.viz.animate_path` or
+    :func:`mprrt.viz.plot_plan`.
+
+    Parameters
+    ----------
+    path_file : str or os.PathLike
+        An ``mprrt-path/1`` file that holds a path (``reached_goal`` true).
+    map_spec : str, os.PathLike or World, optional
+        The map the path was planned on; by default the file's ``map``, read with the
+        ``map_options`` the file recorded.
+    half_width, resolution, unknown : optional
+        :func:`mprrt.load_map` options, over those the file recorded (which apply only when
+        ``map_spec`` is the file's own ``map``).
+
+    Returns
+    -------
+    PlanResult
+
+    Raises
+    ------
+    InvalidInputError
+        For a file that cannot be read, holds no path, or has a malformed field (the message
+        names the file and the field), or a robot or goal too large for the map.
+
+    Examples
+    --------
+    See :func:`save_plan`.
+    """
+    doc = read_path_file(path_file)
+    options = {"half_width": half_width, "resolution": resolution, "unknown": unknown}
+    if isinstance(map_spec, World):
+        if any(v is not None for v in options.values()):
+            raise InvalidInputError("load_plan: map options are for a map file, not for a World")
+        world = map_spec
+    else:
+        world = path_file_world(doc, path_file, map_spec, **options)
+    return plan_from_document(doc, world, str(path_file))
+
+
+def path_file_world(
+    doc: dict, source: object, map_spec: str | os.PathLike | None = None, **map_options
+) -> World:
+    """The world a path document was planned on: ``map_spec``, else the document's ``map``.
+
+    The document's own map is read with the ``map_options`` it recorded, those given here
+    winning; another map only with those given here (``None`` values are not given).
+
+    Raises
+    ------
+    InvalidInputError
+        Naming ``source``, for a document without a ``map`` and no ``map_spec``, or recorded
+        map options that are not a mapping of known names.
+    """
+    from .world import load_map
+
+    spec = map_spec or doc.get("map")
+    if not spec:
+        raise InvalidInputError(f"{source}: no 'map' field: give --map")
+    same = str(spec) == str(doc.get("map"))
+    recorded = recorded_map_options(doc, source) if same else {}
+    return load_map(spec, **{**recorded, **{k: v for k, v in map_options.items() if v is not None}})
+
+
+def plan_from_document(
+    doc: dict,
+    world: World,
+    source: str = "path file",
+    *,
+    hint: str = "only a file that found a path reads back into a plan",
+) -> PlanResult:
+    """The :class:`PlanResult` a path document (:func:`read_path_file`) records, on ``world``.
+
+    Raises
+    ------
+    InvalidInputError
+        Naming ``source``: for a document without a path (the message ends in ``hint``), a
+        malformed or missing goal or robot, or a robot or goal tolerance too large for
+        ``world``.
+    """
+    path = path_from_document(doc, source)
+    if path is None:
+        raise InvalidInputError(f"{source}: holds no path (reached_goal is false): {hint}")
+    goal = _recorded_goal(doc, source)
+    robot = _recorded_robot(doc, source, world)
+    size_on_map(goal.tolerance, f"{source}: field 'goal.tolerance'", world)
+    # A free start heading was the planner's to choose: the problem had the position only.
+    start = path.start[:2] if doc.get("start_heading") == "free" else path.start
+    problem = Problem(world, path.primitive_set, start, goal, robot,
+                      reverse_penalty=path.reverse_penalty, gear_change_penalty=path.gear_change_penalty)  # fmt: skip
+    status = doc.get("status")
+    status = Status(status) if status in {s.value for s in Status} else Status.FOUND
+    return PlanResult(status, path, None, _recorded_stats(doc), problem, trace=_recorded_trace(doc))
+
+
+def _recorded_goal(doc: dict, source: object) -> Goal:
+    g = doc.get("goal") or {}
+    try:
+        return Goal(g["position"], g.get("tolerance", 0.5), g.get("yaw"), g.get("yaw_tolerance"))
+    except (KeyError, TypeError, AttributeError) as exc:
+        raise InvalidInputError(f"{source}: malformed field 'goal' ({exc})") from None
+
+
+def _recorded_robot(doc: dict, source: object, world: World) -> Robot:
+    """The file's ``robot`` (or a disc of its ``robot_radius``), checked as a Problem checks its
+    own: a disc of 1e300 from a file would hang a drawing."""
+    if "robot" not in doc and "robot_radius" not in doc:  # no default: a wrong robot, drawn silently
+        raise InvalidInputError(f"{source}: no 'robot' or 'robot_radius' field: the robot's size is needed")
+    radius = None
+    if "robot_radius" in doc:
+        radius = size_on_map(doc["robot_radius"], f"{source}: field 'robot_radius'", world)
+    if "robot" not in doc:
+        return Robot.disc(radius)
+    robot = Robot.from_dict(doc["robot"], f"{source}: field 'robot'")
+    size_on_map(robot.reach, f"{source}: field 'robot' (its reach)", world)
+    if radius is not None and abs(robot.reach - radius) > 1e-9 * max(1.0, radius):
+        raise InvalidInputError(
+            f"{source}: field 'robot_radius' {radius:g} is not the reach of field 'robot' "
+            f"({robot.reach:g}): which robot is it?"
+        )
+    return robot
+
+
+_STAT_KINDS = {
+    "planner": str,
+    "seed": int,
+    "iterations": int,
+    "nodes": int,
+    "collision_checks": int,
+    "time_s": (int, float),
+    "max_iterations": int,
+    "time_limit": (int, float),
+}
+
+
+def _recorded_stats(doc: dict) -> PlanStats:
+    """The statistics a file recorded, as far as they are well formed: they describe the run
+    that wrote the file and no check depends on them, so a value of the wrong kind is left
+    out rather than refused."""
+    raw = doc.get("stats") if isinstance(doc.get("stats"), dict) else {}
+    known = {k: v for k, v in raw.items() if k in _STAT_KINDS}
+    given = {k: v for k, v in known.items() if isinstance(v, _STAT_KINDS[k]) and not isinstance(v, bool)}
+    ended = raw.get("termination", doc.get("termination"))
+    termination = Termination(ended) if ended in {t.value for t in Termination} else None
+    details = {k: v for k, v in raw.items() if k not in _STAT_KINDS and k != "termination"}
+    stats = PlanStats(planner=str(given.pop("planner", "")), seed=given.pop("seed", None),
+                      termination=termination, details=details)  # fmt: skip
+    for name, value in given.items():
+        setattr(stats, name, value)
+    return stats
+
+
+def _recorded_trace(doc: dict) -> CostTrace | None:
+    """The cost trace a file recorded, or None when it has none (or a malformed one)."""
+    raw = doc.get("cost_trace")
+    if not isinstance(raw, dict):
+        return None
+    try:
+        times, iters, costs = (np.asarray(raw[k], dtype=t) for k, t in
+                               (("time_s", float), ("iteration", np.int64), ("cost", float)))  # fmt: skip
+    except (KeyError, TypeError, ValueError, OverflowError):
+        return None
+    if not (times.ndim == iters.ndim == costs.ndim == 1 and len(times) == len(iters) == len(costs)):
+        return None
+    return CostTrace(times, iters, costs)

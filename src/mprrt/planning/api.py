@@ -5,9 +5,12 @@ from __future__ import annotations
 from collections.abc import Mapping
 from types import MappingProxyType
 
+from ..errors import InvalidInputError
+from .base import Planner
 from .problem import Problem
-from .registry import DEFAULT_TIME_LIMIT, REGISTRY, PlannerEntry, planner_entry
+from .registry import DEFAULT_TIME_LIMIT, REGISTRY, PlannerEntry, entry_for, planner_entry
 from .result import PlanResult
+from .warmup import warmup_for
 
 __all__ = [
     "ANYTIME_PLANNERS",
@@ -92,7 +95,7 @@ def default_budget(
 
 def plan(
     problem: Problem,
-    planner: str = "rrt",
+    planner: str | Planner = "rrt",
     *,
     max_iterations: int | None = None,
     time_limit: float | None = None,
@@ -105,8 +108,9 @@ def plan(
     Parameters
     ----------
     problem : Problem
-    planner : {"rrt", "rrt-faithful", "sst", "ao-rrt", "lattice"}
-        ``rrt`` (:class:`MotionPrimitiveRRT`) returns the first path it finds; ``rrt-faithful``
+    planner : {"rrt", "rrt-faithful", "sst", "ao-rrt", "lattice"} or Planner
+        A planner's name, or a planner built by :func:`make_planner` (then give no
+        ``options``: the planner has them). ``rrt`` (:class:`MotionPrimitiveRRT`) returns the first path it finds; ``rrt-faithful``
         is the paper's Algorithm 1; ``sst`` (:class:`StableSparseRRT`) and ``ao-rrt``
         (:class:`AORRT`) keep improving the path until the budget is spent; ``lattice``
         (:class:`HybridAStar`) is a deterministic search for the cheapest path at a resolution.
@@ -129,14 +133,17 @@ def plan(
     Returns
     -------
     PlanResult
-        Check ``result.status``; ``result.path`` is set when a path was found, and
-        ``result.termination`` says why the run ended.
+        Check ``result.status``: ``found``, ``not_found``, or ``invalid_start`` /
+        ``invalid_goal`` (with ``result.message`` saying why); none of them is an exception.
+        ``result.path`` is set when a path was found, ``result.termination`` says why the run
+        ended, and ``result.compile_s`` how long compiling the core took before the clock
+        started (it is cached for later runs).
 
     Raises
     ------
     InvalidInputError
-        For a problem that is not a :class:`Problem`, an unknown planner or option, or a
-        budget or seed that is not a positive integer or number (booleans and strings are
+        For a problem that is not a :class:`Problem`, an unknown planner or option (or options
+        given with a planner object), or a budget or seed that is not a positive integer or number (booleans and strings are
         refused).
 
     Examples
@@ -147,14 +154,28 @@ def plan(
     >>> result = mprrt.plan(problem, seed=1)
     >>> result.status, result.termination
     (<Status.FOUND: 'found'>, <Termination.GOAL: 'goal'>)
-    >>> mprrt.validate(result.path, world, 0.5, goal=problem.goal).ok
+    >>> mprrt.validate(result).ok
     True
-    >>> best = mprrt.plan(problem, "sst", max_iterations=100_000, seed=1)
+    >>> sst = mprrt.planning.make_planner("sst")  # built once, e.g. to check its options first
+    >>> best = mprrt.plan(problem, sst, max_iterations=100_000, seed=1)
     >>> best.path.cost < result.path.cost, len(best.trace) > 0
     (True, True)
     """
-    planner_obj = make_planner(planner, **options)  # solve() checks the problem and the budget
-    max_iterations, time_limit = default_budget(planner, max_iterations, time_limit, keep_going)
-    return planner_obj.solve(
+    if isinstance(planner, Planner):
+        if options:
+            raise InvalidInputError(
+                f"plan() takes options with a planner's name, not with a planner object: got {sorted(options)}"
+            )
+        planner_obj, entry = planner, entry_for(planner)
+        name = entry.name if entry is not None else planner.name
+    else:
+        planner_obj, name = make_planner(planner, **options), planner
+    max_iterations, time_limit = default_budget(name, max_iterations, time_limit, keep_going)
+    # Compiled here, timed apart from the run: planning time never includes compiling (solve()
+    # asks again, and finds it done).
+    compile_s = warmup_for(planner_obj)
+    result = planner_obj.solve(
         problem, max_iterations=max_iterations, time_limit=time_limit, seed=seed, keep_going=keep_going
     )
+    result.compile_s = compile_s
+    return result

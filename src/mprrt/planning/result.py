@@ -267,35 +267,53 @@ class CostTrace:
 
 @dataclass(eq=False)
 class PlanResult:
-    """The outcome of :func:`mprrt.plan`: a status, the path, the tree, and the problem it solves.
+    """A planned path with the problem it solves: what :func:`mprrt.plan` returns, and what
+    :func:`mprrt.load_plan` reads a path file back into.
 
-    The result carries its :class:`~mprrt.Problem`, so that everything that reads a result (the
-    path file, :func:`mprrt.validate`, the figures and animations) takes the world, the robot,
-    the start and the goal from it, and none of them can be given a different robot by mistake.
+    The result carries its :class:`~mprrt.Problem` (world, robot, start, goal, primitive set
+    and cost model), so that everything that reads a result (:func:`mprrt.save_plan`,
+    :func:`mprrt.validate`, the figures and animations) takes them from it, and none of them
+    can be given a different robot by mistake. A fresh plan also has the planner's tree and,
+    for an anytime planner, its cost trace; a result read from a file has no tree, and the
+    statistics and trace the file recorded.
 
     Attributes
     ----------
     status : Status
     path : Path or None
         The path found (``None`` unless ``status`` is ``FOUND``).
-    tree : Tree
+    tree : Tree or None
+        The search tree; ``None`` for a result read from a path file.
     stats : PlanStats
     problem : Problem
-        The problem the planner was given.
+        The problem the planner was given (for a path file, rebuilt from its fields).
     message : str
         Why the start or goal is invalid, or a short summary.
     trace : CostTrace or None
         For the planners that keep improving (``sst`` and ``ao-rrt``): the best cost each
         time it fell.
+    compile_s : float
+        Seconds :func:`mprrt.plan` spent compiling the planning core (or loading it from the
+        cache) before the planner's clock started; not part of ``stats.time_s``. 0.0 when
+        nothing was compiled, and for a result read from a file.
+
+    Examples
+    --------
+    >>> import mprrt
+    >>> world = mprrt.load_map("maze_small")
+    >>> result = mprrt.plan(mprrt.Problem(world, mprrt.builtin_set("CAR1"), world.start, world.goal))
+    >>> result.found, result.world is world, result.robot
+    (True, True, Robot.disc(0.5))
     """
 
     status: Status
     path: Path | None
-    tree: Tree
+    tree: Tree | None
     stats: PlanStats
     problem: Problem
     message: str = ""
     trace: CostTrace | None = None
+    compile_s: float = 0.0
 
     @property
     def world(self) -> World:
