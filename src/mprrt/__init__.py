@@ -13,6 +13,7 @@ True
 """
 
 from .errors import InvalidInputError, MapFormatError, MprrtError, PrimitiveError
+from .pathfile import load_plan, save_plan
 from .planning import (
     CostTrace,
     Goal,
@@ -25,6 +26,7 @@ from .planning import (
     Tree,
     plan,
 )
+from .planning.inputs import fit_to_map, pick_scenario
 from .primitives import (
     BUILTIN_SETS,
     MotionPrimitive,
@@ -36,8 +38,6 @@ from .primitives import (
     save_primitive_set,
     turtle_set,
 )
-from .pathfile import load_plan, save_plan
-from .planning.inputs import fit_to_map, pick_scenario
 from .robot import Robot
 from .validate import ValidationReport, validate, validate_document
 from .world import BUILTIN_MAPS, OccupancyGrid, Scenario, Wall, World, load_map, load_scenarios, save_map
