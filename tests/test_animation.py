@@ -14,7 +14,7 @@ import pytest
 from PIL import Image, ImageSequence
 
 import mprrt
-from mprrt import viz
+from mprrt import Robot, viz
 from mprrt.viz import animation
 from mprrt.viz.animation import encoders, timing
 from mprrt.viz.animation import growth as growth_animation
@@ -63,7 +63,7 @@ def _plan(set_name: str, seed: int, radius: float = 0.5):
     problem = mprrt.Problem(world, mprrt.builtin_set(set_name), world.start, world.goal, robot=robot)
     result = mprrt.plan(problem, seed=seed)
     assert result.found
-    assert mprrt.validate(result.path, world, radius, goal=problem.goal).ok
+    assert mprrt.validate_path(result.path, world, Robot.disc(radius), goal=problem.goal).ok
     return world, problem, result
 
 
@@ -98,7 +98,7 @@ def car1_gif(car1, tmp_path_factory):
 
 def test_plans_are_valid(car1, turtle3):
     for world, problem, result in (car1, turtle3):
-        assert mprrt.validate(result.path, world, 0.5, goal=problem.goal).ok
+        assert mprrt.validate_path(result.path, world, Robot.disc(0.5), goal=problem.goal).ok
 
 
 def test_frame_poses_real_time(car1):

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 import mprrt
+from mprrt import Robot
 from mprrt.se2 import compose
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -45,7 +46,7 @@ def test_naive_finds_valid_paths_on_maze_small(maze_small, car1):
             continue
         found += 1
         path = mprrt.Path.from_indices(maze_small.start, car1, out["indices"])
-        report = mprrt.validate(path, maze_small, ROBOT_RADIUS, goal=goal)
+        report = mprrt.validate_path(path, maze_small, Robot.disc(ROBOT_RADIUS), goal=goal)
         assert report.ok, report.problems
         nodes = np.array(out["path_nodes"])
         assert len(nodes) == len(out["indices"]) + 1

@@ -229,7 +229,7 @@ def test_heading_bins_goal_headings_and_bad_starts():
     assert set(out) == {"result", "path", "status", "termination", "message", "iterations", "nodes", "anytime",
                         "time_s", "trace"}  # fmt: skip
     assert out["status"] == "found" and out["result"] is None
-    report = mprrt.validate(out["path"], world, problem.robot, goal=problem.goal)
+    report = mprrt.validate_path(out["path"], world, problem.robot, goal=problem.goal)
     assert report.ok and report.reached_goal, report.problems
     assert abs(math.remainder(out["path"].end[2] - math.pi / 2, 2 * math.pi)) <= math.radians(15) + 1e-9
     # A set a Dubins car cannot drive is refused before anything runs.

@@ -11,7 +11,7 @@ from matplotlib.path import Path as MplPath
 from PIL import Image
 
 import mprrt
-from mprrt import viz
+from mprrt import Robot, validate_path, viz
 
 
 def _hex_rgb(color: str) -> np.ndarray:
@@ -51,11 +51,10 @@ def failed():
 
 
 def test_plan_is_valid(solved):
-    from mprrt.validate import validate
 
     world, prob, res = solved
     assert res.status is mprrt.Status.FOUND
-    assert validate(res.path, world, 0.5, goal=prob.goal).ok
+    assert validate_path(res.path, world, Robot.disc(0.5), goal=prob.goal).ok
 
 
 def test_plot_plan_png(solved, tmp_path):

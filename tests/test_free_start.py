@@ -336,13 +336,13 @@ def free_result(maze_small):
 def test_validate_accepts_any_heading_at_the_start_position(free_result):
     path, problem = free_result.path, free_result.problem
     assert mprrt.validate(free_result).ok
-    assert mprrt.validate(path, problem.world, problem.robot, start=problem.start[:2]).ok
+    assert mprrt.validate_path(path, problem.world, problem.robot, start=problem.start[:2]).ok
     # The position is still checked exactly, and a heading given is checked too.
-    moved = mprrt.validate(
+    moved = mprrt.validate_path(
         path, problem.world, problem.robot, start=problem.start[:2] + np.array([1e-4, 0.0])
     )
     assert not moved.ok and "not at the given start position" in " ".join(moved.problems)
-    heading = mprrt.validate(path, problem.world, problem.robot, start=problem.start)
+    heading = mprrt.validate_path(path, problem.world, problem.robot, start=problem.start)
     assert not heading.ok and "not at the given start" in " ".join(heading.problems)
 
 

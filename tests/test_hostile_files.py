@@ -17,6 +17,7 @@ import pytest
 import mprrt
 import mprrt._inputs
 import mprrt._yamlfile as yamlfile
+from mprrt import Robot, validate_path
 from mprrt._yamlfile import MAX_ALIAS_NODES, MAX_ALIASES, MAX_DEPTH, _PyParser, limited_loader
 from mprrt.cli import main
 from mprrt.errors import InvalidInputError, MapFormatError, PrimitiveError
@@ -25,7 +26,7 @@ from mprrt.planning import Path
 from mprrt.primitives import MotionPrimitive, PrimitiveSet, load_primitive_set, resolve_primitive_set
 from mprrt.primitives.primitive import MAX_CURVATURE, MAX_SAMPLES_PER_PRIMITIVE, MAX_TURN
 from mprrt.primitives.primitive_set import MAX_SET_SAMPLES
-from mprrt.validate import validate, validate_document
+from mprrt.validate import validate_document
 from mprrt.world import World, load_map, load_vertex_file
 
 # Valid text, then a byte that no UTF-8 text holds (0xff) at offset 15.
@@ -380,7 +381,7 @@ def test_huge_accepted_curvatures_give_paths_that_validate(curvature, length):
     for _ in range(4):
         start = [float(rng.uniform(0, 5)), float(rng.uniform(0, 5)), float(rng.uniform(-3, 3))]
         path = Path.from_indices(start, pset, [int(i) for i in rng.integers(0, len(pset), 10)])
-        report = validate(path, world, 0.5)
+        report = validate_path(path, world, Robot.disc(0.5))
         assert report.ok, report.problems
         doc = {
             "format": "mprrt-path/1",

@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 import mprrt
+from mprrt import validate_path
 from mprrt._core import kernels
 from mprrt._core.structs import Body, CollisionGrid
 from mprrt.cli import main
@@ -22,7 +23,7 @@ from mprrt.planning import Goal, Path, Problem
 from mprrt.planning._common import primitive_table
 from mprrt.primitives import MotionPrimitive, PrimitiveSet, builtin_set, car_set
 from mprrt.robot import Robot
-from mprrt.validate import _arc_segment, _point_segment, validate
+from mprrt.validate import _arc_segment, _point_segment
 from mprrt.world import Wall, World, map_from_dict
 from mprrt.world import index as index_module
 from mprrt.world.geometry import point_segment_distance, points_in_polygons, segment_box_distance
@@ -247,12 +248,12 @@ def test_validator_counts_nan_as_collision():
         Path.from_indices(UP, straight_set(), [0] * 6),
         Path.from_indices([5.0, 4.0, 1.6], arcs, [1, 1]),
     ):
-        report = validate(path, world, 0.5)
+        report = validate_path(path, world, Robot.disc(0.5))
         assert not report.ok and report.min_clearance == -math.inf
         assert "wall 0 (distance not computable" in report.problems[0]
     # A path that keeps far from it too: the distance is unknown, so it fails.
     along = Path.from_indices([1.0, 2.0, 0.0], straight_set(), [0] * 3)
-    assert not validate(along, world, 0.5).ok
+    assert not validate_path(along, world, Robot.disc(0.5)).ok
     edges = np.array([[-HUGE, 5.0, HUGE, 5.0], [0.0, 0.0, 1e200, 1e200]])
     with np.errstate(over="ignore", invalid="ignore"):  # as validate() calls it
         assert np.isnan(_arc_segment(np.array([[5.0, 4.0, 1.0, 0.0, 1.0]]), edges)).all()
@@ -267,12 +268,12 @@ def test_wall_out_at_1e4_is_respected_by_planner_and_validator():
     for planner in ("rrt", "lattice"):
         result = mprrt.plan(problem, planner, max_iterations=20_000, seed=0)
         assert result.found, planner
-        report = validate(result.path, world, 0.3, goal=problem.goal, start=problem.start)
+        report = validate_path(result.path, world, Robot.disc(0.3), goal=problem.goal, start=problem.start)
         assert report.ok, report.problems
         assert report.min_clearance >= 0.3
         assert result.path.nodes[:, 0].max() > 6.1  # it went round the wall's end
     through = Path.from_indices([2.0, 2.0, math.pi / 2], straight_set(), [0] * 6)
-    report = validate(through, world, 0.3)
+    report = validate_path(through, world, Robot.disc(0.3))
     assert not report.ok and "wall 0" in report.problems[0]
     assert not world.is_clear(np.array([[2.0, 5.0]]), 0.3).any()
     assert not world.collision_index(problem.margin).is_clear(np.array([[2.0, 5.0]])).any()
@@ -289,7 +290,7 @@ def test_a_path_file_sample_out_at_1e307_is_a_problem_not_a_crash():
     world = mprrt.load_map("maze_small")
     problem = Problem(world, builtin_set("TURTLE3"), world.start, world.goal)
     result = mprrt.plan(problem, seed=0)
-    assert result.found and validate(result.path, world, 0.5, goal=problem.goal).ok
+    assert result.found and validate_path(result.path, world, Robot.disc(0.5), goal=problem.goal).ok
     from mprrt.pathfile import path_document
     from mprrt.validate import validate_document
 

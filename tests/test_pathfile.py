@@ -5,8 +5,9 @@ import pytest
 
 import mprrt
 from helpers import problem_for
+from mprrt import Robot, validate_path
 from mprrt.pathfile import FORMAT, path_document, path_from_document, read_path_file, write_path_file
-from mprrt.validate import validate, validate_document
+from mprrt.validate import validate_document
 
 
 @pytest.fixture(scope="module")
@@ -58,7 +59,7 @@ def test_round_trip_rebuilds_the_same_path(planned, tmp_path):
     path = path_from_document(read_path_file(tmp_path / "p.json"))
     assert np.array_equal(path.indices, result.path.indices)
     assert np.allclose(path.nodes, result.path.nodes, atol=1e-9)
-    assert validate(path, problem.world, 0.5, goal=problem.goal).ok
+    assert validate_path(path, problem.world, Robot.disc(0.5), goal=problem.goal).ok
 
 
 def test_tampered_file_fails_the_check(planned):

@@ -9,8 +9,8 @@ from hypothesis import strategies as st
 
 import mprrt
 from helpers import PAPER_SETS, plan_and_validate, problem_for, random_world
+from mprrt import Robot, validate_path
 from mprrt.planning import Status, Termination
-from mprrt.validate import validate
 
 SEEDS = range(5)
 
@@ -77,7 +77,7 @@ def test_every_tree_edge_is_collision_free(maze_small):
         edge = mprrt.Path.from_indices(
             res.tree.poses[res.tree.parents[node]], pset, [res.tree.primitives[node]]
         )
-        assert validate(edge, maze_small, 0.5).ok
+        assert validate_path(edge, maze_small, Robot.disc(0.5)).ok
 
 
 def test_goal_with_heading(maze_small):

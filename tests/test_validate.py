@@ -16,7 +16,7 @@ from mprrt.planning import Goal, Path, Problem
 from mprrt.primitives import MotionPrimitive, PrimitiveSet, car_set, turtle_set
 from mprrt.robot import Robot
 from mprrt.se2 import compose
-from mprrt.validate import FORMAT, ValidationReport, _arc_segment, validate, validate_document
+from mprrt.validate import FORMAT, ValidationReport, _arc_segment, validate, validate_document, validate_path
 from mprrt.world import Wall, World
 
 R = 0.5
@@ -40,7 +40,7 @@ def problems_text(report: ValidationReport) -> str:
 def test_clear_path_passes_with_exact_clearance():
     world = World([0, 10, 0, 10], walls=[Wall([[5, 0], [5, 6]], 0.1)])
     path = Path.from_indices([1.0, 8.0, 0.0], car_set([(45, 1.0)], 1.0), [0, 0, 0])
-    report = validate(path, world, R, start=[1.0, 8.0, 0.0])
+    report = validate_path(path, world, Robot.disc(R), start=[1.0, 8.0, 0.0])
     assert report.ok, report.problems
     assert report.problems == ()
     assert report.reached_goal is None
@@ -52,7 +52,7 @@ def test_clear_path_passes_with_exact_clearance():
 def test_straight_parallel_to_wall_has_the_analytic_clearance():
     world = World([-10, 20, -10, 20], walls=[Wall([[0, 5], [8, 5]], 0.1)])
     path = Path.from_indices([1.0, 3.0, 0.0], straight_set(), [0, 0, 0])
-    report = validate(path, world, R)
+    report = validate_path(path, world, Robot.disc(R))
     assert report.ok
     assert abs(report.min_clearance - 1.9) < 1e-6
 
@@ -62,13 +62,13 @@ def test_clearance_to_a_round_wall_cap_is_exact():
     # which a buffered polygon would only approximate.
     world = World([-10, 20, -10, 20], walls=[Wall([[5, 0], [5, 6]], 0.1)])
     path = Path.from_indices([3.0, 6.7, 0.0], straight_set(), [0, 0, 0, 0])
-    report = validate(path, world, R)
+    report = validate_path(path, world, Robot.disc(R))
     assert report.min_clearance == pytest.approx(0.6, abs=1e-12)
     # Heading 45 deg on the line 0.9 up-left of the cap point (5, 6), closest at mid-segment.
     n, u = np.array([-1.0, 1.0]) / math.sqrt(2), np.array([1.0, 1.0]) / math.sqrt(2)
     x, y = np.array([5.0, 6.0]) + 0.9 * n - u
     diagonal = Path.from_indices([x, y, math.pi / 4], straight_set(2.0), [0])
-    report = validate(diagonal, world, R)
+    report = validate_path(diagonal, world, Robot.disc(R))
     assert report.min_clearance == pytest.approx(0.8, abs=1e-9)
 
 
@@ -80,13 +80,13 @@ def test_arc_grazing_a_wall_fails_and_names_the_segment():
     )
     world = World([-10, 20, -10, 20], walls=[Wall([[4.55, 2.8], [4.55, 3.2]], 0.1)])
     path = Path.from_indices([2.0, 2.0, 0.0], pset, [0, 1])
-    report = validate(path, world, R)
+    report = validate_path(path, world, Robot.disc(R))
     assert not report.ok
     assert report.min_clearance == pytest.approx(0.45, abs=1e-9)
     assert len(report.problems) == 1
     assert "segment 1" in report.problems[0] and "'u'" in report.problems[0]
     assert "wall 0" in report.problems[0]
-    assert validate(path, world, 0.44).ok
+    assert validate_path(path, world, Robot.disc(0.44)).ok
     with pytest.raises(InvalidInputError, match="segment 1"):
         report.raise_if_invalid()
 
@@ -101,7 +101,7 @@ def test_coarse_arc_bulging_into_a_wall_is_caught_between_samples():
     path = Path.from_indices([2.0, 2.0, 0.0], pset, [0])
     sample_points = np.vstack([path.start[:2], path.poses()[:, :2]])
     assert np.all(world.clearance(sample_points) > 0.5)  # what a sample check would see
-    report = validate(path, world, R)
+    report = validate_path(path, world, Robot.disc(R))
     assert not report.ok
     assert report.min_clearance < 0
     assert "segment 0" in problems_text(report)
@@ -117,7 +117,7 @@ def test_coarse_sampled_chord_crossing_a_thin_wall_is_caught():
     path = Path.from_indices([1.0, 0.0, 0.0], pset, [0, 1])
     sample_points = np.vstack([path.start[:2], path.poses()[:, :2]])
     assert np.all(world.clearance(sample_points) >= 0.5)
-    report = validate(path, world, R)
+    report = validate_path(path, world, Robot.disc(R))
     assert not report.ok
     assert report.min_clearance < 0
     text = problems_text(report)
@@ -127,7 +127,7 @@ def test_coarse_sampled_chord_crossing_a_thin_wall_is_caught():
 def test_leaving_the_bounds_fails():
     world = World([0, 10, 0, 10])
     path = Path.from_indices([2.0, 5.0, math.pi], straight_set(), [0, 0, 0])
-    report = validate(path, world, R)
+    report = validate_path(path, world, Robot.disc(R))
     assert not report.ok
     assert report.min_clearance == pytest.approx(-1.0, abs=1e-12)
     assert "segment 1" in problems_text(report) and "x min" in problems_text(report)
@@ -138,9 +138,9 @@ def test_arc_extent_against_the_bounds_is_analytic():
     # A left half circle of radius 1 from (5, 1) heading 0 peaks at x = 6 mid-arc.
     pset = PrimitiveSet([MotionPrimitive.arc("u", 1.0, math.pi)])
     path = Path.from_indices([5.0, 1.0, 0.0], pset, [0])
-    report = validate(path, World([0, 6.7, 0.5, 10]), R)
+    report = validate_path(path, World([0, 6.7, 0.5, 10]), Robot.disc(R))
     assert report.min_clearance == pytest.approx(0.5, abs=1e-12)  # y min at the start
-    report = validate(path, World([0, 6.4, -5, 10]), R)
+    report = validate_path(path, World([0, 6.4, -5, 10]), Robot.disc(R))
     assert report.min_clearance == pytest.approx(0.4, abs=1e-12)
     assert not report.ok and "x max" in problems_text(report)
 
@@ -149,7 +149,7 @@ def test_polygon_entered_fails():
     square = [[4, 4], [6, 4], [6, 6], [4, 6]]
     world = World([-10, 20, -10, 20], polygons=[square])
     path = Path.from_indices([1.0, 5.0, 0.0], straight_set(), [0, 0, 0, 0])
-    report = validate(path, world, R)
+    report = validate_path(path, world, Robot.disc(R))
     assert not report.ok
     assert report.min_clearance == 0.0
     text = problems_text(report)
@@ -161,7 +161,7 @@ def test_motion_wholly_inside_a_polygon_fails():
     world = World([-10, 20, -10, 20], polygons=[big])
     for pset in (car_set([(90, 1.0)], 1.0), straight_set(0.5)):
         path = Path.from_indices([5.0, 5.0, 0.0], pset, [len(pset) - 1])
-        report = validate(path, world, R)
+        report = validate_path(path, world, Robot.disc(R))
         assert not report.ok
         assert report.min_clearance == 0.0
 
@@ -171,7 +171,7 @@ def test_polygon_near_an_arc_uses_exact_distance():
     square = [[4.6, 2.0], [6.0, 2.0], [6.0, 4.0], [4.6, 4.0]]
     world = World([-10, 20, -10, 20], polygons=[square])
     path = Path.from_indices([3.0, 2.0, 0.0], PrimitiveSet([MotionPrimitive.arc("u", 1.0, math.pi)]), [0])
-    report = validate(path, world, R)
+    report = validate_path(path, world, Robot.disc(R))
     assert report.ok
     assert report.min_clearance == pytest.approx(0.6, abs=1e-9)
 
@@ -183,12 +183,12 @@ def test_in_place_turn_near_a_wall_is_fine_when_the_centre_is_clear():
     world = World([-10, 20, -10, 20], walls=[Wall([[5, 0], [5, 6]], 0.1)])
     # Centre 0.55 from the wall's surface: any heading is fine while turning in place.
     path = Path.from_indices([4.35, 3.0, 0.0], pset, [0, 0, 0])
-    report = validate(path, world, R)
+    report = validate_path(path, world, Robot.disc(R))
     assert report.ok, report.problems
     assert report.min_clearance == pytest.approx(0.55, abs=1e-12)
     # Turning back to face the wall and driving 0.5 towards it is not.
     path = Path.from_indices([4.35, 3.0, 0.0], pset, [0, 0, 0, 0, 1])
-    report = validate(path, world, R)
+    report = validate_path(path, world, Robot.disc(R))
     assert not report.ok
     assert "segment 4" in problems_text(report) and "segment 3" not in problems_text(report)
 
@@ -196,7 +196,7 @@ def test_in_place_turn_near_a_wall_is_fine_when_the_centre_is_clear():
 def test_turtle_set_path_passes():
     pset = turtle_set([0, 90, -90], 1.0)
     path = Path.from_indices([2.0, 2.0, 0.0], pset, [0, 1, 0, 2, 0])
-    report = validate(path, open_world(), R, start=[2.0, 2.0, 0.0])
+    report = validate_path(path, open_world(), Robot.disc(R), start=[2.0, 2.0, 0.0])
     assert report.ok, report.problems
 
 
@@ -209,7 +209,7 @@ def test_reverse_and_nearly_straight_arcs_chain():
         ]
     )
     path = Path.from_indices([5.0, 5.0, 0.3], pset, [0, 1, 2, 1, 0])
-    report = validate(path, open_world(), R)
+    report = validate_path(path, open_world(), Robot.disc(R))
     assert report.ok, report.problems
     assert np.isfinite(report.min_clearance)
 
@@ -220,7 +220,7 @@ def test_reverse_arc_bulge_is_caught():
     path = Path.from_indices([4.0, 2.0, 0.0], pset, [0])
     assert path.end[:2] == pytest.approx([4.0, 4.0])
     world = World([-10, 20, -10, 20], walls=[Wall([[2.7, 2.9], [2.7, 3.1]], 0.1)])
-    report = validate(path, world, R)
+    report = validate_path(path, world, Robot.disc(R))
     assert report.min_clearance == pytest.approx(0.2, abs=1e-9)
     assert not report.ok
 
@@ -234,24 +234,24 @@ def test_broken_chain_fails_and_names_the_segment():
     nodes = path.nodes.copy()
     nodes[2, 1] += 1e-3
     tampered = Path(path.start, pset, path.indices, nodes)
-    report = validate(tampered, open_world(), R)
+    report = validate_path(tampered, open_world(), Robot.disc(R))
     assert not report.ok
     text = problems_text(report)
     assert "segment 1" in text and "chain broken" in text and "segment 2" in text
     assert "segment 0" not in text and "segment 3" not in text
     nodes = path.nodes.copy()
     nodes[3, 2] += 0.01
-    report = validate(Path(path.start, pset, path.indices, nodes), open_world(), R)
+    report = validate_path(Path(path.start, pset, path.indices, nodes), open_world(), Robot.disc(R))
     assert "heading" in problems_text(report)
-    assert validate(path, open_world(), R).ok
+    assert validate_path(path, open_world(), Robot.disc(R)).ok
 
 
 def test_start_mismatch_is_reported():
     path = Path.from_indices([1.0, 1.0, 0.0], straight_set(), [0])
-    report = validate(path, open_world(), R, start=[1.0, 1.5, 0.0])
+    report = validate_path(path, open_world(), Robot.disc(R), start=[1.0, 1.5, 0.0])
     assert not report.ok and "start" in problems_text(report)
     shifted = Path(np.array([0.0, 1.0, 0.0]), path.primitive_set, path.indices, path.nodes)
-    assert "path.start" in problems_text(validate(shifted, open_world(), R))
+    assert "path.start" in problems_text(validate_path(shifted, open_world(), Robot.disc(R)))
 
 
 def test_bad_indices_and_numbers_are_problems_not_exceptions():
@@ -259,31 +259,31 @@ def test_bad_indices_and_numbers_are_problems_not_exceptions():
     path = Path(
         np.array([1.0, 1.0, 0.0]), pset, np.array([0, 3]), np.array([[1, 1, 0], [2, 1, 0], [3, 1, 0.0]])
     )
-    report = validate(path, open_world(), R)
+    report = validate_path(path, open_world(), Robot.disc(R))
     assert not report.ok and "outside 0..0" in problems_text(report)
     assert report.min_clearance == -math.inf
     nan_path = Path(np.array([1.0, 1.0, 0.0]), pset, np.array([0]), np.array([[1, 1, 0], [np.nan, 1, 0.0]]))
-    report = validate(nan_path, open_world(), R)
+    report = validate_path(nan_path, open_world(), Robot.disc(R))
     assert not report.ok and "not finite" in problems_text(report)
     bad_shape = Path(np.array([1.0, 1.0, 0.0]), pset, np.array([0, 0]), np.zeros((2, 3)))
-    assert not validate(bad_shape, open_world(), R).ok
-    assert "robot radius" in problems_text(
-        validate(Path.from_indices([1, 1, 0], pset, [0]), open_world(), -1)
-    )
+    assert not validate_path(bad_shape, open_world(), Robot.disc(R)).ok
+    for number in (-1, 0.5):  # a robot is a Robot: a number is refused, not taken for a disc
+        with pytest.raises(InvalidInputError, match=r"robot must be a mprrt\.Robot"):
+            validate_path(Path.from_indices([1, 1, 0], pset, [0]), open_world(), number)
 
 
 def test_goal_reached_and_not_reached():
     path = Path.from_indices([1.0, 1.0, 0.0], straight_set(), [0, 0, 0])
     world = open_world()
-    report = validate(path, world, R, goal=Goal([4.2, 1.0], 0.5))
+    report = validate_path(path, world, Robot.disc(R), goal=Goal([4.2, 1.0], 0.5))
     assert report.ok and report.reached_goal is True
-    report = validate(path, world, R, goal=Goal([9.0, 9.0], 0.5))
+    report = validate_path(path, world, Robot.disc(R), goal=Goal([9.0, 9.0], 0.5))
     assert not report.ok and report.reached_goal is False
     assert "goal not reached" in problems_text(report)
-    report = validate(path, world, R, goal=Goal([4.0, 1.0], 0.5, yaw=math.pi / 2))
+    report = validate_path(path, world, Robot.disc(R), goal=Goal([4.0, 1.0], 0.5, yaw=math.pi / 2))
     assert not report.ok and report.reached_goal is False
     assert "heading" in problems_text(report)
-    report = validate(path, world, R, goal=Goal([4.0, 1.0], 0.5, yaw=0.2, yaw_tolerance=0.25))
+    report = validate_path(path, world, Robot.disc(R), goal=Goal([4.0, 1.0], 0.5, yaw=0.2, yaw_tolerance=0.25))
     assert report.ok and report.reached_goal is True
 
 
@@ -302,10 +302,10 @@ def test_a_result_validates_as_its_path_in_its_problem():
     report = validate(result)
     assert report.ok, report.problems
     assert report.reached_goal is True
-    explicit = validate(result.path, problem.world, problem.robot, goal=problem.goal, start=problem.start)
+    explicit = validate_path(result.path, problem.world, problem.robot, goal=problem.goal, start=problem.start)
     assert report == explicit
     assert report.min_clearance >= 0.4  # the result's own robot, not the default disc
-    assert report == validate(result.path, problem.world, 0.4, goal=problem.goal, start=problem.start)
+    assert report == validate_path(result.path, problem.world, Robot.disc(0.4), goal=problem.goal, start=problem.start)
 
 
 def test_a_result_without_a_path_is_not_ok_and_names_its_status():
@@ -320,35 +320,35 @@ def test_a_result_without_a_path_is_not_ok_and_names_its_status():
 
 
 @pytest.mark.parametrize("extra", ["world", "robot", "goal", "start"])
-def test_a_result_refuses_what_it_carries(extra):
+def test_a_result_carries_what_validate_would_be_given(extra):
     problem = walled_problem()
     result = mprrt.plan(problem, seed=0)
     given = {"world": problem.world, "robot": problem.robot, "goal": problem.goal, "start": problem.start}
-    with pytest.raises(InvalidInputError, match=f"takes no {extra}: a planning result carries"):
+    with pytest.raises(TypeError, match=f"unexpected keyword argument '{extra}'"):
         validate(result, **{extra: given[extra]})
-    with pytest.raises(InvalidInputError, match="world or robot"):
-        validate(result, problem.world, problem.robot)
+    with pytest.raises(InvalidInputError, match="a planning result is checked by validate"):
+        validate_path(result, problem.world, problem.robot)
 
 
-def test_a_path_needs_its_world_and_robot():
+def test_a_path_alone_is_checked_by_validate_path():
     path = Path.from_indices([1.0, 1.0, 0.0], straight_set(), [0])
-    with pytest.raises(InvalidInputError, match="needs the world"):
+    with pytest.raises(InvalidInputError, match=r"takes a planning result .* use validate_path"):
         validate(path)
-    with pytest.raises(InvalidInputError, match="needs the world"):
-        validate(path, robot=R)
-    with pytest.raises(InvalidInputError, match="needs the robot"):
-        validate(path, open_world())
+    with pytest.raises(TypeError, match="robot"):
+        validate_path(path, open_world())  # type: ignore[call-arg]
+    assert validate_path(path, open_world(), Robot.disc(R)).ok
 
 
-def test_a_number_as_robot_is_a_disc_of_that_radius():
+def test_a_disc_keeps_clear_by_its_radius():
     world = World([0, 10, 0, 10], walls=[Wall([[5, 0], [5, 6]], 0.1)])
     path = Path.from_indices([1.0, 7.0, 0.0], straight_set(), [0] * 6)  # passes 0.9 above the cap
     for radius, ok in ((0.5, True), (0.95, False)):
-        as_number = validate(path, world, radius)
-        assert as_number == validate(path, world, Robot.disc(radius))
-        assert as_number == validate(path, world, robot=radius)
-        assert as_number.ok is ok
-    assert "less than the robot radius 0.95" in problems_text(validate(path, world, Robot.disc(0.95)))
+        report = validate_path(path, world, Robot.disc(radius))
+        assert report == validate_path(path, world, robot=Robot.disc(radius))
+        assert report.ok is ok
+        with pytest.raises(InvalidInputError, match=r"robot must be a mprrt\.Robot"):
+            validate_path(path, world, radius)  # a number is not taken for a disc
+    assert "less than the robot radius 0.95" in problems_text(validate_path(path, world, Robot.disc(0.95)))
 
 
 # --- the arc geometry against shapely -------------------------------------------------------
@@ -457,7 +457,7 @@ def test_document_and_path_give_the_same_clearance():
     d = make_doc(
         path, {"position": path.end[:2].tolist(), "tolerance": 0.5, "yaw": None, "yaw_tolerance": None}
     )
-    assert validate_document(d, world).min_clearance == pytest.approx(validate(path, world, R).min_clearance)
+    assert validate_document(d, world).min_clearance == pytest.approx(validate_path(path, world, Robot.disc(R)).min_clearance)
 
 
 def tamper(doc: dict, edit) -> dict:
@@ -614,3 +614,13 @@ def test_planned_path_on_a_builtin_maze_is_valid(set_name):
     doc_report = validate_document(doc, world)
     assert doc_report.ok, doc_report.problems
     assert doc_report.min_clearance == pytest.approx(report.min_clearance)
+
+
+def test_a_results_robot_that_is_not_a_robot_fails_closed():
+    from types import SimpleNamespace
+
+    path = Path.from_indices([1.0, 1.0, 0.0], straight_set(), [0])
+    problem = SimpleNamespace(world=open_world(), robot=0.5, goal=None, start=path.start, start_heading_free=False)
+    report = validate(SimpleNamespace(problem=problem, path=path))
+    assert not report.ok and report.min_clearance == -math.inf
+    assert "the robot must be a mprrt.Robot, got 0.5" in problems_text(report)

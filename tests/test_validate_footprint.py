@@ -22,6 +22,7 @@ from hypothesis import strategies as st
 
 import helpers
 import mprrt
+from mprrt import validate_path
 from mprrt.pathfile import path_document, primitive_set_document, read_path_file, write_path_file
 from mprrt.planning import Goal, Path, Problem
 from mprrt.primitives import MotionPrimitive, PrimitiveSet
@@ -170,7 +171,7 @@ def random_scene(seed: int, grid: bool = False) -> tuple[World, np.ndarray, Path
 def check_against_dense(world: World, verts: np.ndarray, path: Path) -> str:
     """Compare the verdict with dense sampling, segment by segment; return the outcome."""
     robot = polygon_robot(verts)
-    report = validate(path, world, robot)
+    report = validate_path(path, world, robot)
     reach = robot.reach
     least, overlap = math.inf, 0.0
     for k, poses in enumerate(dense_poses(path, reach)):
@@ -245,7 +246,7 @@ def test_near_contact_the_verdict_agrees_with_dense_sampling():
             if scene is None:
                 continue
             world, verts, path, d = scene
-            report = validate(path, world, polygon_robot(verts))
+            report = validate_path(path, world, polygon_robot(verts))
             # 0.004 clear is certified (the halving refines where it is close); 0.004 into a
             # wall is a collision; either way the least found is close to the dense least.
             assert report.ok is (sign > 0), (seed, d, report.problems)
@@ -267,7 +268,7 @@ def test_a_rectangle_sliding_past_a_wall_corner_between_samples_is_caught():
         path = Path.from_indices([0.0, 0.0, 0.0], one_set(prim), [0])
         # At the samples (start and end) the body is well clear of the wall.
         assert dense_clearance(world, box.vertex_array, np.vstack([path.start, path.poses()]))[0] > 1.0
-        report = validate(path, world, box)
+        report = validate_path(path, world, box)
         assert not report.ok
         assert "segment 0" in text(report) and "collides with wall 0" in text(report)
         # The body crosses the wall's centreline: distance 0 less the half-width.
@@ -276,7 +277,7 @@ def test_a_rectangle_sliding_past_a_wall_corner_between_samples_is_caught():
     path = Path.from_indices(
         [0.0, -0.07, 0.0], one_set(helpers.coarse(MotionPrimitive.arc("long", 0.0, 4.0))), [0]
     )
-    report = validate(path, world, box)
+    report = validate_path(path, world, box)
     assert report.ok, report.problems
     assert report.min_clearance == pytest.approx(0.01, abs=1e-9)
 
@@ -289,11 +290,11 @@ def test_a_long_thin_robot_turning_in_place_into_a_wall_is_caught():
     path = Path.from_indices([0.0, 0.0, 0.0], spin, [0])
     ends = np.vstack([path.start, path.poses()])
     assert dense_clearance(world, stick.vertex_array, ends)[0] > 0.3
-    report = validate(path, world, stick)
+    report = validate_path(path, world, stick)
     assert not report.ok and "collides with wall 0" in text(report)
     # Turning the other way sweeps the empty side: certified, the clearance is the tip's.
     back = one_set(helpers.coarse(MotionPrimitive.turn_then_straight("spin", -math.pi / 2, 0.0)))
-    report = validate(Path.from_indices([0.0, 0.0, 0.0], back, [0]), world, stick)
+    report = validate_path(Path.from_indices([0.0, 0.0, 0.0], back, [0]), world, stick)
     assert report.ok, report.problems
     least, _ = dense_clearance(
         world, stick.vertex_array, dense_poses(Path.from_indices([0, 0, 0.0], back, [0]), 2.0)[0]
@@ -308,10 +309,10 @@ def test_a_disc_check_of_the_reach_would_refuse_what_the_footprint_passes():
         [-1, 10, -1, 1], walls=[Wall([[0, 0.25], [8, 0.25]], 0.05), Wall([[0, -0.25], [8, -0.25]], 0.05)]
     )
     path = Path.from_indices([0.0, 0.0, 0.0], one_set(MotionPrimitive.arc("s", 0.0, 1.0)), [0] * 5)
-    report = validate(path, world, stick)
+    report = validate_path(path, world, stick)
     assert report.ok, report.problems
     assert report.min_clearance == pytest.approx(0.1, abs=1e-9)
-    assert not validate(path, world, Robot.disc(stick.reach)).ok
+    assert not validate_path(path, world, Robot.disc(stick.reach)).ok
 
 
 def test_an_l_shaped_footprint_wraps_an_obstacle_corner():
@@ -322,12 +323,12 @@ def test_an_l_shaped_footprint_wraps_an_obstacle_corner():
     world = World([-3, 3, -3, 3], polygons=[block])
     assert shapely.Polygon(block).intersects(shapely.Polygon(ell.vertex_array).convex_hull)
     nudge = one_set(MotionPrimitive.arc("nudge", 0.0, 0.04))
-    report = validate(Path.from_indices([0.0, 0.0, 0.0], nudge, [0]), world, ell)
+    report = validate_path(Path.from_indices([0.0, 0.0, 0.0], nudge, [0]), world, ell)
     assert report.ok, report.problems
     assert report.min_clearance == pytest.approx(0.01, abs=1e-9)  # the notch's inner edge, at the end
     # Turning a little in place swings the notch's arms into the block.
     wiggle = one_set(MotionPrimitive.turn_then_straight("wiggle", 0.3, 0.0))
-    report = validate(Path.from_indices([0.0, 0.0, 0.0], wiggle, [0]), world, ell)
+    report = validate_path(Path.from_indices([0.0, 0.0, 0.0], wiggle, [0]), world, ell)
     assert not report.ok and "polygon 0" in text(report) and "enters it" in text(report)
 
 
@@ -338,13 +339,13 @@ def test_a_footprint_away_from_its_reference_point():
     world = World([-5, 5, -5, 5], polygons=[[[0.3, -0.1], [0.5, -0.1], [0.5, 0.1], [0.3, 0.1]]])
     # The reference point drives over the small square; the body never meets it.
     path = Path.from_indices([0.0, 0.0, 0.0], one_set(MotionPrimitive.arc("s", 0.0, 1.0)), [0])
-    report = validate(path, world, ahead)
+    report = validate_path(path, world, ahead)
     assert report.ok, report.problems
-    assert not validate(path, world, Robot.disc(0.3)).ok
+    assert not validate_path(path, world, Robot.disc(0.3)).ok
     # Turning in place swings the body around a circle of radius 1 to 2 through the wall.
     walled = World([-5, 5, -5, 5], walls=[Wall([[-1.5, -0.5], [-1.5, 0.5]], 0.01)])
     spin = one_set(helpers.coarse(MotionPrimitive.turn_then_straight("spin", math.pi, 0.0)))
-    report = validate(Path.from_indices([0.0, 0.0, 0.0], spin, [0]), walled, ahead)
+    report = validate_path(Path.from_indices([0.0, 0.0, 0.0], spin, [0]), walled, ahead)
     assert not report.ok and "collides with wall 0" in text(report)
 
 
@@ -354,9 +355,9 @@ def test_a_grid_world_names_the_cell():
     world = World([0, 5, 0, 5], grid=OccupancyGrid(cells, 0.1, [0.0, 0.0]))
     car = polygon_robot(CAR)
     straight = one_set(helpers.coarse(MotionPrimitive.arc("s", 0.0, 2.0)))
-    hit = validate(Path.from_indices([1.5, 2.3, 0.0], straight, [0]), world, car)
+    hit = validate_path(Path.from_indices([1.5, 2.3, 0.0], straight, [0]), world, car)
     assert not hit.ok and "occupied cell (30, 20)" in text(hit) and "segment 0" in text(hit)
-    clear = validate(Path.from_indices([1.5, 2.5, 0.0], straight, [0]), world, car)
+    clear = validate_path(Path.from_indices([1.5, 2.5, 0.0], straight, [0]), world, car)
     assert clear.ok, clear.problems
     assert clear.min_clearance == pytest.approx(0.1, abs=1e-9)
 
@@ -367,14 +368,14 @@ def test_touching_is_allowed_at_the_poses_and_entering_is_not():
     step = one_set(MotionPrimitive.arc("s", 0.0, 1.0))
     # Driving straight away from the touching polygon: every point departs at the fastest rate.
     up = Path.from_indices([2.0, 0.5, math.pi / 2], step, [0])
-    report = validate(up, world, box)
+    report = validate_path(up, world, box)
     assert report.ok, report.problems
     assert report.min_clearance == 0.0
     # Sliding along it, touching all the way, cannot be certified by the bound: fails closed.
-    slide = validate(Path.from_indices([2.0, 0.5, 0.0], step, [0]), world, box)
+    slide = validate_path(Path.from_indices([2.0, 0.5, 0.0], step, [0]), world, box)
     assert not slide.ok and "not certified" in text(slide) and "counted as a collision" in text(slide)
     assert slide.min_clearance == 0.0
-    inside = validate(Path.from_indices([2.0, 0.49, 0.0], step, [0]), world, box)
+    inside = validate_path(Path.from_indices([2.0, 0.49, 0.0], step, [0]), world, box)
     assert not inside.ok and "enters it" in text(inside)
 
 
@@ -383,10 +384,10 @@ def test_the_bounds_are_measured_at_the_vertices():
     turn = one_set(MotionPrimitive.turn_then_straight("spin", math.pi, 0.0))
     world = World([0, 10, 0, 10])
     # Turning in place at (1, 5): the front corners (reach 0.9487) swing to x = 0.0513.
-    report = validate(Path.from_indices([1.0, 5.0, 0.0], turn, [0]), world, car)
+    report = validate_path(Path.from_indices([1.0, 5.0, 0.0], turn, [0]), world, car)
     assert report.ok, report.problems
     assert report.min_clearance == pytest.approx(1.0 - car.reach, abs=1e-3)
-    report = validate(Path.from_indices([0.9, 5.0, 0.0], turn, [0]), world, car)
+    report = validate_path(Path.from_indices([0.9, 5.0, 0.0], turn, [0]), world, car)
     assert not report.ok and "the bounds (x min)" in text(report)
 
 
@@ -401,12 +402,12 @@ def test_many_motions_and_the_empty_path():
     )
     world = World([0, 70, 0, 10], walls=[Wall([[0, 2.0], [70, 2.0]], 0.05)])
     path = Path.from_indices([1.0, 2.5, 0.0], pset, [1, 2, 2, 1] * 25)
-    report = validate(path, world, car)
+    report = validate_path(path, world, car)
     assert report.ok, report.problems
     least = min(dense_clearance(world, CAR, p)[0] for p in dense_poses(path, car.reach))
     assert least - 1e-9 <= report.min_clearance <= least + 0.025
     empty = Path(np.array([1.0, 2.5, 0.0]), pset, np.zeros(0, dtype=np.int64), np.array([[1.0, 2.5, 0.0]]))
-    report = validate(empty, world, car)
+    report = validate_path(empty, world, car)
     assert report.ok and report.min_clearance == pytest.approx(0.15)
 
 
@@ -453,16 +454,16 @@ def test_a_motion_must_use_its_start_headings_bin():
     world = World([0, 10, 0, 10])
     # From heading 0: bin 0's left turns to pi/2, then bin 1's primitives apply.
     good = Path.from_indices([3.0, 3.0, 0.0], pset, rows(pset, "b0_left b1_ahead b1_back b1_right b0_ahead"))
-    report = validate(good, world, polygon_robot(CAR))
+    report = validate_path(good, world, polygon_robot(CAR))
     assert report.ok, report.problems
     bad = Path.from_indices([3.0, 3.0, 0.0], pset, [1, 0])  # bin 0's ahead at heading pi/2
-    report = validate(bad, world, polygon_robot(CAR))
+    report = validate_path(bad, world, polygon_robot(CAR))
     assert not report.ok
     assert report.problems == (
         "segment 1 (primitive 0 'b0_ahead'): a primitive of heading bin 0 (0 deg) used at heading "
         "90 deg, whose bin is 1 (90 deg)",
     )
-    assert not validate(bad, world, 0.3).ok  # a disc robot's path is checked the same
+    assert not validate_path(bad, world, Robot.disc(0.3)).ok  # a disc robot's path is checked the same
 
 
 def test_the_nearest_bin_is_the_lowest_on_a_tie():
@@ -472,9 +473,9 @@ def test_the_nearest_bin_is_the_lowest_on_a_tie():
         start_bins=[0, 1],
     )
     world = World([0, 10, 0, 10])
-    assert validate(Path.from_indices([3, 3, math.pi / 4], two, [0]), world, 0.3).ok
-    assert validate(Path.from_indices([3, 3, math.pi / 4 + 1e-6], two, [1]), world, 0.3).ok
-    report = validate(Path.from_indices([3, 3, math.pi / 4 - 1e-6], two, [1]), world, 0.3)
+    assert validate_path(Path.from_indices([3, 3, math.pi / 4], two, [0]), world, Robot.disc(0.3)).ok
+    assert validate_path(Path.from_indices([3, 3, math.pi / 4 + 1e-6], two, [1]), world, Robot.disc(0.3)).ok
+    report = validate_path(Path.from_indices([3, 3, math.pi / 4 - 1e-6], two, [1]), world, Robot.disc(0.3))
     assert not report.ok and "whose bin is 0" in text(report)
 
 
@@ -538,16 +539,16 @@ def test_a_results_cost_must_follow_its_problems_cost_model():
     weighted = SimpleNamespace(
         start=plain.start, primitive_set=pset, indices=plain.indices, nodes=plain.nodes, cost=cost
     )
-    assert validate(fake_result(weighted, world, 0.3, 2.0, 0.25)).ok
-    report = validate(fake_result(plain, world, 0.3, 2.0, 0.25))  # the plain sum, 6.0
+    assert validate(fake_result(weighted, world, Robot.disc(0.3), 2.0, 0.25)).ok
+    report = validate(fake_result(plain, world, Robot.disc(0.3), 2.0, 0.25))  # the plain sum, 6.0
     assert not report.ok
     assert (
         "path cost is 6 but its primitives cost 9.5 with reverse_penalty 2 and gear_change_penalty 0.25"
         in text(report)
     )
-    assert validate(fake_result(plain, world, 0.3)).ok
+    assert validate(fake_result(plain, world, Robot.disc(0.3))).ok
     # A problem of an older kind, without a cost model: 1.0 and 0.0.
-    old = SimpleNamespace(problem=SimpleNamespace(world=world, robot=0.3, goal=None, start=plain.start,
+    old = SimpleNamespace(problem=SimpleNamespace(world=world, robot=Robot.disc(0.3), goal=None, start=plain.start,
                                                   start_heading_free=False), path=plain)  # fmt: skip
     assert validate(old).ok
 

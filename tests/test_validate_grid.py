@@ -12,10 +12,10 @@ from hypothesis import strategies as st
 
 import helpers
 import mprrt
+from mprrt import Robot, validate_path
 from mprrt.planning import Path
 from mprrt.primitives import MotionPrimitive, PrimitiveSet
 from mprrt.validate import grid as validator_grid
-from mprrt.validate import validate
 from mprrt.validate.clearance import _Obstacles
 from mprrt.validate.motions import _Motion
 from mprrt.world import Wall, World
@@ -65,11 +65,11 @@ def test_line_past_a_cell_corner_has_the_euclidean_distance():
     normal, along = np.array([1.0, 1.0]) / math.sqrt(2), np.array([1.0, -1.0]) / math.sqrt(2)
     x, y = np.array([2.0, 2.0]) + d * normal - half * along
     path = Path.from_indices([x, y, -math.pi / 4], straight(2 * half), [0])
-    report = validate(path, world, 0.0)
+    report = validate_path(path, world, Robot.disc(1e-12))
     assert report.ok
     assert report.min_clearance == pytest.approx(d, abs=1e-12)
-    assert validate(path, world, d - 0.01).ok
-    tight = validate(path, world, d + 0.01)
+    assert validate_path(path, world, Robot.disc(d - 0.01)).ok
+    tight = validate_path(path, world, Robot.disc(d + 0.01))
     assert not tight.ok and "occupied cell (1, 1)" in text(tight) and "segment 0" in text(tight)
 
 
@@ -80,14 +80,14 @@ def test_arc_passing_a_cell_measures_to_the_arc_not_its_chord():
     pset = PrimitiveSet([MotionPrimitive.arc("u", 1.0, math.pi)])
     path = Path.from_indices([5.0, 1.0, 0.0], pset, [0])
     world = World([-10, 20, -10, 20], grid=one_cell_grid((40, 40), (25, 7), 0.25))
-    report = validate(path, world, 0.0)
+    report = validate_path(path, world, Robot.disc(1e-12))
     assert report.min_clearance == pytest.approx(0.25, abs=1e-12)
-    tight = validate(path, world, 0.3)
+    tight = validate_path(path, world, Robot.disc(0.3))
     assert not tight.ok and "occupied cell (25, 7)" in text(tight)
     # A cell [3.5, 3.75] x [1.75, 2] on the other side: the circle passes 0.25 from it at its
     # leftmost point (4, 2), which is not on this half of it, so the nearest arc point is an end.
     world = World([-10, 20, -10, 20], grid=one_cell_grid((40, 40), (14, 7), 0.25))
-    assert validate(path, world, 0.0).min_clearance == pytest.approx(math.hypot(1.25, 0.75), abs=1e-12)
+    assert validate_path(path, world, Robot.disc(1e-12)).min_clearance == pytest.approx(math.hypot(1.25, 0.75), abs=1e-12)
 
 
 def test_arc_bulging_through_a_cell_between_its_samples_is_caught():
@@ -100,7 +100,7 @@ def test_arc_bulging_through_a_cell_between_its_samples_is_caught():
     path = Path.from_indices([2.0, 2.0, 0.0], PrimitiveSet([coarse]), [0])
     sample_points = np.vstack([path.start[:2], path.poses()[:, :2]])
     assert np.all(world.clearance(sample_points) > R)  # what a sample check would see
-    report = validate(path, world, R)
+    report = validate_path(path, world, Robot.disc(R))
     assert not report.ok
     assert report.min_clearance == 0.0
     assert "segment 0" in text(report) and "occupied cell (12, 12)" in text(report)
@@ -109,11 +109,11 @@ def test_arc_bulging_through_a_cell_between_its_samples_is_caught():
 def test_line_crossing_a_single_cell_has_clearance_zero():
     world = World([-10, 10, -10, 10], grid=one_cell_grid((8, 8), (3, 5), 0.5))  # [1.5, 2] x [2.5, 3]
     path = Path.from_indices([0.0, 2.75, 0.0], straight(4.0, coarse=True), [0])
-    report = validate(path, world, R)
+    report = validate_path(path, world, Robot.disc(R))
     assert not report.ok
     assert report.min_clearance == 0.0
     assert "occupied cell (3, 5)" in text(report)
-    assert validate(path, world, 0.0).ok  # a point robot may touch
+    assert validate_path(path, world, Robot.disc(1e-12)).ok  # a point-like robot may touch
 
 
 def test_arc_wholly_inside_an_occupied_block_has_clearance_zero():
@@ -130,8 +130,8 @@ def test_path_ending_inside_an_occupied_cell_fails_at_its_last_segment():
     # Straights of 1 from (0.5, 0.5): the third ends at (3.5, 0.5), inside cell (3, 0) = [3, 4] x [0, 1].
     world = World([-10, 10, -10, 10], grid=one_cell_grid((4, 8), (3, 0), 1.0))
     path = Path.from_indices([0.5, 0.5, 0.0], straight(1.0), [0, 0, 0])
-    assert validate(path, world, 0.0).min_clearance == 0.0  # as for a polygon: entering is touching
-    report = validate(path, world, 0.1)
+    assert validate_path(path, world, Robot.disc(1e-12)).min_clearance == 0.0  # as for a polygon: entering is touching
+    report = validate_path(path, world, Robot.disc(0.1))
     assert not report.ok
     assert "segment 2" in text(report) and "occupied cell (3, 0)" in text(report)
     assert "segment 0" not in text(report) and "segment 1" not in text(report)
@@ -156,7 +156,7 @@ def test_the_least_clearance_is_exact_far_from_every_cell():
     grid = one_cell_grid((1500, 1500), (0, 0), 0.1)
     world = World([-1000, 1150, -1000, 1150], grid=grid)
     path = Path.from_indices([100.0, 100.0, 0.0], straight(1.0), [0, 0, 0])
-    report = validate(path, world, R)
+    report = validate_path(path, world, Robot.disc(R))
     assert report.ok
     assert report.min_clearance == pytest.approx(math.hypot(99.9, 99.9), abs=TOL)
     labels = [label for _, label in _Obstacles(world).clearance([_Motion("m", lines=[path.nodes[:2, :2]])])]
@@ -202,10 +202,10 @@ def test_the_grid_and_other_obstacles_give_the_nearest_of_them():
     grid = one_cell_grid((20, 20), (10, 10), 0.5)  # [5, 5.5] x [5, 5.5]
     path = Path.from_indices([3.0, 4.5, 0.0], straight(2.0), [0])  # 0.5 below the cell
     far_wall = World([-10, 20, -10, 20], walls=[Wall([[0, 3.0], [8, 3.0]], 0.1)], grid=grid)
-    report = validate(path, far_wall, 0.6)
+    report = validate_path(path, far_wall, Robot.disc(0.6))
     assert report.min_clearance == pytest.approx(0.5, abs=1e-12) and "occupied cell (10, 10)" in text(report)
     near_wall = World([-10, 20, -10, 20], walls=[Wall([[0, 4.2], [8, 4.2]], 0.1)], grid=grid)
-    report = validate(path, near_wall, 0.6)
+    report = validate_path(path, near_wall, Robot.disc(0.6))
     assert report.min_clearance == pytest.approx(0.2, abs=1e-12) and "wall 0" in text(report)
 
 
@@ -213,7 +213,7 @@ def test_a_malformed_grid_fails_closed():
     bad = SimpleNamespace(occupied=np.zeros((3, 3), dtype=bool), resolution=math.nan, origin=np.zeros(2))
     world = SimpleNamespace(bounds=np.array([-10.0, 10.0, -10.0, 10.0]), walls=(), polygons=(), grid=bad)
     path = Path.from_indices([0.0, 0.0, 0.0], straight(1.0), [0])
-    report = validate(path, world, R)  # type: ignore[arg-type]
+    report = validate_path(path, world, Robot.disc(R))  # type: ignore[arg-type]
     assert not report.ok
     assert report.min_clearance == -math.inf
     assert "occupancy grid" in text(report)
@@ -228,7 +228,7 @@ def test_tampered_path_clipping_a_cell_is_rejected_naming_the_grid():
     world = World([-10, 20, -10, 20], grid=grid)
     pset = straight(2.0, coarse=True)
     good = Path.from_indices([4.0, 2.2, 0.0], pset, [0, 0])
-    report = validate(good, world, mprrt.Robot.disc(R))
+    report = validate_path(good, world, mprrt.Robot.disc(R))
     assert report.ok, report.problems
     assert report.min_clearance == pytest.approx(0.8, abs=1e-12)
     # Tampered: the same primitives from a start 0.4 higher, so the disc clips the cell's
@@ -236,7 +236,7 @@ def test_tampered_path_clipping_a_cell_is_rejected_naming_the_grid():
     tampered = Path.from_indices([4.0, 2.6, 0.0], pset, [0, 0])
     samples = np.vstack([tampered.start[:2], tampered.poses()[:, :2]])
     assert np.all(world.clearance(samples) > R)
-    report = validate(tampered, world, mprrt.Robot.disc(R))
+    report = validate_path(tampered, world, mprrt.Robot.disc(R))
     assert not report.ok
     assert report.min_clearance == pytest.approx(0.4, abs=1e-12)
     assert len(report.problems) == 1

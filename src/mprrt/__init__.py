@@ -39,7 +39,7 @@ from .primitives import (
     turtle_set,
 )
 from .robot import Robot
-from .validate import ValidationReport, validate, validate_document
+from .validate import ValidationReport, validate, validate_document, validate_path
 from .world import BUILTIN_MAPS, OccupancyGrid, Scenario, Wall, World, load_map, load_scenarios, save_map
 
 
@@ -101,5 +101,6 @@ __all__ = [
     "turtle_set",
     "validate",
     "validate_document",
+    "validate_path",
     "warmup",
 ]

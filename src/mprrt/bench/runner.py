@@ -278,13 +278,13 @@ def blank_record(data: Mapping[str, Any]) -> dict:
 
 
 def _validate(record: dict, problem, path, result) -> None:
-    from ..validate import validate
+    from ..validate import validate, validate_path
 
     if result is not None:
         report = validate(result)
     else:  # another library's path: it must start where the problem does, and reach its goal
         start = problem.start[:2] if problem.start_heading_free else problem.start
-        report = validate(path, problem.world, problem.robot, goal=problem.goal, start=start)
+        report = validate_path(path, problem.world, problem.robot, goal=problem.goal, start=start)
     record["valid"] = bool(report.ok)
     record["problems"] = list(report.problems[:_MAX_PROBLEMS])
     record["min_clearance"] = _number(report.min_clearance)

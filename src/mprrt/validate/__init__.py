@@ -1,4 +1,4 @@
-"""Independent feasibility check of a planned path, a planning result or a path file.
+"""Independent feasibility check of a planning result, a bare path or a path file.
 
 Why independent
 ---------------
@@ -54,7 +54,7 @@ Modules
 ``clearance``
     The world's obstacles and the certified clearance of motions.
 ``path_check``
-    :func:`validate`.
+    :func:`validate` (a planning result) and :func:`validate_path` (a path without a problem).
 ``document``
     :func:`validate_document`.
 ``report``
@@ -66,7 +66,7 @@ from .document import validate_document
 # Private, re-exported for the tests that pin their overflow behaviour.
 from .geometry import _arc_segment as _arc_segment
 from .geometry import _point_segment as _point_segment
-from .path_check import validate
+from .path_check import validate, validate_path
 from .report import (
     DEFAULT_HEADING_TOLERANCE,
     DOC_TOL,
@@ -91,4 +91,5 @@ __all__ = [
     "ValidationReport",
     "validate",
     "validate_document",
+    "validate_path",
 ]
