@@ -60,11 +60,12 @@ def grid_world(n: int, seed: int = 0) -> mprrt.World:
 def measure(n: int, repeats: int, out: FilePath) -> dict:
     world = grid_world(n)
     pset = mprrt.builtin_set("CAR1")
+    problem = mprrt.Problem(world, pset, world.start, world.goal, mprrt.Robot.disc(0.5))
     path = Path.from_indices(world.start, pset, [0] * 12)
-    robot = mprrt.Robot.disc(0.5)
+    planned = mprrt.PlanResult.from_path(path, problem)
 
     def frames(k: int):
-        return viz.render_path_animation(path, world=world, robot=robot, max_frames=k)
+        return viz.render_path_animation(planned, max_frames=k)
 
     first = best_of(repeats, lambda: frames(2))
     more = best_of(repeats, lambda: frames(50))
@@ -77,7 +78,7 @@ def measure(n: int, repeats: int, out: FilePath) -> dict:
         "first_frame": first,
         "per_frame": (more - first) / 48,
         "gif": best_of(
-            repeats, lambda: viz.animate_path(path, out / "a.gif", world=world, robot=robot, max_frames=25)
+            repeats, lambda: viz.animate_path(planned, out / "a.gif", max_frames=25)
         ),
     }
 

@@ -57,6 +57,11 @@ def _decode(path) -> tuple[list[np.ndarray], list[int]]:
     return frames, delays
 
 
+def _without_tree(result: mprrt.PlanResult) -> mprrt.PlanResult:
+    """The result's path with its problem and nothing else, as a path file reads back."""
+    return mprrt.PlanResult.from_path(result.path, result.problem)
+
+
 def _plan(set_name: str, seed: int, radius: float = 0.5):
     world = mprrt.load_map("maze_small")
     robot = mprrt.Robot.disc(radius)
@@ -85,7 +90,7 @@ def turtle3():
 def car1_gif(car1, tmp_path_factory):
     """The same CAR1 animation rendered in memory and written as a GIF."""
     _, _, result = car1
-    kwargs = dict(tree=result.tree, fps=FPS, size=SIZE, dpi=DPI, max_frames=150)
+    kwargs = dict(show_tree=True, fps=FPS, size=SIZE, dpi=DPI, max_frames=150)
     anim = viz.render_path_animation(result, **kwargs)
     out = tmp_path_factory.mktemp("anim") / "car1.gif"
     assert viz.animate_path(result, out, **kwargs) == out
@@ -151,10 +156,11 @@ def test_frame_poses_speed_up_to_fit_max_frames(turtle3):
 
 
 def test_path_without_segments_is_one_frame(car1, tmp_path):
-    world, _, result = car1
+    _, _, result = car1
     still = mprrt.Path.from_indices(result.path.start, result.path.primitive_set, [])
     assert viz.path_frame_poses(still).shape == (1, 3)
-    out = viz.animate_path(still, tmp_path / "still.gif", world=world, robot=0.5, size=SIZE, dpi=DPI)
+    planned = mprrt.PlanResult.from_path(still, result.problem)
+    out = viz.animate_path(planned, tmp_path / "still.gif", size=SIZE, dpi=DPI)
     frames, _ = _decode(out)
     assert len(frames) == 1
 
@@ -255,9 +261,9 @@ def test_gif_delays_average_to_fps(car1, tmp_path):
 def test_goal_heading_and_no_tree(car1, tmp_path):
     world, _, result = car1
     goal = mprrt.Goal(result.goal.position, 0.8, yaw=-math.pi / 2, yaw_tolerance=math.radians(30))
-    anim = viz.render_path_animation(
-        result.path, world=world, robot=result.robot, goal=goal, size=SIZE, max_frames=3, full_path=False
-    )
+    problem = mprrt.Problem(world, result.primitives, result.start, goal, robot=result.robot)
+    planned = mprrt.PlanResult.from_path(result.path, problem)
+    anim = viz.render_path_animation(planned, size=SIZE, max_frames=3, full_path=False)
     assert len(anim.frames) == 3
     wedge = anim.frames[0].astype(float)
     assert np.count_nonzero(_near(wedge, mprrt.viz.figures.GOAL_COLOR, 60)) > 30
@@ -295,17 +301,20 @@ def test_the_results_robot_is_drawn(small_and_large_robots):
     assert radii[1] > 1.7 * radii[0]
 
 
-def test_a_path_is_driven_by_the_robot_given(small_and_large_robots):
+def test_a_path_is_driven_by_its_problems_robot(small_and_large_robots):
     world, problem, result = small_and_large_robots[1]
-    kwargs = dict(world=world, goal=problem.goal, size=SIZE, dpi=DPI, max_frames=3)
-    by_number = viz.render_path_animation(result.path, robot=0.6, **kwargs)
-    by_robot = viz.render_path_animation(result.path, robot=mprrt.Robot.disc(0.6), **kwargs)
-    from_result = viz.render_path_animation(result, size=SIZE, dpi=DPI, max_frames=3)
-    smaller = viz.render_path_animation(result.path, robot=0.3, **kwargs)
+    kwargs = dict(size=SIZE, dpi=DPI, max_frames=3)
+
+    def driven_by(robot: mprrt.Robot):
+        again = mprrt.Problem(world, problem.primitives, problem.start, problem.goal, robot=robot)
+        return viz.render_path_animation(mprrt.PlanResult.from_path(result.path, again), **kwargs)
+
+    by_robot = driven_by(mprrt.Robot.disc(0.6))
+    from_result = viz.render_path_animation(result, **kwargs)
+    smaller = driven_by(mprrt.Robot.disc(0.3))
     for k in range(3):
-        np.testing.assert_array_equal(by_number.frames[k], by_robot.frames[k])
-        np.testing.assert_array_equal(by_number.frames[k], from_result.frames[k])
-    assert np.any(smaller.frames[0] != by_number.frames[0])
+        np.testing.assert_array_equal(by_robot.frames[k], from_result.frames[k])
+    assert np.any(smaller.frames[0] != by_robot.frames[0])
 
 
 def _ink_box(frame: np.ndarray, rows: slice) -> tuple[int, int, int, int, float]:
@@ -470,7 +479,7 @@ def test_growth_without_path(car1, tmp_path):
 
 
 def test_mp4_without_ffmpeg(car1, tmp_path, monkeypatch):
-    world, _, result = car1
+    _, _, result = car1
     monkeypatch.setattr(shutil, "which", lambda *a, **k: None)
 
     def no_rendering(*a, **k):
@@ -481,7 +490,7 @@ def test_mp4_without_ffmpeg(car1, tmp_path, monkeypatch):
     with pytest.raises(mprrt.InvalidInputError, match=r"ffmpeg is not on the PATH: write a \.gif"):
         viz.animate_path(result, tmp_path / "a.mp4")
     with pytest.raises(mprrt.InvalidInputError, match="ffmpeg"):
-        viz.animate_path(result.path, tmp_path / "a.mp4", world=world, robot=0.5)
+        viz.animate_path(_without_tree(result), tmp_path / "a.mp4")
     with pytest.raises(mprrt.InvalidInputError, match="ffmpeg"):
         viz.animate_growth(result, tmp_path / "sub" / "g.mp4")
     assert list(tmp_path.iterdir()) == []
@@ -515,12 +524,12 @@ def test_failing_ffmpeg_leaves_nothing(car1, tmp_path, monkeypatch):
 
 @pytest.mark.parametrize("name", ["anim.png", "anim", "anim.gif.txt"])
 def test_unknown_suffix(car1, tmp_path, name):
-    world, _, result = car1
+    _, _, result = car1
     suffix = name.rpartition(".")[2] if "." in name else "no suffix"
     with pytest.raises(mprrt.InvalidInputError, match=suffix):
         viz.animate_path(result, tmp_path / name)
     with pytest.raises(mprrt.InvalidInputError, match=suffix):
-        viz.animate_path(result.path, tmp_path / name, world=world, robot=0.5)
+        viz.animate_path(_without_tree(result), tmp_path / name)
     with pytest.raises(mprrt.InvalidInputError, match=suffix):
         viz.animate_growth(result, tmp_path / name)
     assert list(tmp_path.iterdir()) == []
@@ -542,28 +551,17 @@ def test_unknown_suffix(car1, tmp_path, name):
         ("max_frames", 0),
         ("max_frames", 2.5),
         ("max_frames", True),
-        ("robot", 0.0),
-        ("robot", -1.0),
-        ("robot", "big"),
-        ("robot", True),
-        ("robot", math.nan),
-        ("robot", 1e300),  # more than 1e3 times the map's extent: it would hang the drawing
-        ("world", "maze_small"),
-        ("goal", (8.0, -8.0)),
         ("hold", -1.0),
     ],
 )
 def test_bad_path_parameters(car1, tmp_path, param, value):
-    world, _, result = car1
-    kwargs = {"world": world, "robot": 0.5, param: value}
-    with pytest.raises(mprrt.InvalidInputError, match=param):
-        viz.animate_path(result.path, tmp_path / "a.gif", **kwargs)
-    if param != "hold":
+    _, _, result = car1
+    for planned in (result, _without_tree(result)):
         with pytest.raises(mprrt.InvalidInputError, match=param):
-            viz.render_path_animation(result.path, **kwargs)
-    if param not in ("robot", "world", "goal"):
-        with pytest.raises(mprrt.InvalidInputError, match=param):
-            viz.animate_path(result, tmp_path / "a.gif", **{param: value})
+            viz.animate_path(planned, tmp_path / "a.gif", **{param: value})
+        if param != "hold":
+            with pytest.raises(mprrt.InvalidInputError, match=param):
+                viz.render_path_animation(planned, **{param: value})
     assert list(tmp_path.iterdir()) == []
 
 
@@ -588,8 +586,8 @@ def test_bad_growth_parameters(car1, tmp_path, param, value):
 
 def test_not_a_path(car1, tmp_path):
     world, _, result = car1
-    with pytest.raises(mprrt.InvalidInputError, match="PlanResult or an mprrt Path, got Tree"):
-        viz.animate_path(result.tree, tmp_path / "a.gif", world=world, robot=0.5)
+    with pytest.raises(mprrt.InvalidInputError, match=r"PlanResult \(from mprrt.plan or mprrt.load_plan\), got Tree"):
+        viz.animate_path(result.tree, tmp_path / "a.gif")
     with pytest.raises(mprrt.InvalidInputError, match="path must be an mprrt Path"):
         viz.path_frame_poses(result)
     with pytest.raises(mprrt.InvalidInputError, match="result must be an mprrt PlanResult, got Path"):
@@ -599,15 +597,23 @@ def test_not_a_path(car1, tmp_path):
     assert list(tmp_path.iterdir()) == []
 
 
-@pytest.mark.parametrize("missing", ["world", "robot"])
-def test_a_path_needs_its_world_and_robot(car1, tmp_path, missing):
-    world, _, result = car1
-    kwargs = {"world": world, "robot": 0.5}
-    del kwargs[missing]
-    with pytest.raises(mprrt.InvalidInputError, match=f"needs {missing}="):
-        viz.animate_path(result.path, tmp_path / "a.gif", **kwargs)
-    with pytest.raises(mprrt.InvalidInputError, match=f"needs {missing}="):
-        viz.render_path_animation(result.path, **kwargs)
+def test_a_path_alone_is_refused(car1, tmp_path):
+    """A path is drawn with the problem it solves: PlanResult.from_path(path, problem)."""
+    _, _, result = car1
+    with pytest.raises(mprrt.InvalidInputError, match=r"result must be an mprrt PlanResult .*, got Path"):
+        viz.animate_path(result.path, tmp_path / "a.gif")
+    with pytest.raises(mprrt.InvalidInputError, match=r"result must be an mprrt PlanResult .*, got Path"):
+        viz.render_path_animation(result.path)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_result_without_a_tree_has_none_to_show_or_grow(car1, tmp_path):
+    _, _, result = car1
+    bare = _without_tree(result)
+    with pytest.raises(mprrt.InvalidInputError, match="show_tree: the result has no tree"):
+        viz.animate_path(bare, tmp_path / "a.gif", show_tree=True)
+    with pytest.raises(mprrt.InvalidInputError, match="the result has no tree to grow"):
+        viz.animate_growth(bare, tmp_path / "g.gif")
     assert list(tmp_path.iterdir()) == []
 
 
@@ -615,9 +621,9 @@ def test_a_path_needs_its_world_and_robot(car1, tmp_path, missing):
 def test_a_result_carries_its_world_robot_and_goal(car1, tmp_path, given):
     world, problem, result = car1
     value = {"world": world, "robot": problem.robot, "goal": problem.goal}[given]
-    with pytest.raises(mprrt.InvalidInputError, match=f"^{given} given with a PlanResult: a result carries"):
+    with pytest.raises(TypeError, match=f"unexpected keyword argument '{given}'"):
         viz.animate_path(result, tmp_path / "a.gif", **{given: value})
-    with pytest.raises(mprrt.InvalidInputError, match="a result carries its world, robot and goal"):
+    with pytest.raises(TypeError, match=f"unexpected keyword argument '{given}'"):
         viz.render_path_animation(result, **{given: value})
     assert list(tmp_path.iterdir()) == []
 

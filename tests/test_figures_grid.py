@@ -262,16 +262,14 @@ def test_plot_map_refuses_bad_input(tmp_path):
 
 def test_animate_path_over_a_grid(tmp_path):
     world = _block_world()
-    path = Path.from_indices([1.0, 1.0, 0.0], mprrt.builtin_set("CAR1"), [0, 0, 0])
-    out = viz.animate_path(
-        path, tmp_path / "robot.gif", world=world, robot=0.3, size=(3, 3), dpi=60, max_frames=5
-    )
+    planned = _hand_result(world, [1.0, 1.0, 0.0], [0, 0, 0])
+    out = viz.animate_path(planned, tmp_path / "robot.gif", size=(3, 3), dpi=60, max_frames=5)
     assert out.is_file() and out.stat().st_size > 0
     with Image.open(out) as img:
         assert img.format == "GIF" and img.size == (180, 180)
         frames = [np.asarray(f.convert("RGB"), dtype=float) for f in ImageSequence.Iterator(img)]
     assert len(frames) >= 2
-    anim = viz.render_path_animation(path, world=world, robot=0.3, size=(3, 3), dpi=60, max_frames=5)
+    anim = viz.render_path_animation(planned, size=(3, 3), dpi=60, max_frames=5)
     c, r = (round(v) for v in anim.to_pixel(3.0, 7.0))
     c_far, r_far = (round(v) for v in anim.to_pixel(3.0, 3.0))
     for frame in [*frames, *anim.frames]:
@@ -284,11 +282,10 @@ def test_animations_pool_the_grid_once(monkeypatch):
     calls = []
     pool = figures._any_pool
     monkeypatch.setattr(figures, "_any_pool", lambda *a: calls.append(1) or pool(*a))
-    path = Path.from_indices([20.0, 20.0, 0.0], mprrt.builtin_set("CAR1"), [0] * 6)
-    anim = viz.render_path_animation(path, world=world, robot=0.5, size=(3, 3), dpi=60, max_frames=12)
+    result = _hand_result(world, [20.0, 20.0, 0.0], [0] * 6)
+    anim = viz.render_path_animation(result, size=(3, 3), dpi=60, max_frames=12)
     assert len(anim.frames) == 12 and len(calls) == 1
     calls.clear()
-    result = _hand_result(world, [20.0, 20.0, 0.0], [0] * 6)
     growth = viz.render_growth_animation(result, size=(3, 3), dpi=60, max_frames=8)
     assert len(growth.frames) == 8 and len(calls) == 1
     c, r = (round(v) for v in growth.to_pixel((1234 + 0.5) * 0.05, 100.0))
@@ -308,4 +305,4 @@ def test_a_free_start_heading_is_drawn_at_the_heading_the_path_starts_at():
     lost = mprrt.plan(problem, seed=0, max_iterations=1)
     assert not lost.found
     assert _start_of(lost)[1] is False
-    figures.render_plan(lost)  # draws without a heading arrow
+    viz.render_plan(lost)  # draws without a heading arrow

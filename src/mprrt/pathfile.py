@@ -384,7 +384,7 @@ def plan_from_document(
                       reverse_penalty=path.reverse_penalty, gear_change_penalty=path.gear_change_penalty)  # fmt: skip
     status = doc.get("status")
     status = Status(status) if status in {s.value for s in Status} else Status.FOUND
-    return PlanResult(status, path, None, _recorded_stats(doc), problem, trace=_recorded_trace(doc))
+    return PlanResult.from_path(path, problem, stats=_recorded_stats(doc), trace=_recorded_trace(doc), status=status)
 
 
 def _recorded_goal(doc: dict, source: object) -> Goal:

@@ -118,16 +118,13 @@ def _world(map_name: str):
 def _animate(record: dict, out: str) -> dict:
     """Render the animation of one configuration from its path file; never raises."""
     try:
-        from ..pathfile import path_from_document, read_path_file
-        from ..planning import Goal
-        from ..robot import Robot
+        from ..pathfile import load_plan
         from ..viz import animate_path
 
-        world = _world(record["map_name"])
-        goal = Goal(world.goal[:2], GOAL_TOLERANCE)
-        path = path_from_document(read_path_file(FilePath(out) / record["path_file"]))
+        # The file records the robot and goal it was planned with (ROBOT_RADIUS, GOAL_TOLERANCE).
+        result = load_plan(FilePath(out) / record["path_file"], _world(record["map_name"]))
         name = f"{record['map_name']}/{record['set_name']}/robot.gif"
-        animate_path(path, FilePath(out) / name, world=world, robot=Robot.disc(ROBOT_RADIUS), goal=goal)
+        animate_path(result, FilePath(out) / name)
         return {"animation": name, "animation_error": None}
     except Exception as exc:
         return {"animation": None, "animation_error": f"{type(exc).__name__}: {exc}"}

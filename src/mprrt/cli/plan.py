@@ -265,9 +265,8 @@ def _write_outputs(args: argparse.Namespace, result, files: dict, outputs) -> No
         if files["robot"] is not None and result.path is not None:
             from ..viz import animate_path
 
-            tree = result.tree if args.show_tree else None
             with outputs.stage(files["robot"]) as tmp:
-                animate_path(result, tmp, tree=tree, progress=progress)
+                animate_path(result, tmp, show_tree=args.show_tree, progress=progress)
         if files["growth"] is not None:
             from ..viz import animate_growth
 

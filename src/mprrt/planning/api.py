@@ -119,8 +119,7 @@ def plan(
     time_limit : float, optional
         Seconds of wall time. With only a time limit, only the clock binds; with both, whichever
         runs out first ends the run; with neither, the planner's :data:`DEFAULT_BUDGETS` apply
-        (``rrt`` and ``lattice``: 10 s and no iteration cap; ``rrt-faithful`` 6000 iterations;
-        ``sst`` 300,000; ``ao-rrt`` 100,000; ``rrt`` with ``keep_going``: 50,000).
+        (:func:`default_budget`).
     seed : int, optional
         The same seed and iteration budget give the same result (``lattice`` ignores it).
     keep_going : bool
@@ -163,11 +162,9 @@ def plan(
     """
     if isinstance(planner, Planner):
         if options:
-            raise InvalidInputError(
-                f"plan() takes options with a planner's name, not with a planner object: got {sorted(options)}"
-            )
-        planner_obj, entry = planner, entry_for(planner)
-        name = entry.name if entry is not None else planner.name
+            raise InvalidInputError(f"plan() takes options with a planner's name, not its object: {sorted(options)}")
+        entry = entry_for(planner)
+        planner_obj, name = planner, entry.name if entry is not None else planner.name
     else:
         planner_obj, name = make_planner(planner, **options), planner
     max_iterations, time_limit = default_budget(name, max_iterations, time_limit, keep_going)

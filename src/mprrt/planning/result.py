@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..errors import InvalidInputError
 from ..primitives import PrimitiveSet
 from ..robot import Robot
 from ..se2 import compose
@@ -314,6 +315,51 @@ class PlanResult:
     message: str = ""
     trace: CostTrace | None = None
     compile_s: float = 0.0
+
+    @classmethod
+    def from_path(
+        cls,
+        path: Path,
+        problem: Problem,
+        *,
+        stats: PlanStats | None = None,
+        trace: CostTrace | None = None,
+        status: Status = Status.FOUND,
+    ) -> PlanResult:
+        """A path found elsewhere (read from a file, planned by another library, or made by
+        hand) with the problem it solves, so that it can be validated, saved and drawn as a
+        plan is. It has no tree.
+
+        Parameters
+        ----------
+        path : Path
+        problem : Problem
+            Its world, robot, start, goal and cost model are the path's.
+        stats : PlanStats, optional
+            Defaults to empty statistics of no planner.
+        trace : CostTrace, optional
+        status : Status
+            ``FOUND`` unless given.
+
+        Returns
+        -------
+        PlanResult
+
+        Examples
+        --------
+        >>> import mprrt
+        >>> world = mprrt.World([0, 10, 0, 10])
+        >>> problem = mprrt.Problem(world, mprrt.builtin_set("CAR1"), [1.0, 5.0, 0.0], [4.0, 5.0])
+        >>> path = mprrt.Path.from_indices(problem.start, problem.primitives, [0, 0, 0])
+        >>> mprrt.validate(mprrt.PlanResult.from_path(path, problem)).ok
+        True
+        """
+        if not isinstance(path, Path):
+            raise InvalidInputError(f"path must be an mprrt Path, got {type(path).__name__}")
+        if not isinstance(problem, Problem):
+            raise InvalidInputError(f"problem must be an mprrt Problem, got {type(problem).__name__}")
+        stats = PlanStats(planner="", seed=None) if stats is None else stats
+        return cls(Status(status), path, None, stats, problem, trace=trace)
 
     @property
     def world(self) -> World:

@@ -17,7 +17,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .figures import PRIMITIVE_COLOR, TURN_COLOR, _arrow, _new_figure, _save_png, _turn_arrow
+from .figures import PRIMITIVE_COLOR, TURN_COLOR, _arrow, _new_figure, _save_png
+from .primitive_sets import _turn_arrow
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes

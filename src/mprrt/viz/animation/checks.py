@@ -11,7 +11,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ...errors import InvalidInputError
-from ...planning.problem import Goal, size_on_map
+from ...planning.problem import Goal
 from ...planning.result import Path, PlanResult
 from ...robot import Robot
 from ...world import World
@@ -140,50 +140,18 @@ class Subject(NamedTuple):
     goal: Goal | None
 
 
-def _robot_on(robot: object, world: World) -> Robot:
-    """``robot`` as a Robot (a positive number is a disc of that radius), sized for ``world``."""
-    if isinstance(robot, Robot):
-        size_on_map(robot.reach, "robot radius" if robot.shape == "disc" else "robot reach", world)
-        return robot
-    if isinstance(robot, bool) or not isinstance(robot, (int, float, np.integer, np.floating)):
-        raise InvalidInputError(
-            f"robot must be a mprrt.Robot or a number (the radius of a disc), got {robot!r}"
-        )
-    return Robot.disc(size_on_map(robot, "robot radius", world))
-
-
-def resolve_subject(subject: object, world: object, robot: object, goal: object) -> Subject:
-    """Resolve :func:`animate_path`'s ``subject``: a PlanResult carries the rest, a Path does not.
+def resolve_subject(result: object) -> Subject:
+    """What a path animation of ``result`` shows: its path, and its world, robot and goal.
 
     Raises
     ------
     InvalidInputError
-        For a result given with ``world``, ``robot`` or ``goal``, a result without a path, a Path
-        without ``world`` or ``robot``, or a value of the wrong kind or size.
+        For something other than a PlanResult, or a result without a path.
     """
-    if isinstance(subject, PlanResult):
-        given = [n for n, v in (("world", world), ("robot", robot), ("goal", goal)) if v is not None]
-        if given:
-            raise InvalidInputError(
-                f"{', '.join(given)} given with a PlanResult: a result carries its world, robot and "
-                "goal (result.problem); pass the result alone, or its path with them"
-            )
-        if subject.path is None:
-            raise InvalidInputError(f"the result holds no path to animate (status {subject.status})")
-        return Subject(subject.path, subject.world, subject.robot, subject.goal)
-    if not isinstance(subject, Path):
+    if not isinstance(result, PlanResult):
         raise InvalidInputError(
-            f"subject must be an mprrt PlanResult or an mprrt Path, got {type(subject).__name__}"
+            f"result must be an mprrt PlanResult (from mprrt.plan or mprrt.load_plan), got {type(result).__name__}"
         )
-    for name, value in (("world", world), ("robot", robot)):
-        if value is None:
-            raise InvalidInputError(
-                f"animating a Path needs {name}=: a path does not carry its {name} (a PlanResult does)"
-            )
-    if not isinstance(world, World):
-        raise InvalidInputError(f"world must be an mprrt World, got {type(world).__name__}")
-    if goal is not None:
-        if not isinstance(goal, Goal):
-            raise InvalidInputError(f"goal must be an mprrt Goal, got {type(goal).__name__}")
-        size_on_map(goal.tolerance, "goal tolerance", world)
-    return Subject(subject, world, _robot_on(robot, world), goal)
+    if result.path is None:
+        raise InvalidInputError(f"the result holds no path to animate (status {result.status})")
+    return Subject(result.path, result.world, result.robot, result.goal)

@@ -147,6 +147,10 @@ class _GrowthScene:
 
 def _setup(result, fps, size, dpi, max_frames, hold_frames):
     result = check_result(result)
+    if result.tree is None:
+        raise InvalidInputError(
+            "the result has no tree to grow (one read from a path file has none): animate a fresh plan"
+        )
     fps = positive(fps, "fps")
     dpi = positive(dpi, "dpi")
     size = check_size(size, dpi)
@@ -247,8 +251,7 @@ def animate_growth(
     ``max_frames - hold_frames`` frames (one node a frame when the tree is small enough). Then
     the path (if ``result`` found one) appears in blue, the robot's body outlined at its end, and
     stays for ``hold_frames`` frames. Each frame draws only its new edges over the previous
-    one, so rendering costs in proportion to the tree, not to frames times tree. The world, the
-    robot (outlined at the start and the path's end), the start and the goal are the result's own.
+    one, so rendering costs in proportion to the tree, not to frames times tree.
 
     Parameters
     ----------
@@ -258,9 +261,8 @@ def animate_growth(
         ``.gif`` or ``.mp4`` (needs ffmpeg on the ``PATH``), written atomically.
     fps : float
         Frames per second, > 0.
-    size : (float, float)
-        Frame size in inches; frames are ``size * dpi`` pixels.
-    dpi : float
+    size, dpi : (float, float), float
+        Frame size in inches, and dots per inch: frames are ``size * dpi`` pixels.
     max_frames : int
         Largest number of frames, hold included, >= 2. The first frame shows the root alone,
         the last ``hold_frames`` the finished tree and path; the growth gets the rest.
@@ -281,8 +283,9 @@ def animate_growth(
     Raises
     ------
     InvalidInputError
-        If ``result`` is not a :class:`~mprrt.PlanResult`, or as :func:`~mprrt.viz.animate_path`
-        for the output and the other parameters; before anything is rendered or written.
+        If ``result`` is not a :class:`~mprrt.PlanResult` with a tree (one read from a path
+        file has none), or as :func:`~mprrt.viz.animate_path` for the output and the other
+        parameters; before anything is rendered or written.
 
     Examples
     --------

@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ...errors import InvalidInputError
 from ..figures import (
     PATH_COLOR,
     TREE_COLOR,
@@ -28,11 +29,8 @@ from .robot import RobotSprite
 from .timing import FramePlan, frame_plan
 
 if TYPE_CHECKING:  # pragma: no cover - typing only
-    from ...planning.problem import Goal
-    from ...planning.result import Path, PlanResult, Tree
+    from ...planning.result import PlanResult, Tree
     from ...primitives import PrimitiveSet
-    from ...robot import Robot
-    from ...world import World
 
 __all__ = ["PathAnimation", "animate_path", "render_path_animation"]
 
@@ -130,6 +128,10 @@ class _PathScene:
         self.to_pixel = pixel_mapper(ax, self.height)
         self._dynamic = [self.trail, *self.robot.artists]
 
+    def palette(self) -> np.ndarray:
+        """The first and last frames: they hold every colour the animation shows."""
+        return np.vstack([rgb(self.render(0)), rgb(self.render(len(self.plan.poses) - 1))])
+
     def render(self, k: int) -> np.ndarray:
         """Draw frame ``k``; return it as a new RGBA array."""
         pose = self.plan.poses[k]
@@ -144,27 +146,33 @@ class _PathScene:
         return self.clock.draw(frame, f"t = {self.plan.times[k]:.1f} s{self.clock_suffix}")
 
 
-def _checked_plan(
-    path, fps, speed, turn_speed, size, dpi, max_frames
-) -> tuple[FramePlan, float, tuple, float]:
-    """Check the timing and size options; return the frame plan and the checked fps, size and dpi."""
+def _scene(
+    result, show_tree, fps, speed, turn_speed, size, dpi, max_frames, title, full_path
+) -> tuple[_PathScene, FramePlan, float]:
+    """Check the result and the timing and size options; return the scene, its frame plan and
+    the checked fps."""
+    shown = resolve_subject(result)
+    if show_tree and result.tree is None:
+        raise InvalidInputError(
+            "show_tree: the result has no tree (one read from a path file has none): give show_tree=False"
+        )
     fps = positive(fps, "fps")
     speed = positive(speed, "speed")
     turn_speed = positive(turn_speed, "turn_speed")
     dpi = positive(dpi, "dpi")
     size = check_size(size, dpi)
     max_frames = integer(max_frames, "max_frames", 2)
-    return frame_plan(path, fps, speed, turn_speed, max_frames), fps, size, dpi
+    plan = frame_plan(shown.path, fps, speed, turn_speed, max_frames)
+    tree = result.tree if show_tree else None
+    scene = _PathScene(shown, plan, tree=tree, primitives=result.primitives, size=size, dpi=dpi, title=title,
+                       full_path=full_path)  # fmt: skip
+    return scene, plan, fps
 
 
 def render_path_animation(
-    subject: PlanResult | Path,
+    result: PlanResult,
     *,
-    world: World | None = None,
-    robot: Robot | float | None = None,
-    goal: Goal | None = None,
-    tree: Tree | None = None,
-    primitives: PrimitiveSet | None = None,
+    show_tree: bool = False,
     fps: float = 25,
     speed: float = 2.0,
     turn_speed: float = math.radians(180),
@@ -200,15 +208,8 @@ def render_path_animation(
     >>> anim = render_path_animation(result, size=(2, 2), dpi=40, max_frames=3)
     >>> len(anim.frames), anim.frames[0].shape
     (3, (80, 80, 3))
-    >>> still = render_path_animation(result.path, world=world, robot=0.3, size=(2, 2), dpi=40, max_frames=2)
-    >>> len(still.frames)
-    2
     """
-    shown = resolve_subject(subject, world, robot, goal)
-    plan, fps, size, dpi = _checked_plan(shown.path, fps, speed, turn_speed, size, dpi, max_frames)
-    scene = _PathScene(
-        shown, plan, tree=tree, primitives=primitives, size=size, dpi=dpi, title=title, full_path=full_path
-    )
+    scene, plan, fps = _scene(result, show_tree, fps, speed, turn_speed, size, dpi, max_frames, title, full_path)
     bar = progress_bar(len(plan.poses), "rendering", progress)
     frames = []
     try:
@@ -221,14 +222,10 @@ def render_path_animation(
 
 
 def animate_path(
-    subject: PlanResult | Path,
+    result: PlanResult,
     out: str | os.PathLike,
     *,
-    world: World | None = None,
-    robot: Robot | float | None = None,
-    goal: Goal | None = None,
-    tree: Tree | None = None,
-    primitives: PrimitiveSet | None = None,
+    show_tree: bool = False,
     fps: float = 25,
     speed: float = 2.0,
     turn_speed: float = math.radians(180),
@@ -240,45 +237,28 @@ def animate_path(
     full_path: bool = True,
     hold: float = 1.0,
 ) -> FilePath:
-    """Animate the robot driving a path and write it as a GIF or an MP4.
+    """Animate the robot driving a planned path and write it as a GIF or an MP4.
 
-    The robot is drawn as its real body (:meth:`mprrt.Robot.outline`; orange, filled
-    semi-transparent, with an outline), with an arrow along its heading. It drives the path at
-    a steady pace, ``speed`` along translations and ``turn_speed`` through in-place turns, so
-    a turtle's turns show as turns that take time (see :func:`~mprrt.viz.path_frame_poses` for
-    the timing, and how ``max_frames`` speeds the playback up uniformly when the motion would
-    need more frames; the clock then shows the factor). Behind it: the walls, the full path
-    faint, the path driven so far in blue, the start (green) and the goal region (red, with its
-    heading window), and the tree, faint, when given.
+    The robot's real body (:meth:`mprrt.Robot.outline`, orange) drives the path at a steady
+    pace, ``speed`` along translations and ``turn_speed`` through in-place turns (the timing:
+    :func:`~mprrt.viz.path_frame_poses`), over the walls, the path (faint; driven so far in
+    blue), the start (green), the goal region (red) and, with ``show_tree``, the tree.
 
     Parameters
     ----------
-    subject : PlanResult or Path
-        A result that found a path: the world, robot and goal are its own. Or a bare
-        :class:`~mprrt.Path` (as read from a path file), which needs ``world`` and ``robot``.
+    result : PlanResult
+        A result that holds a path, fresh (:func:`mprrt.plan`) or read from a path file
+        (:func:`mprrt.load_plan`): the world, robot and goal are its own.
     out : str or os.PathLike
         ``.gif`` (Pillow) or ``.mp4`` (ffmpeg, which must be on the ``PATH``). Written
         atomically; parent directories are created.
-    world : World, optional
-        The map a bare path is drawn on; required with a Path, refused with a result.
-    robot : Robot or float, optional
-        The robot a bare path is driven by, or a number > 0 for a disc of that radius; at most
-        1e3 times the map's extent. Required with a Path, refused with a result.
-    goal : Goal, optional
-        The goal region to draw with a bare path (none by default); refused with a result.
-    tree : Tree, optional
-        A search tree to draw faintly behind (``result.tree``).
-    primitives : PrimitiveSet, optional
-        The set ``tree``'s primitive indices refer to; defaults to the path's set.
-    fps : float
-        Frames per second, > 0.
-    speed : float
-        Translation speed, map units per second, > 0.
-    turn_speed : float
-        In-place rotation speed, radians per second, > 0.
-    size : (float, float)
-        Frame size in inches; frames are ``size * dpi`` pixels.
-    dpi : float
+    show_tree : bool
+        Draw the result's search tree faintly behind (a fresh plan's only).
+    fps, speed, turn_speed : float
+        Frames per second; translation speed, map units per second; in-place rotation speed,
+        radians per second; each > 0.
+    size, dpi : (float, float), float
+        Frame size in inches, and dots per inch: frames are ``size * dpi`` pixels.
     max_frames : int
         Largest number of frames rendered, >= 2 (the final hold adds display time, not frames,
         to a GIF; an MP4 repeats the last frame).
@@ -300,9 +280,8 @@ def animate_path(
     ------
     InvalidInputError
         For an unsupported suffix, ``.mp4`` without ffmpeg, an output whose directory is a file,
-        a result without a path, a result given with ``world``, ``robot`` or ``goal``, a Path
-        without ``world`` or ``robot``, or a parameter out of range; all before anything is
-        rendered or written.
+        something other than a result, a result without a path (or without a tree, with
+        ``show_tree``), or a parameter out of range; all before anything is rendered or written.
 
     Examples
     --------
@@ -317,23 +296,8 @@ def animate_path(
     """
     target, ffmpeg = check_output(out)
     hold = non_negative(hold, "hold")
-    shown = resolve_subject(subject, world, robot, goal)
-    plan, fps, size, dpi = _checked_plan(shown.path, fps, speed, turn_speed, size, dpi, max_frames)
-    scene = _PathScene(
-        shown, plan, tree=tree, primitives=primitives, size=size, dpi=dpi, title=title, full_path=full_path
-    )
+    scene, plan, fps = _scene(result, show_tree, fps, speed, turn_speed, size, dpi, max_frames, title, full_path)
     n = len(plan.poses)
-    write_frames(
-        target,
-        ffmpeg,
-        ((scene.render(k), 1) for k in range(n)),
-        n,
-        fps=fps,
-        width=scene.width,
-        height=scene.height,
-        # The first and last frames hold every colour the animation shows.
-        palette=lambda: np.vstack([rgb(scene.render(0)), rgb(scene.render(n - 1))]),
-        hold=hold,
-        progress=progress,
-    )
+    write_frames(target, ffmpeg, ((scene.render(k), 1) for k in range(n)), n, fps=fps, width=scene.width,
+                 height=scene.height, palette=scene.palette, hold=hold, progress=progress)  # fmt: skip
     return target
