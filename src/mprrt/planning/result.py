@@ -349,7 +349,7 @@ class PlanResult:
         --------
         >>> import mprrt
         >>> world = mprrt.World([0, 10, 0, 10])
-        >>> problem = mprrt.Problem(world, mprrt.builtin_set("CAR1"), [1.0, 5.0, 0.0], [4.0, 5.0])
+        >>> problem = mprrt.Problem(world, mprrt.builtin_set("CAR1"), [1.0, 5.0, 0.0], [3.3, 5.0])
         >>> path = mprrt.Path.from_indices(problem.start, problem.primitives, [0, 0, 0])
         >>> mprrt.validate(mprrt.PlanResult.from_path(path, problem)).ok
         True
