@@ -319,7 +319,14 @@ def load_plan(
 
     Examples
     --------
-    See :func:`save_plan`.
+    >>> import mprrt, tempfile, pathlib
+    >>> world = mprrt.load_map("maze_small")
+    >>> result = mprrt.plan(mprrt.Problem(world, mprrt.builtin_set("CAR1"), world.start, world.goal))
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     written = mprrt.save_plan(result, pathlib.Path(tmp) / "path.json")
+    ...     again = mprrt.load_plan(written, world)  # on a world at hand; by default the file's map
+    >>> again.world is world, again.status, mprrt.validate(again).ok
+    (True, <Status.FOUND: 'found'>, True)
     """
     doc = read_path_file(path_file)
     options = {"half_width": half_width, "resolution": resolution, "unknown": unknown}

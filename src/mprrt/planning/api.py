@@ -123,8 +123,7 @@ def plan(
     seed : int, optional
         The same seed and iteration budget give the same result (``lattice`` ignores it).
     keep_going : bool
-        ``rrt``: use the whole budget and return the cheapest path found. The anytime planners
-        always do; ``lattice`` stops at the cheapest path.
+        ``rrt``: use the whole budget, return the cheapest path (the anytime planners always do).
     **options
         Planner options, e.g. ``goal_bias=0.2`` for ``rrt``, ``delta_s=0.1`` for ``sst``,
         ``cell_size=0.1`` for ``lattice`` (see each planner's class).
@@ -132,11 +131,9 @@ def plan(
     Returns
     -------
     PlanResult
-        Check ``result.status``: ``found``, ``not_found``, or ``invalid_start`` /
-        ``invalid_goal`` (with ``result.message`` saying why); none of them is an exception.
-        ``result.path`` is set when a path was found, ``result.termination`` says why the run
-        ended, and ``result.compile_s`` how long compiling the core took before the clock
-        started (it is cached for later runs).
+        ``result.status`` is ``found``, ``not_found``, ``invalid_start`` or ``invalid_goal``
+        (``result.message`` says why), never an exception; ``result.termination`` says why the
+        run ended, ``result.compile_s`` how long compiling the core took before the clock.
 
     Raises
     ------
