@@ -239,6 +239,34 @@ def test_closed_stdout_exits_quietly():
     assert proc.wait(timeout=120) == 141 and err == b""
 
 
+@pytest.mark.parametrize("module", ["mprrt", "mprrt.cli"])
+def test_python_dash_m_runs_the_command_line(module):
+    import subprocess
+    import sys
+
+    proc = subprocess.run([sys.executable, "-m", module, "maps", "list"], capture_output=True, timeout=120)
+    assert proc.returncode == 0 and proc.stdout.startswith(b"maze_small ") and proc.stderr == b""
+
+
+def test_the_command_line_imports_only_the_public_api():
+    """Every module of mprrt.cli imports mprrt's public modules only (no name starting with _)."""
+    import ast
+    from pathlib import Path
+
+    import mprrt.cli
+
+    folder = Path(mprrt.cli.__file__).parent
+    modules = sorted(folder.glob("*.py"))
+    assert len(modules) >= 10  # __init__, __main__, args, planner_options and a module per command
+    for module in modules:
+        for node in ast.walk(ast.parse(module.read_text())):
+            if isinstance(node, ast.ImportFrom) and node.level >= 2:  # from mprrt's own modules
+                where = (node.module or "").split(".")
+                names = [a.name for a in node.names] if node.module is None else []
+                private = [part for part in where + names if part.startswith("_")]
+                assert not private, f"{module.name}:{node.lineno} imports {private}"
+
+
 def test_closed_stdout_in_process_exits_quietly(monkeypatch, capsys):
     class ClosedPipe:
         def write(self, text):
