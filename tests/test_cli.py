@@ -249,7 +249,7 @@ def test_python_dash_m_runs_the_command_line(module):
 
 
 def test_the_command_line_imports_only_the_public_api():
-    """Every module of mprrt.cli imports mprrt's public modules only (no name starting with _)."""
+    """Every module of mprrt.cli imports mprrt's public modules only (no _private name; dunders are public)."""
     import ast
     from pathlib import Path
 
@@ -263,7 +263,7 @@ def test_the_command_line_imports_only_the_public_api():
             if isinstance(node, ast.ImportFrom) and node.level >= 2:  # from mprrt's own modules
                 where = (node.module or "").split(".")
                 names = [a.name for a in node.names] if node.module is None else []
-                private = [part for part in where + names if part.startswith("_")]
+                private = [part for part in where + names if part.startswith("_") and not part.endswith("__")]
                 assert not private, f"{module.name}:{node.lineno} imports {private}"
 
 
