@@ -239,6 +239,34 @@ def test_closed_stdout_exits_quietly():
     assert proc.wait(timeout=120) == 141 and err == b""
 
 
+@pytest.mark.parametrize("module", ["mprrt", "mprrt.cli"])
+def test_python_dash_m_runs_the_command_line(module):
+    import subprocess
+    import sys
+
+    proc = subprocess.run([sys.executable, "-m", module, "maps", "list"], capture_output=True, timeout=120)
+    assert proc.returncode == 0 and proc.stdout.startswith(b"maze_small ") and proc.stderr == b""
+
+
+def test_the_command_line_imports_only_the_public_api():
+    """Every module of mprrt.cli imports mprrt's public modules only (no _private name; dunders are public)."""
+    import ast
+    from pathlib import Path
+
+    import mprrt.cli
+
+    folder = Path(mprrt.cli.__file__).parent
+    modules = sorted(folder.glob("*.py"))
+    assert len(modules) >= 10  # __init__, __main__, args, planner_options and a module per command
+    for module in modules:
+        for node in ast.walk(ast.parse(module.read_text())):
+            if isinstance(node, ast.ImportFrom) and node.level >= 2:  # from mprrt's own modules
+                where = (node.module or "").split(".")
+                names = [a.name for a in node.names] if node.module is None else []
+                private = [part for part in where + names if part.startswith("_") and not part.endswith("__")]
+                assert not private, f"{module.name}:{node.lineno} imports {private}"
+
+
 def test_closed_stdout_in_process_exits_quietly(monkeypatch, capsys):
     class ClosedPipe:
         def write(self, text):
@@ -392,7 +420,7 @@ def planner_flags() -> dict[str, list[tuple[str, object]]]:
 def test_plan_help_lists_every_planner_option_with_its_defaults(capsys, monkeypatch):
     import dataclasses
 
-    from mprrt.cli import _shown
+    from mprrt.cli.planner_options import _shown
     from mprrt.planning import REGISTRY
 
     monkeypatch.setenv("COLUMNS", "2000")  # one line per option
@@ -427,17 +455,24 @@ def test_cli_reference_lists_every_planner_flag():
 
 
 def test_planner_options_are_passed_only_when_given(tmp_path, monkeypatch):
-    passed = []
+    import mprrt.planning
+
+    built, passed = [], []
+    real_make_planner = mprrt.planning.make_planner
 
     class Planned(Exception):
         pass
+
+    def make_planner(name, **options):
+        built.append((name, options))
+        return real_make_planner(name, **options)
 
     def fake_plan(problem, planner, *, max_iterations, time_limit, seed, keep_going, **options):
         passed.append((planner, options))
         raise Planned
 
+    monkeypatch.setattr(mprrt.planning, "make_planner", make_planner)
     monkeypatch.setattr(mprrt, "plan", fake_plan)
-    monkeypatch.setattr(mprrt, "warmup", lambda *planners: 0.0)
     base = ["plan", "--map", "maze_small", "--primitives", "CAR1", "--out", str(tmp_path), "--no-figure"]
     for extra in (
         [],
@@ -447,12 +482,14 @@ def test_planner_options_are_passed_only_when_given(tmp_path, monkeypatch):
     ):
         with pytest.raises(Planned):
             main(base + extra)
-    assert passed == [
+    assert built == [
         ("rrt", {}),
         ("rrt", {"goal_bias": 0.2, "no_repeat": False, "retire_exhausted": True}),
         ("lattice", {"heading_bins": 36, "heuristic_cell": 0.2}),
         ("sst", {"shrink": 0.25, "min_delta_s": 0.05}),
     ]
+    # One planner per run, built once: plan() is given it, and no options of its own.
+    assert passed == [(real_make_planner(name, **options), {}) for name, options in built]
 
 
 def test_plan_with_an_improvement_turned_off(tmp_path, capsys, maze_small):

@@ -13,6 +13,7 @@ True
 """
 
 from .errors import InvalidInputError, MapFormatError, MprrtError, PrimitiveError
+from .pathfile import load_plan, save_plan
 from .planning import (
     CostTrace,
     Goal,
@@ -25,6 +26,7 @@ from .planning import (
     Tree,
     plan,
 )
+from .planning.inputs import fit_to_map, pick_scenario
 from .primitives import (
     BUILTIN_SETS,
     MotionPrimitive,
@@ -37,7 +39,7 @@ from .primitives import (
     turtle_set,
 )
 from .robot import Robot
-from .validate import ValidationReport, validate, validate_document
+from .validate import ValidationReport, validate, validate_document, validate_path
 from .world import BUILTIN_MAPS, OccupancyGrid, Scenario, Wall, World, load_map, load_scenarios, save_map
 
 
@@ -85,15 +87,20 @@ __all__ = [
     "__version__",
     "builtin_set",
     "car_set",
+    "fit_to_map",
     "load_map",
+    "load_plan",
     "load_primitive_set",
     "load_scenarios",
+    "pick_scenario",
     "plan",
     "resolve_primitive_set",
     "save_map",
+    "save_plan",
     "save_primitive_set",
     "turtle_set",
     "validate",
     "validate_document",
+    "validate_path",
     "warmup",
 ]

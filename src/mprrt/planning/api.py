@@ -5,9 +5,12 @@ from __future__ import annotations
 from collections.abc import Mapping
 from types import MappingProxyType
 
+from ..errors import InvalidInputError
+from .base import Planner
 from .problem import Problem
-from .registry import DEFAULT_TIME_LIMIT, REGISTRY, PlannerEntry, planner_entry
+from .registry import DEFAULT_TIME_LIMIT, REGISTRY, PlannerEntry, entry_for, planner_entry
 from .result import PlanResult
+from .warmup import warmup_for
 
 __all__ = [
     "ANYTIME_PLANNERS",
@@ -92,7 +95,7 @@ def default_budget(
 
 def plan(
     problem: Problem,
-    planner: str = "rrt",
+    planner: str | Planner = "rrt",
     *,
     max_iterations: int | None = None,
     time_limit: float | None = None,
@@ -105,8 +108,9 @@ def plan(
     Parameters
     ----------
     problem : Problem
-    planner : {"rrt", "rrt-faithful", "sst", "ao-rrt", "lattice"}
-        ``rrt`` (:class:`MotionPrimitiveRRT`) returns the first path it finds; ``rrt-faithful``
+    planner : {"rrt", "rrt-faithful", "sst", "ao-rrt", "lattice"} or Planner
+        A planner's name, or a planner built by :func:`make_planner` (then give no
+        ``options``: the planner has them). ``rrt`` (:class:`MotionPrimitiveRRT`) returns the first path it finds; ``rrt-faithful``
         is the paper's Algorithm 1; ``sst`` (:class:`StableSparseRRT`) and ``ao-rrt``
         (:class:`AORRT`) keep improving the path until the budget is spent; ``lattice``
         (:class:`HybridAStar`) is a deterministic search for the cheapest path at a resolution.
@@ -115,13 +119,11 @@ def plan(
     time_limit : float, optional
         Seconds of wall time. With only a time limit, only the clock binds; with both, whichever
         runs out first ends the run; with neither, the planner's :data:`DEFAULT_BUDGETS` apply
-        (``rrt`` and ``lattice``: 10 s and no iteration cap; ``rrt-faithful`` 6000 iterations;
-        ``sst`` 300,000; ``ao-rrt`` 100,000; ``rrt`` with ``keep_going``: 50,000).
+        (:func:`default_budget`).
     seed : int, optional
         The same seed and iteration budget give the same result (``lattice`` ignores it).
     keep_going : bool
-        ``rrt``: use the whole budget and return the cheapest path found. The anytime planners
-        always do; ``lattice`` stops at the cheapest path.
+        ``rrt``: use the whole budget, return the cheapest path (the anytime planners always do).
     **options
         Planner options, e.g. ``goal_bias=0.2`` for ``rrt``, ``delta_s=0.1`` for ``sst``,
         ``cell_size=0.1`` for ``lattice`` (see each planner's class).
@@ -129,14 +131,15 @@ def plan(
     Returns
     -------
     PlanResult
-        Check ``result.status``; ``result.path`` is set when a path was found, and
-        ``result.termination`` says why the run ended.
+        ``result.status`` is ``found``, ``not_found``, ``invalid_start`` or ``invalid_goal``
+        (``result.message`` says why), never an exception; ``result.termination`` says why the
+        run ended, ``result.compile_s`` how long compiling the core took before the clock.
 
     Raises
     ------
     InvalidInputError
-        For a problem that is not a :class:`Problem`, an unknown planner or option, or a
-        budget or seed that is not a positive integer or number (booleans and strings are
+        For a problem that is not a :class:`Problem`, an unknown planner or option (or options
+        given with a planner object), or a budget or seed that is not a positive integer or number (booleans and strings are
         refused).
 
     Examples
@@ -147,14 +150,26 @@ def plan(
     >>> result = mprrt.plan(problem, seed=1)
     >>> result.status, result.termination
     (<Status.FOUND: 'found'>, <Termination.GOAL: 'goal'>)
-    >>> mprrt.validate(result.path, world, 0.5, goal=problem.goal).ok
+    >>> mprrt.validate(result).ok
     True
-    >>> best = mprrt.plan(problem, "sst", max_iterations=100_000, seed=1)
+    >>> sst = mprrt.planning.make_planner("sst")  # built once, e.g. to check its options first
+    >>> best = mprrt.plan(problem, sst, max_iterations=100_000, seed=1)
     >>> best.path.cost < result.path.cost, len(best.trace) > 0
     (True, True)
     """
-    planner_obj = make_planner(planner, **options)  # solve() checks the problem and the budget
-    max_iterations, time_limit = default_budget(planner, max_iterations, time_limit, keep_going)
-    return planner_obj.solve(
+    if isinstance(planner, Planner):
+        if options:
+            raise InvalidInputError(f"plan() takes options with a planner's name, not its object: {sorted(options)}")
+        entry = entry_for(planner)
+        planner_obj, name = planner, entry.name if entry is not None else planner.name
+    else:
+        planner_obj, name = make_planner(planner, **options), planner
+    max_iterations, time_limit = default_budget(name, max_iterations, time_limit, keep_going)
+    # Compiled here, timed apart from the run: planning time never includes compiling (solve()
+    # asks again, and finds it done).
+    compile_s = warmup_for(planner_obj)
+    result = planner_obj.solve(
         problem, max_iterations=max_iterations, time_limit=time_limit, seed=seed, keep_going=keep_going
     )
+    result.compile_s = compile_s
+    return result

@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..errors import InvalidInputError
 from ..primitives import PrimitiveSet
 from ..robot import Robot
 from ..se2 import compose
@@ -267,35 +268,98 @@ class CostTrace:
 
 @dataclass(eq=False)
 class PlanResult:
-    """The outcome of :func:`mprrt.plan`: a status, the path, the tree, and the problem it solves.
+    """A planned path with the problem it solves: what :func:`mprrt.plan` returns, and what
+    :func:`mprrt.load_plan` reads a path file back into.
 
-    The result carries its :class:`~mprrt.Problem`, so that everything that reads a result (the
-    path file, :func:`mprrt.validate`, the figures and animations) takes the world, the robot,
-    the start and the goal from it, and none of them can be given a different robot by mistake.
+    The result carries its :class:`~mprrt.Problem` (world, robot, start, goal, primitive set
+    and cost model), so that everything that reads a result (:func:`mprrt.save_plan`,
+    :func:`mprrt.validate`, the figures and animations) takes them from it, and none of them
+    can be given a different robot by mistake. A fresh plan also has the planner's tree and,
+    for an anytime planner, its cost trace; a result read from a file has no tree, and the
+    statistics and trace the file recorded.
 
     Attributes
     ----------
     status : Status
     path : Path or None
         The path found (``None`` unless ``status`` is ``FOUND``).
-    tree : Tree
+    tree : Tree or None
+        The search tree; ``None`` for a result read from a path file.
     stats : PlanStats
     problem : Problem
-        The problem the planner was given.
+        The problem the planner was given (for a path file, rebuilt from its fields).
     message : str
         Why the start or goal is invalid, or a short summary.
     trace : CostTrace or None
         For the planners that keep improving (``sst`` and ``ao-rrt``): the best cost each
         time it fell.
+    compile_s : float
+        Seconds :func:`mprrt.plan` spent compiling the planning core (or loading it from the
+        cache) before the planner's clock started; not part of ``stats.time_s``. 0.0 when
+        nothing was compiled, and for a result read from a file.
+
+    Examples
+    --------
+    >>> import mprrt
+    >>> world = mprrt.load_map("maze_small")
+    >>> result = mprrt.plan(mprrt.Problem(world, mprrt.builtin_set("CAR1"), world.start, world.goal))
+    >>> result.found, result.world is world, result.robot
+    (True, True, Robot.disc(0.5))
     """
 
     status: Status
     path: Path | None
-    tree: Tree
+    tree: Tree | None
     stats: PlanStats
     problem: Problem
     message: str = ""
     trace: CostTrace | None = None
+    compile_s: float = 0.0
+
+    @classmethod
+    def from_path(
+        cls,
+        path: Path,
+        problem: Problem,
+        *,
+        stats: PlanStats | None = None,
+        trace: CostTrace | None = None,
+        status: Status = Status.FOUND,
+    ) -> PlanResult:
+        """A path found elsewhere (read from a file, planned by another library, or made by
+        hand) with the problem it solves, so that it can be validated, saved and drawn as a
+        plan is. It has no tree.
+
+        Parameters
+        ----------
+        path : Path
+        problem : Problem
+            Its world, robot, start, goal and cost model are the path's.
+        stats : PlanStats, optional
+            Defaults to empty statistics of no planner.
+        trace : CostTrace, optional
+        status : Status
+            ``FOUND`` unless given.
+
+        Returns
+        -------
+        PlanResult
+
+        Examples
+        --------
+        >>> import mprrt
+        >>> world = mprrt.World([0, 10, 0, 10])
+        >>> problem = mprrt.Problem(world, mprrt.builtin_set("CAR1"), [1.0, 5.0, 0.0], [3.3, 5.0])
+        >>> path = mprrt.Path.from_indices(problem.start, problem.primitives, [0, 0, 0])
+        >>> mprrt.validate(mprrt.PlanResult.from_path(path, problem)).ok
+        True
+        """
+        if not isinstance(path, Path):
+            raise InvalidInputError(f"path must be an mprrt Path, got {type(path).__name__}")
+        if not isinstance(problem, Problem):
+            raise InvalidInputError(f"problem must be an mprrt Problem, got {type(problem).__name__}")
+        stats = PlanStats(planner="", seed=None) if stats is None else stats
+        return cls(Status(status), path, None, stats, problem, trace=trace)
 
     @property
     def world(self) -> World:
