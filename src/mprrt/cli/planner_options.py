@@ -18,11 +18,15 @@ def _field_default(f: dataclasses.Field) -> object:
 
 
 def _option_help(uses: list[tuple[str, dataclasses.Field]]) -> str:
-    """One option's help: its text from the field's metadata, then the planners that take it
-    with their defaults, e.g. ``... (rrt 0.1; sst, ao-rrt 0.05)`` or ``... (sst; default 1.0)``."""
+    """One option's help: its text from the field's metadata and what it must be (its declared
+    constraint, but for a bool), then the planners that take it with their defaults, e.g.
+    ``...; a finite number in [0, 1) (rrt 0.1; sst, ao-rrt 0.05)`` or ``... (sst; default 1.0)``."""
+    from ..planning.options import Boolean, constraint_of, describe
+
     by_text: dict[str, dict[str, list[str]]] = {}
     for planner, f in uses:
-        text = by_text.setdefault(f.metadata["help"], {})
+        words = "" if isinstance(constraint_of(f), Boolean) else describe([f])  # a flag needs none
+        text = by_text.setdefault(f.metadata["help"] + (f"; {words}" if words else ""), {})
         text.setdefault(_shown(_field_default(f)), []).append(planner)
     parts = []
     for text, by_default in by_text.items():
@@ -40,8 +44,10 @@ def _planner_options(parser: argparse.ArgumentParser) -> tuple[str, ...]:
     dataclass field (``goal_bias`` -> ``--goal-bias``, or the field's ``metadata["flag"]``), typed
     as the field, ``--X/--no-X`` for a bool. No flag has a default of its own: an option is
     passed only when given, so the planner's default applies. Returns the option names."""
+    import functools
     import typing
 
+    from ..planning.options import parse_text
     from ..planning.registry import REGISTRY
 
     uses: dict[str, list[tuple[str, dataclasses.Field]]] = {}
@@ -63,7 +69,10 @@ def _planner_options(parser: argparse.ArgumentParser) -> tuple[str, ...]:
             action = argparse.BooleanOptionalAction
             group.add_argument(flag, dest=name, action=action, default=None, help=_option_help(taken))
         elif kind in (int, float):
-            group.add_argument(flag, dest=name, type=kind, help=_option_help(taken))
+            # Read by the field's constraint, which refuses nothing: the planner then says what
+            # is wrong with the value, in the words the API and a bench config use.
+            parse = functools.partial(parse_text, taken[0][1])
+            group.add_argument(flag, dest=name, type=parse, help=_option_help(taken))
         else:
             raise TypeError(f"planner option {name!r}: the command line takes int, float or bool, not {kind}")
     return tuple(uses)
