@@ -14,7 +14,6 @@ Layout (see the README for every field)::
 from __future__ import annotations
 
 import json
-import math
 import os
 from pathlib import Path as FilePath
 
@@ -25,6 +24,7 @@ from ._jsonfile import parse_json
 from ._yamlfile import input_path, read_text
 from .errors import InvalidInputError
 from .planning import Path, PlanResult
+from .planning.cost import CostModel
 from .planning.problem import Goal, Problem, size_on_map
 from .planning.result import CostTrace, PlanStats, Status, Termination
 from .primitives import PrimitiveSet
@@ -120,7 +120,7 @@ def path_document(
         **_map_options(map_options),
         "robot_radius": float(robot.reach),
         "robot": robot.to_dict(),
-        "cost_model": result.problem.cost_model,
+        "cost_model": result.problem.cost_model.document(),
         "start": np.asarray(start, dtype=float).tolist(),
         "start_heading": "free" if result.problem.start_heading_free else "given",
         "goal": result.goal.to_dict(),
@@ -187,34 +187,7 @@ def path_from_document(doc: dict, source: str = "path file") -> Path | None:
     bad = [i for i in indices if not 0 <= i < len(pset)]
     if bad:
         raise InvalidInputError(f"{source}: segments use primitive indices {bad} outside 0..{len(pset) - 1}")
-    return Path.from_indices(start, pset, indices, **recorded_cost_model(doc, source))
-
-
-def recorded_cost_model(doc: dict, source: object) -> dict[str, float]:
-    """The ``cost_model`` a path file recorded (``reverse_penalty``, ``gear_change_penalty``;
-    1.0 and 0.0 when absent, as in files written before the field existed), checked."""
-    model = doc.get("cost_model", {})
-    known = {"reverse_penalty": 1.0, "gear_change_penalty": 0.0}
-    if not isinstance(model, dict) or not set(model) <= set(known):
-        raise InvalidInputError(
-            f"{source}: field 'cost_model' must be a mapping of reverse_penalty and gear_change_penalty"
-        )
-    out = {}
-    for name, default in known.items():
-        value = model.get(name, default)
-        if (
-            isinstance(value, bool)
-            or not isinstance(value, (int, float))
-            or not math.isfinite(value)
-            or value < 0
-        ):
-            raise InvalidInputError(
-                f"{source}: field 'cost_model.{name}' must be a number >= 0, got {value!r}"
-            )
-        out[name] = float(value)
-    if out["reverse_penalty"] <= 0:
-        raise InvalidInputError(f"{source}: field 'cost_model.reverse_penalty' must be greater than 0")
-    return out
+    return Path.from_indices(start, pset, indices, cost_model=CostModel.from_document(doc.get("cost_model"), source))
 
 
 def _map_options(options: dict | None) -> dict:
@@ -387,8 +360,9 @@ def plan_from_document(
     size_on_map(goal.tolerance, f"{source}: field 'goal.tolerance'", world)
     # A free start heading was the planner's to choose: the problem had the position only.
     start = path.start[:2] if doc.get("start_heading") == "free" else path.start
+    model = path.cost_model
     problem = Problem(world, path.primitive_set, start, goal, robot,
-                      reverse_penalty=path.reverse_penalty, gear_change_penalty=path.gear_change_penalty)  # fmt: skip
+                      reverse_penalty=model.reverse_penalty, gear_change_penalty=model.gear_change_penalty)  # fmt: skip
     status = doc.get("status")
     status = Status(status) if status in {s.value for s in Status} else Status.FOUND
     return PlanResult.from_path(path, problem, stats=_recorded_stats(doc), trace=_recorded_trace(doc), status=status)

@@ -820,10 +820,7 @@ def _dubins_path(problem, space, states, radius: float):
         for k, (turn, length) in enumerate(_dubins_chunks(pieces, radius))
     ]
     pset = PrimitiveSet(prims, name=f"{problem.primitives.name} Dubins r={radius:g}")
-    return Path.from_indices(
-        start, pset, np.arange(len(prims)), reverse_penalty=problem.reverse_penalty,
-        gear_change_penalty=problem.gear_change_penalty,
-    )  # fmt: skip
+    return Path.from_indices(start, pset, np.arange(len(prims)), cost_model=problem.cost_model)
 
 
 def _dubins_chunks(pieces: list[tuple[int, float]], radius: float) -> list[tuple[int, float]]:
@@ -977,10 +974,7 @@ def _control_path(problem, checker: _Checker, ompl_path):
         if row < 0:  # the propagator accepted it; a mismatch is a bug, not a result
             raise RuntimeError(f"OMPL's path holds a motion from {_pose(state)} that mprrt's checker refuses")
         rows.append(row)
-    return Path.from_indices(
-        np.array(_pose(states[0])), problem.primitives, rows, reverse_penalty=problem.reverse_penalty,
-        gear_change_penalty=problem.gear_change_penalty,
-    )  # fmt: skip
+    return Path.from_indices(np.array(_pose(states[0])), problem.primitives, rows, cost_model=problem.cost_model)
 
 
 def _geometric_setup(problem, checker: _Checker, radius: float):

@@ -141,7 +141,7 @@ class AORRT(Planner):
             quad.insert(k, pose[0], pose[1], nodes)
 
         # The seed's chain, if asked for, goes in as nodes; its end is the best path so far.
-        n_nodes, best, seed = plant(problem, run, self, roots, s.prims, add_node, nodes.reserve)
+        n_nodes, best, seed = plant(problem, run, self, roots, add_node, nodes.reserve)
         counters = np.zeros(kernels.N_COUNTERS, dtype=np.int64)
         counters[kernels.C_NODES] = n_nodes
         counters[kernels.C_BEST] = best

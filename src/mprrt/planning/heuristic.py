@@ -220,8 +220,7 @@ class DistanceHeuristic:
         prv[sources[1:]] = sources[:-1]
         head = int(sources[0]) if len(sources) else -1
         counters = np.array([0, len(sources), 0, 0, head, -1, -1, -1], dtype=np.int64)
-        moving = pset.lengths > 0
-        lam = float(np.min(problem.costs[moving] / pset.lengths[moving])) if moving.any() else 0.0
+        lam = problem.cost_model.cost_per_length(pset)
         # The offset has 1e-9 more, for the rounding of the distances' sums.
         offset = 2.0 * math.sqrt(2.0) * cell + 1e-9
         meta = np.array([xmin, ymin, cell, float(nx), float(ny), STRETCH, offset, lam])

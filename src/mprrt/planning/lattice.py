@@ -160,7 +160,7 @@ class HybridAStar(Planner):
         nx = math.floor((xmax - start[0]) / cell + 0.5) - ix0 + 1
         ny = math.floor((ymax - start[1]) / cell + 0.5) - iy0 + 1
         n_bins = pset.n_bins if pset.heading_dependent else int(self.heading_bins)
-        n_dirs = 2 if problem.gear_change_penalty > 0 and (pset.directions < 0).any() else 1
+        n_dirs = 2 if problem.cost_model.keys_direction(pset) else 1
         if nx * ny * n_bins * n_dirs > _MAX_CELLS:
             raise InvalidInputError(
                 f"lattice grid of {nx} x {ny} x {n_bins} cells is too fine (at most "

@@ -16,6 +16,7 @@ from ..robot import DEFAULT_ROBOT_RADIUS, Robot
 from ..se2 import wrap_angle
 from ..world import World
 from ..world.world import COORDINATE_LIMIT, REACH_FACTOR
+from .cost import CostModel
 from .heuristic import DEFAULT_HEURISTIC_CELL, DistanceHeuristic
 from .validity import ValidityChecker
 
@@ -236,9 +237,13 @@ class Problem:
         ``start_headings`` is not given). The ``lattice`` search takes one root per heading
         bin of its own grid instead (see :class:`~mprrt.planning.HybridAStar`). Planners
         drop the candidates the body cannot start from (:meth:`clear_roots`).
+    cost_model : CostModel
+        How the problem prices a chain of primitives (:class:`~mprrt.planning.cost.CostModel`),
+        made from ``reverse_penalty`` and ``gear_change_penalty``; every planner, path and
+        path file of the problem asks it.
     costs : numpy.ndarray, shape (P,)
-        Each primitive's cost in this problem: the set's, times ``reverse_penalty`` for those
-        that reverse.
+        Each primitive's cost in this problem (:meth:`CostModel.primitive_costs`): the set's,
+        times ``reverse_penalty`` for those that reverse.
 
     Raises
     ------
@@ -292,11 +297,8 @@ class Problem:
         else:
             self.start_poses, self.start_heading_free = _start_poses(start, start_headings)
         self.start = self.start_poses[0].copy()
-        self.reverse_penalty = _penalty(reverse_penalty, "reverse_penalty", 1e6, positive=True)
-        self.gear_change_penalty = _penalty(gear_change_penalty, "gear_change_penalty", 1e12, positive=False)
-        costs = np.where(primitives.directions < 0, primitives.costs * self.reverse_penalty, primitives.costs)
-        costs.setflags(write=False)
-        self.costs = costs
+        self.cost_model = CostModel(reverse_penalty, gear_change_penalty)
+        self.costs = self.cost_model.primitive_costs(primitives)
         self.goal = goal if isinstance(goal, Goal) else Goal.from_array(goal)
         if robot is None:
             robot = Robot.disc(DEFAULT_ROBOT_RADIUS)
@@ -317,9 +319,14 @@ class Problem:
         return self.checker.margin
 
     @property
-    def cost_model(self) -> dict[str, float]:
-        """``{"reverse_penalty": r, "gear_change_penalty": g}``, as path files record it."""
-        return {"reverse_penalty": self.reverse_penalty, "gear_change_penalty": self.gear_change_penalty}
+    def reverse_penalty(self) -> float:
+        """The cost model's ``reverse_penalty`` (:attr:`cost_model`)."""
+        return self.cost_model.reverse_penalty
+
+    @property
+    def gear_change_penalty(self) -> float:
+        """The cost model's ``gear_change_penalty`` (:attr:`cost_model`)."""
+        return self.cost_model.gear_change_penalty
 
     def clear_roots(self, poses: np.ndarray | None = None) -> np.ndarray:
         """The poses of ``poses`` (K, 3; by default :attr:`start_poses`) a path may start from

@@ -12,6 +12,7 @@ from ..primitives import PrimitiveSet
 from ..robot import Robot
 from ..se2 import compose
 from ..world import World
+from .cost import CostModel
 from .problem import Goal, Problem
 
 __all__ = ["CostTrace", "Path", "PlanResult", "PlanStats", "Status", "Termination", "Tree"]
@@ -117,16 +118,15 @@ class Path:
         Primitive index of each segment, in order.
     nodes : numpy.ndarray, shape (K + 1, 3)
         Poses at the segment boundaries: the start, then each segment's end.
-    reverse_penalty, gear_change_penalty : float
-        The cost model of the problem the path solves (see :class:`~mprrt.planning.Problem`).
+    cost_model : CostModel
+        How the problem the path solves prices it (:attr:`mprrt.Problem.cost_model`).
     """
 
     start: np.ndarray
     primitive_set: PrimitiveSet
     indices: np.ndarray
     nodes: np.ndarray
-    reverse_penalty: float = 1.0
-    gear_change_penalty: float = 0.0
+    cost_model: CostModel = field(default_factory=CostModel)
 
     @classmethod
     def from_indices(
@@ -135,8 +135,7 @@ class Path:
         primitive_set: PrimitiveSet,
         indices,
         *,
-        reverse_penalty: float = 1.0,
-        gear_change_penalty: float = 0.0,
+        cost_model: CostModel | None = None,
     ) -> Path:
         """Chain ``indices`` from ``start`` by composing each primitive's end pose."""
         start = np.asarray(start, dtype=np.float64)
@@ -144,8 +143,7 @@ class Path:
         nodes = [start]
         for i in idx:
             nodes.append(compose(nodes[-1], primitive_set.ends[i]))
-        return cls(start, primitive_set, idx, np.array(nodes).reshape(-1, 3), float(reverse_penalty),
-                   float(gear_change_penalty))  # fmt: skip
+        return cls(start, primitive_set, idx, np.array(nodes).reshape(-1, 3), cost_model or CostModel())
 
     def __len__(self) -> int:
         return len(self.indices)
@@ -157,15 +155,20 @@ class Path:
 
     @property
     def cost(self) -> float:
-        """Sum of the primitives' costs, those driven in reverse times ``reverse_penalty``, plus
+        """What the chain costs under its :attr:`cost_model` (:meth:`CostModel.chain_cost`):
+        the primitives' costs, those driven in reverse times ``reverse_penalty``, plus
         ``gear_change_penalty`` for each change of direction between consecutive primitives."""
-        pset = self.primitive_set
-        costs = pset.costs[self.indices]
-        directions = pset.directions[self.indices]
-        costs = np.where(directions < 0, costs * self.reverse_penalty, costs)
-        changes = int(np.count_nonzero(directions[1:] != directions[:-1]))
-        total = float(costs.sum())
-        return total + self.gear_change_penalty * changes if changes else total
+        return self.cost_model.chain_cost(self.primitive_set, self.indices, self.nodes)
+
+    @property
+    def reverse_penalty(self) -> float:
+        """The cost model's ``reverse_penalty``."""
+        return self.cost_model.reverse_penalty
+
+    @property
+    def gear_change_penalty(self) -> float:
+        """The cost model's ``gear_change_penalty``."""
+        return self.cost_model.gear_change_penalty
 
     @property
     def length(self) -> float:

@@ -156,5 +156,5 @@ class Run:
         # the candidate heading the path starts at.
         chain = tree.branch(best)
         path = Path(tree.poses[chain[0]].copy(), pset, tree.primitives[chain[1:]], tree.poses[chain],
-                    problem.reverse_penalty, problem.gear_change_penalty)  # fmt: skip
+                    problem.cost_model)  # fmt: skip
         return PlanResult(Status.FOUND, path, tree, stats, problem, "", trace)

@@ -62,12 +62,13 @@ class Seed:
     details: dict
 
 
-def lattice_seed(problem: Problem, run: Run, heuristic_cell: float, prims) -> Seed | None:
+def lattice_seed(problem: Problem, run: Run, heuristic_cell: float) -> Seed | None:
     """The anytime lattice's first path for ``problem``, searched inside ``run``'s budget.
 
     The search gets at most :data:`SEED_SHARE` of the time left and at most the run's iteration
     budget in expansions, and shares the planner's cost-to-go bound (the same cell, so the same
-    cached bound). ``prims`` is the planner's primitive table, for the chain's costs.
+    cached bound). The chain's costs are the problem's cost model's running sums, as the
+    kernels add them.
 
     Returns
     -------
@@ -92,11 +93,7 @@ def lattice_seed(problem: Problem, run: Run, heuristic_cell: float, prims) -> Se
         return None
     path = result.path
     prims_idx = np.asarray(path.indices, dtype=np.int64)
-    steps = prims.costs[prims_idx].astype(np.float64)
-    if len(prims_idx) > 1:  # the gear-change penalty, as the kernels' step cost adds it
-        changes = prims.directions[prims_idx[1:]] != prims.directions[prims_idx[:-1]]
-        steps[1:] += np.where(changes, prims.gear, 0.0)
-    costs = np.concatenate([[0.0], np.cumsum(steps)])
+    costs = problem.cost_model.cumulative_costs(problem.primitives, prims_idx, path.nodes)
     details["cost"] = float(costs[-1])
     details["bound"] = float(stats.details.get("epsilon", SEED_EPSILON))
     return Seed(np.asarray(path.nodes, dtype=np.float64), prims_idx, costs, details)
@@ -136,7 +133,7 @@ def warmup_planners(planner) -> tuple:
 
 
 def plant(
-    problem: Problem, run: Run, planner, roots: np.ndarray, prims, add_node, reserve
+    problem: Problem, run: Run, planner, roots: np.ndarray, add_node, reserve
 ) -> tuple[int, int, Seed | None]:
     """The first rows of an optimising planner's tree: its ``roots``, then, when the planner
     asks for it (``planner.lattice_seed``) and no root is in the goal already, the lattice's
@@ -155,7 +152,7 @@ def plant(
     best = first_in_goal(problem.goal, roots)
     seed = None
     if planner.lattice_seed and best < 0:
-        seed = lattice_seed(problem, run, planner.heuristic_cell, prims)
+        seed = lattice_seed(problem, run, planner.heuristic_cell)
     if seed is None:
         return len(roots), best, None
     reserve(len(roots) + len(seed.prims) + 2)

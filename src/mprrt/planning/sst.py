@@ -188,7 +188,7 @@ class StableSparseRRT(Planner):
 
         # The seed's chain, if asked for, goes in as nodes, each the representative of its own
         # witness, as a new node far from every other is; its end is the best path so far.
-        n_nodes, best, seed = plant(problem, run, self, roots, s.prims, add_node, reserve)
+        n_nodes, best, seed = plant(problem, run, self, roots, add_node, reserve)
         if seed is not None:
             nodes.pinned[best] = True  # the best path's end is never pruned away
         counters = np.zeros(kernels.N_COUNTERS, dtype=np.int64)
