@@ -14,6 +14,7 @@ from typing import Any
 from .._inputs import open_input
 from .._yamlfile import short_repr
 from ..errors import InvalidInputError
+from ..planning.cost import CostModel
 
 __all__ = ["ConfigError"]
 
@@ -176,15 +177,15 @@ def _robot(value: Any, base: FilePath, w: _Where) -> dict:
 
 
 def _costs(value: Any, w: _Where) -> dict:
+    """The ``costs`` section: the penalties of the problems' cost model, each checked as
+    :class:`~mprrt.planning.cost.CostModel` checks it (so a sweep refuses what a plan would)."""
     c = w.mapping(value, "costs", {"reverse_penalty", "gear_change_penalty"})
-    out = {"reverse_penalty": 1.0, "gear_change_penalty": 0.0}
-    if "reverse_penalty" in c:
-        out["reverse_penalty"] = float(w.number(c["reverse_penalty"], "costs.reverse_penalty"))
-    if "gear_change_penalty" in c:
-        out["gear_change_penalty"] = float(
-            w.number(c["gear_change_penalty"], "costs.gear_change_penalty", positive=False)
-        )
-    return out
+    for key, number in c.items():
+        w.number(number, f"costs.{key}", positive=key == "reverse_penalty")
+    try:
+        return CostModel(**{key: float(number) for key, number in c.items()}).document()
+    except InvalidInputError as exc:
+        raise w.error("costs", str(exc)) from None
 
 
 def _goal(xy: Sequence[float], tolerance: float, heading_tolerance: float | None) -> dict:
