@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import mprrt
-from mprrt.bench import ompl_planners
+from mprrt.bench import dubins, ompl_checker, ompl_options, ompl_planners
 from mprrt.bench.config import config_from_dict
 from mprrt.bench.planners import check_planner
 from mprrt.bench.runner import deterministic_view, run_spec
@@ -88,13 +88,13 @@ def test_rebuilt_dubins_curves_are_ompls_own():
         q = p + rng.normal(0, 0.4, 3) if k % 3 == 0 else rng.uniform(-4, 4, 3)  # near pairs too
         ompl_planners._set_pose(a, p)
         ompl_planners._set_pose(b, q)
-        pieces = ompl_planners._dubins_pieces(space, a, b, 1.3)
+        pieces = dubins.dubins_pieces(space, a, b, 1.3)
         word = [(t, length) for t, length in pieces]
         total = sum(length for _, length in word)
         assert total == pytest.approx(space.distance(a, b), abs=1e-9)
         for t in (0.3, 0.6, 1.0):
             space.interpolate(a, b, t, probe)
-            x, y, th = ompl_planners._along(ompl_planners._pose(a), word, 1.3, t * total)
+            x, y, th = dubins.point_along(dubins.state_pose(a), word, 1.3, t * total)
             assert math.hypot(x - probe.getX(), y - probe.getY()) < 1e-6
             assert abs(math.remainder(th - probe.getYaw(), 2 * math.pi)) < 1e-6
 
@@ -124,8 +124,8 @@ def test_options_reach_the_planner():
     info = ompl_planners.OMPL_PLANNERS["og.RRTstar"]
     with ompl_planners._quiet():
         planner = ompl_planners._new_planner(info, ompl_planners._probe_space_information("geometric"))
-        ompl_planners._apply_options(planner, "og.RRTstar", {"range": 1.5, "rewire_factor": 2.0})
-        settings = ompl_planners._declared(planner)
+        ompl_options.apply_options(planner, "og.RRTstar", {"range": 1.5, "rewire_factor": 2.0})
+        settings = ompl_options.declared(planner)
     assert float(settings["range"]) == 1.5 and float(settings["rewire_factor"]) == 2.0
 
 
@@ -196,7 +196,7 @@ def test_control_planners_keep_a_polygon_robot_clear(tmp_path):
 def test_runner_catches_an_ompl_path_through_a_wall(tmp_path, monkeypatch):
     # Tampered: every pose passes, so og.RRT drives through the maze's walls; the runner's
     # independent validation must say so.
-    monkeypatch.setattr(ompl_planners._Checker, "pose_ok", lambda self, x, y, yaw: True)
+    monkeypatch.setattr(ompl_checker.PackedChecker, "pose_ok", lambda self, x, y, yaw: True)
     runs = sweep(tmp_path, config(["og.RRT"], seeds=1, budget={"max_iterations": 2000}))
     (rec,) = runs
     assert rec["found"] and rec["valid"] is False

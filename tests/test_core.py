@@ -14,7 +14,7 @@ import pytest
 import mprrt
 from helpers import private_cache, problem_for, random_world
 from mprrt._core import kernels
-from mprrt._core.structs import Quadtree as QuadtreeStruct
+from mprrt._core.structs import QuadtreeArrays
 from mprrt.planning._common import primitive_table
 from mprrt.planning._common import rng_state as _rng_state
 from mprrt.planning.warmup import warmup
@@ -112,7 +112,7 @@ def test_quadtree_nearest_matches_a_linear_scan(spread):
     stack, stack_d = np.zeros((4 * depth + 8, 3), dtype=np.int64), np.zeros(4 * depth + 8)
     order, dists = np.zeros(4, dtype=np.int64), np.zeros(4)
     active = np.zeros(n, dtype=bool)
-    quad = QuadtreeStruct(qt, counts, head, nxt, prv, leaf, stack, stack_d)
+    quad = QuadtreeArrays(qt, counts, head, nxt, prv, leaf, stack, stack_d)
     for i in range(n):
         kernels.qt_insert(i, poses[i, 0], poses[i, 1], quad)
         active[i] = True

@@ -183,7 +183,7 @@ def test_point_clear_kernel_fails_closed(compiled):
     ]
     assert not point_clear(5.0, 2.0, CollisionGrid(cf, ci, math.nan))
     # The wall's ends pushed to 1e154: (5, 5.7) is still 0.6 away, but that overflows.
-    cf[kernels.F_EDGES : kernels.F_EDGES + 4] = [-HUGE, 5.0, HUGE, 5.0]
+    cf[kernels.CF_EDGES : kernels.CF_EDGES + 4] = [-HUGE, 5.0, HUGE, 5.0]
     assert not point_clear(5.0, 5.7, CollisionGrid(cf, ci, margin))
     assert point_clear(5.0, 2.0, CollisionGrid(cf, ci, margin))  # a cell listing nothing needs no distance
     seg = kernels.point_segment_distance if compiled else kernels.point_segment_distance.py_func
@@ -211,7 +211,7 @@ def test_polygon_and_reach_kernels_fail_closed(compiled):
     assert surely(5.0, 5.0, 1.0, grid)
     assert not surely(math.nan, 5.0, 1.0, grid)
     assert not surely(5.0, 5.0, 1.0, CollisionGrid(cf, ci, math.nan))
-    cf[ci[kernels.I_CELL_CLEARANCE] :] = math.nan
+    cf[ci[kernels.CI_CELL_CLEARANCE] :] = math.nan
     assert not surely(5.0, 5.0, 1.0, grid)
     prims = primitive_table(Problem(world, builtin_set("CAR1"), [5, 5, 0], [6, 6]))
     free = k(kernels.primitive_free)

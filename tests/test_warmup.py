@@ -105,7 +105,7 @@ def test_the_kernels_cache_folder_is_numbas():
     warmup("lattice")
     folders = core.cache_folders()
     assert folders and all(f.is_dir() for f in folders)
-    assert any(folder.glob("kernels.*.nbi") for folder in folders)
+    assert any(folder.glob("lattice.lattice_expand-*.nbi") for folder in folders)
     assert str(folders[0]).startswith(os.environ["NUMBA_CACHE_DIR"])  # conftest's, for the session
 
 

@@ -1,12 +1,18 @@
 """The compiled planning core (numba), a leaf: nothing here imports the rest of mprrt but
 :mod:`mprrt.errors`. Import it only when planning: it loads numba.
 
+The kernels live in modules by concept (listed in :mod:`mprrt._core.kernels`, which re-exports
+them all), the numbers' places in the shared flat arrays in :mod:`mprrt._core.layout`.
+
 Compiled code is cached on disk (``@njit(cache=True)``). Numba's own rules pick the folder: the
 folder ``NUMBA_CACHE_DIR`` names when it is set, otherwise the ``__pycache__`` folder beside
-``kernels.py``. When that folder cannot be written (a read-only install) and the user chose no
+the kernels. When that folder cannot be written (a read-only install) and the user chose no
 folder, importing this package points numba at ``~/.cache/mprrt/numba`` (or a temporary folder)
 through ``numba.config.CACHE_DIR``, before any kernel is defined; the environment is left
-alone. :func:`mprrt.warmup` (in :mod:`mprrt.planning.warmup`) compiles the kernels ahead of
+alone. Numba checks a cached kernel against its own source file only, and the kernels inline
+one another across modules; so each kernel here is stamped with all of the package's sources
+instead (:func:`sources_stamp`): editing any module compiles every kernel afresh, never mixing
+old and new code. :func:`mprrt.warmup` (in :mod:`mprrt.planning.warmup`) compiles the kernels ahead of
 time and uses :func:`is_cache_error`, :func:`damaged_files` and :func:`clear_cache` to recover
 from a damaged cache.
 """
@@ -14,6 +20,7 @@ from a damaged cache.
 from __future__ import annotations
 
 import glob
+import hashlib
 import os
 import pickle
 import tempfile
@@ -28,7 +35,10 @@ __all__ = [
     "clear_cache",
     "damaged_files",
     "is_cache_error",
+    "sources_stamp",
 ]
+
+_HERE = Path(__file__).resolve().parent
 
 
 def _writable(folder: Path) -> bool:
@@ -62,7 +72,7 @@ def choose_cache_dir(configured: str, package_cache: Path, fallbacks: Iterable[P
         file); the user's choice wins, even one numba then cannot write (numba falls back to
         its own defaults then).
     package_cache : pathlib.Path
-        The ``__pycache__`` folder beside ``kernels.py``, numba's default.
+        The ``__pycache__`` folder beside the kernels, numba's default.
     fallbacks : iterable of pathlib.Path
         Folders to try, in order, when the default cannot be written.
 
@@ -86,12 +96,86 @@ def _configure_cache() -> None:
 
     chosen = choose_cache_dir(config.CACHE_DIR, Path(__file__).parent / "__pycache__", _user_folders())
     if chosen is not None:
-        # Read when each @njit(cache=True) function is defined, so before kernels.py loads;
+        # Read when each @njit(cache=True) function is defined, so before the kernels load;
         # numba keeps a value set here across its config reloads unless NUMBA_* variables change.
         config.CACHE_DIR = chosen
 
 
 _configure_cache()
+
+
+def sources_stamp() -> str:
+    """A digest of the source of every module of this package: what numba checks a kernel's
+    cache against, in place of the kernel's own file.
+
+    A kernel's compiled code holds the code of the kernels it calls, from other modules too,
+    and numba would recompile it only when its own file changes; with this stamp a change to
+    any module recompiles them all (about a minute, once). Computed when first asked for, once
+    a process: the kernels are defined once.
+    """
+    if not _STAMP:
+        digest = hashlib.sha256()
+        for path in sorted(_HERE.glob("*.py")):
+            digest.update(path.name.encode() + b"\0" + path.read_bytes() + b"\0")
+        _STAMP.append(digest.hexdigest())
+    return _STAMP[0]
+
+
+_STAMP: list[str] = []
+
+
+def _stamp_kernels_with_the_package() -> None:
+    """Put a cache locator first in numba's list that wraps, for a function defined in this
+    package, the locator numba would have chosen (same folder, same file names), with
+    :func:`sources_stamp` as its source stamp. Numba's locator classes are a documented
+    extension point (``NUMBA_CACHE_LOCATOR_CLASSES`` names them too), their list is not: if it
+    is missing, the kernels keep numba's per-file stamp."""
+    from numba.core import caching
+
+    impl = getattr(caching, "CacheImpl", None)
+    base = getattr(caching, "_CacheLocator", None)
+    classes = getattr(impl, "_locator_classes", None)
+    if base is None or not isinstance(classes, list):  # pragma: no cover - another numba
+        return
+    if any(getattr(cls, "_mprrt_core", False) for cls in classes):
+        return  # the package imported twice (a reload): one locator is enough
+
+    class PackageStampLocator(base):
+        _mprrt_core = True
+
+        def __init__(self, inner) -> None:
+            self._inner = inner
+
+        def ensure_cache_path(self) -> None:
+            self._inner.ensure_cache_path()
+
+        def get_cache_path(self) -> str:
+            return self._inner.get_cache_path()
+
+        def get_source_stamp(self) -> str:
+            return sources_stamp()
+
+        def get_disambiguator(self) -> str:
+            return self._inner.get_disambiguator()
+
+        @classmethod
+        def from_function(cls, py_func, py_file):
+            try:
+                if Path(py_file).resolve().parent != _HERE:
+                    return None
+            except (OSError, TypeError, ValueError):
+                return None
+            for other in classes:
+                if other is not cls:
+                    inner = other.from_function(py_func, py_file)
+                    if inner is not None:
+                        return cls(inner)
+            return None
+
+    classes.insert(0, PackageStampLocator)
+
+
+_stamp_kernels_with_the_package()
 
 #: What numba raises when it reads a damaged cache file. Its index (``.nbi``) and data (``.nbc``)
 #: files are pickles (``numba/core/caching.py``, ``IndexDataCacheFile._load_index`` and
@@ -134,7 +218,7 @@ def is_cache_error(exc: BaseException) -> bool:
 
 def damaged_files(exc: BaseException) -> list[Path] | None:
     """The cache files of the one kernel whose cache numba was reading when it raised ``exc``
-    (its index, ``kernels.<name>-<line>.pyXY.nbi``, and its data files, ``...<n>.nbc``), or
+    (its index, ``<module>.<name>-<line>.pyXY.nbi``, and its data files, ``...<n>.nbc``), or
     ``None`` when the traceback does not tell which (then only :func:`clear_cache` will do).
 
     Numba reads both through one ``IndexDataCacheFile`` object, whose frames are in the traceback
@@ -158,26 +242,35 @@ def damaged_files(exc: BaseException) -> list[Path] | None:
     return None
 
 
+def _kernel_modules() -> list[str]:
+    """The names of the package's modules, which are the first word of their cache files'."""
+    return sorted(path.stem for path in _HERE.glob("*.py") if path.stem != "__init__")
+
+
 def cache_folders() -> list[Path]:
     """The folders numba keeps the kernels' compiled code in (empty when nothing is cached, as
     with ``NUMBA_DISABLE_JIT=1``)."""
+    import importlib
+
     from numba.extending import is_jitted
 
-    from . import kernels
-
-    folders = {
-        obj.stats.cache_path for obj in vars(kernels).values() if is_jitted(obj) and obj.stats.cache_path
-    }
+    folders = set()
+    for name in _kernel_modules():
+        module = importlib.import_module(f"{__name__}.{name}")
+        folders.update(
+            obj.stats.cache_path for obj in vars(module).values() if is_jitted(obj) and obj.stats.cache_path
+        )
     return sorted(Path(f) for f in folders)
 
 
 def clear_cache() -> list[Path]:
-    """Delete the kernels' cache files (``kernels.*.nbi``, ``kernels.*.nbc``), numba's documented
-    way to clear a cache; the kernels are compiled and saved again when next needed. Returns the
-    files deleted."""
+    """Delete the kernels' cache files (``<module>.*.nbi``, ``<module>.*.nbc`` for each module of
+    the package), numba's documented way to clear a cache; the kernels are compiled and saved
+    again when next needed. Returns the files deleted."""
     removed = []
     for folder in cache_folders():
-        for path in sorted(folder.glob("kernels.*.nb[ic]")):
-            path.unlink(missing_ok=True)
-            removed.append(path)
+        for name in _kernel_modules():
+            for path in sorted(folder.glob(f"{glob.escape(name)}.*.nb[ic]")):
+                path.unlink(missing_ok=True)
+                removed.append(path)
     return removed

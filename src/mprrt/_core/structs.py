@@ -26,9 +26,9 @@ __all__ = [
     "Heap",
     "LatticeNodes",
     "LatticeSettings",
-    "Octree",
+    "OctreeArrays",
     "PrimitiveTable",
-    "Quadtree",
+    "QuadtreeArrays",
     "RRTSettings",
     "RRTTree",
     "SSTSettings",
@@ -67,7 +67,7 @@ _NO_GRID_ROWS = np.zeros(1, dtype=np.int32)
 
 class CollisionGrid(NamedTuple):
     """The world's collision index packed into one float64 (``cf``) and one int64 (``ci``)
-    array (layout in :mod:`mprrt._core.kernels`), answering "clear by ``margin``?"; with the
+    array (their slots in :mod:`mprrt._core.layout`), answering "clear by ``margin``?"; with the
     occupancy grid's ``gmeta`` ``[x0, y0, resolution, nx, ny]`` (nx = 0: no grid) and ``rows``,
     its occupied cells counted along each row: ``rows[r * (nx + 1) + c]`` is the number of
     occupied cells of row ``r`` left of column ``c`` (int32, shape (ny * (nx + 1),))."""
@@ -80,7 +80,7 @@ class CollisionGrid(NamedTuple):
 
 
 class Body(NamedTuple):
-    """The robot's body as the collision test takes it (see :func:`mprrt._core.kernels.pose_clear`).
+    """The robot's body as the collision test takes it (see :func:`mprrt._core.collision.pose_clear`).
 
     ``outer`` answers for the circumscribed disc (the reference point clear by the body's reach
     plus the motion margin: every body point is then clear); a disc robot needs nothing else.
@@ -111,10 +111,10 @@ class CostToGo(NamedTuple):
     lower-left corner, cell size and shape, and how a corner's distance ``d`` becomes the bound,
     ``cost_per_length * max(0, d / stretch - offset)``. ``cval`` (ny, nx) holds each cell's
     least corner distance once known (-1 before). The Dijkstra from the goal over the grid's
-    corners runs on demand (:func:`mprrt._core.kernels.ctg_advance`): ``dist`` (the corners'
+    corners runs on demand (:func:`mprrt._core.cost_to_go.ctg_advance`): ``dist`` (the corners'
     tentative distances), ``cstate`` (0 unseen, 1 settled, 2 + bucket slot while open), the
-    bucket lists' links ``heap`` (next) and ``hpos`` (previous), and ``counters`` (layout in
-    the kernel). ``moves``
+    bucket lists' links ``heap`` (next) and ``hpos`` (previous), and ``counters`` (slots
+    ``CTG_*`` of :mod:`mprrt._core.layout`). ``moves``
     (M, 6) int64 are the corner moves ``[dx, dy, cell1 dx, cell1 dy, cell2 dx, cell2 dy]`` with
     the cells each must cross, of lengths ``mcost``; a cell passes when its centre is clear in
     ``grid`` (``ctest``: 0 not yet asked, 1 passes, 2 fails)."""
@@ -132,8 +132,9 @@ class CostToGo(NamedTuple):
     counters: np.ndarray
 
 
-class Quadtree(NamedTuple):
-    """The counting quadtree over (x, y) that finds the nearest node.
+class QuadtreeArrays(NamedTuple):
+    """The counting quadtree over (x, y) that finds the nearest node, as the kernels take it
+    (built by :class:`mprrt.planning._common.Quadtree`).
 
     ``params`` is ``[x0, y0, width, height, depth, widths per level..., heights per level...]``;
     ``counts`` holds the nodes per cell at every level, ``head`` the first node of each leaf's
@@ -151,7 +152,7 @@ class Quadtree(NamedTuple):
     stack_d: np.ndarray
 
 
-class Octree(NamedTuple):
+class OctreeArrays(NamedTuple):
     """AO-RRT's counting octree over (x, y, cost); the per-node links are the quadtree's.
 
     ``params`` is ``[x0, y0, c0, width, height, cost_extent, depth, 2^-level per level...]``.

@@ -9,11 +9,13 @@ state space of the set's turning radius. Without OMPL this module imports all th
 The same validity checker
 -------------------------
 A state is valid when mprrt's certified pose test passes for the problem's robot, disc or
-polygon: :func:`mprrt._core.kernels.pose_clear` on ``problem.checker.body`` (a disc's centre
+polygon: :func:`mprrt._core.collision.pose_clear` on ``problem.checker.body`` (a disc's centre
 clear by its radius plus half the set's sample spacing; a footprint by the checker's margins).
-The compiled test is called through a small compiled wrapper that takes the body packed into
-three flat arrays: numba unpacks each array of an argument on every call from Python, and the
-body's thirty-odd arrays would cost some 15 microseconds a call, where the wrapper takes 2.
+The compiled test is called through a small compiled wrapper
+(:mod:`mprrt._core.packed_checker`, packed by :mod:`mprrt.bench.ompl_checker`) that takes the
+body packed into three flat arrays: numba unpacks each array of an argument on every call from
+Python, and the body's thirty-odd arrays would cost some 15 microseconds a call, where the
+wrapper takes 2.
 
 Control planners (``oc.*``)
 ---------------------------
@@ -83,20 +85,17 @@ each is set through its setter; a parameter whose setter the bindings do not exp
 from __future__ import annotations
 
 import contextlib
-import itertools
 import math
-import re
 import time
-import weakref
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
-from numba import njit
 
-from .._core import kernels
-from .._core.structs import Body, CollisionGrid, PrimitiveTable
 from ..errors import InvalidInputError
+from .dubins import check_spacing, dubins_path, dubins_radius, dubins_words, state_pose
+from .ompl_checker import PackedChecker, checker_of
+from .ompl_options import apply_options
+from .ompl_run import Trace, Watch, solve_in_chunks
 
 try:
     from ompl import base as ob
@@ -169,36 +168,6 @@ OMPL_PLANNERS: dict[str, OMPLPlanner] = _planners(
     ("og.BITstar", True, "batch informed trees, Dubins car"),
 )
 
-# Setters whose names are not the parameter's in camel case.
-_SETTERS = {
-    "delay_collision_checking": "setDelayCC",
-    "use_admissible_heuristic": "setAdmissibleCostToCome",
-    "number_sampling_attempts": "setNumSamplingAttempts",
-    "ordering_batch_size": "setBatchSize",
-    "use_k_nearest": ("setKNearest", "setUseKNearest"),
-    "failed_expansion_score_factor": "setFailedExpansionCellScoreFactor",
-    "delay_rewiring_to_first_solution": "setDelayRewiringUntilInitialSolution",
-    "drop_unconnected_samples_on_prune": "setDropSamplesOnPrune",
-    "find_approximate_solutions": "setConsiderApproximateSolutions",
-    "prune_threshold_as_fractional_cost_change": "setPruneThresholdFraction",
-    "stop_on_each_solution_improvement": "setStopOnSolnImprovement",
-    "use_graph_pruning": "setPruning",
-    "use_just_in_time_sampling": "setJustInTimeSampling",
-    "use_strict_queue_ordering": "setStrictQueueOrdering",
-}
-# Parameters whose values OMPL takes without complaint but which make no sense outside these.
-_RANGES = {
-    "goal_bias": (0.0, 1.0),
-    "border_fraction": (0.0, 1.0),
-    "min_valid_path_fraction": (0.0, 1.0),
-    "range": (0.0, math.inf),
-    "rewire_factor": (0.0, math.inf),
-    "radius_multiplier": (0.0, math.inf),
-}
-#: An anytime run solves in chunks of this fraction of the time so far, and at least this long.
-_CHUNK_FRACTION = 0.05
-_MIN_CHUNK = 0.002
-_MIN_CHUNK_ITERATIONS = 20
 #: Goal states a planner may draw from the goal region in all (see ``_goal_region``).
 _GOAL_SAMPLES = 100
 #: Relative error within which a rebuilt Dubins curve must agree with OMPL's.
@@ -252,75 +221,6 @@ def _probe_space_information(kind: str):
     return ob.SpaceInformation(space)
 
 
-def _declared(planner) -> dict[str, str]:
-    """The planner's parameters as ``printSettings`` lists them: ``{name: current value}``."""
-    return dict(re.findall(r"^(\w+) = (.*)$", planner.printSettings(), re.M))
-
-
-def _setter(planner, param: str):
-    names = _SETTERS.get(param, ())
-    names = (names,) if isinstance(names, str) else names
-    for attr in (*names, "set" + "".join(w.capitalize() for w in param.split("_"))):
-        if hasattr(planner, attr):
-            return getattr(planner, attr)
-    return None
-
-
-def _settable(planner) -> list[str]:
-    return sorted(p for p in _declared(planner) if _setter(planner, p) is not None)
-
-
-def _converted(name: str, param: str, value: Any, setter) -> Any:
-    """``value`` as the setter's argument type (read from its signature), checked."""
-    match = re.search(r"\(self, \w+: (\w+)\)", setter.__doc__ or "")
-    kind = match.group(1) if match else "float"
-    where = f"{name} option {param!r}"
-    if kind == "bool":
-        if isinstance(value, bool):
-            return value
-        if isinstance(value, str) and value.lower() in ("true", "false", "1", "0"):
-            return value.lower() in ("true", "1")
-        raise InvalidInputError(f"{where} must be true or false, got {value!r}")
-    if isinstance(value, bool):
-        raise InvalidInputError(f"{where} must be a number, got {value!r}")
-    try:
-        number = float(value)
-    except (TypeError, ValueError):
-        raise InvalidInputError(f"{where} must be a number, got {value!r}") from None
-    low, high = _RANGES.get(param, (-math.inf, math.inf))
-    if not (math.isfinite(number) and low <= number <= high):
-        span = f"from {low:g} to {high:g}" if math.isfinite(high) else f"at least {low:g}"
-        raise InvalidInputError(f"{where} must be a finite number {span}, got {value!r}")
-    if kind == "int":
-        if number != int(number) or number < 0:
-            raise InvalidInputError(f"{where} must be a whole number >= 0, got {value!r}")
-        return int(number)
-    return number
-
-
-def _apply_options(planner, name: str, options: dict) -> None:
-    from .planners import OptionError  # (each error names its parameter, for a config to say where)
-
-    declared = _declared(planner)
-    for param, value in options.items():
-        if param not in declared:
-            listed = ", ".join(sorted(declared)) or "none"
-            raise OptionError(param, f"{name} has no parameter {param!r}: its parameters are {listed}")
-        setter = _setter(planner, param)
-        if setter is None:
-            settable = ", ".join(_settable(planner)) or "none"
-            raise OptionError(
-                param,
-                f"{name} parameter {param!r} cannot be set: OMPL's Python bindings do not expose its "
-                f"setter (those that can be set: {settable})",
-            )
-        try:
-            converted = _converted(name, param, value, setter)
-        except InvalidInputError as exc:
-            raise OptionError(param, str(exc)) from None
-        setter(converted)
-
-
 def check_ompl_planner(name: str, options: dict) -> dict:
     """Check that OMPL planner ``name`` exists here and takes ``options``; return the options.
 
@@ -342,230 +242,11 @@ def check_ompl_planner(name: str, options: dict) -> dict:
     _require(name)
     with _quiet():
         planner = _new_planner(info, _probe_space_information(info.kind))
-        _apply_options(planner, name, options)
+        apply_options(planner, name, options)
     return options
 
 
 # --- mprrt's validity checker, packed for cheap calls --------------------------------------------
-
-_BODY_FIELDS = (
-    "outer",
-    "inner",
-    "cover",
-    "discs",
-    "coarse",
-    "edge",
-    "centres",
-    "starts",
-    "points",
-    "use_inner",
-)
-_TABLE_FIELDS = (
-    "ends",
-    "samples",
-    "counts",
-    "costs",
-    "reach",
-    "bin_starts",
-    "bin_yaws",
-    "directions",
-    "gear",
-)
-# Slots of the span table: five per collision grid (cf, ci, margin, gmeta, rows) for the body's
-# five grids, then the body's arrays, then the primitive table's.
-_S_DISCS, _S_CENTRES, _S_STARTS, _S_POINTS, _S_INNER = range(25, 30)
-_S_ENDS, _S_SAMPLES, _S_COUNTS, _S_COSTS, _S_REACH, _S_BIN_STARTS, _S_BIN_YAWS, _S_DIRS, _S_GEAR = range(
-    30, 39
-)
-_N_SLOTS = 39
-
-
-class _Packer:
-    """Arrays laid end to end in one float64, one int64 and one int32 buffer, with a table of
-    their spans; an array met twice (a disc's one grid, five times) is stored once."""
-
-    def __init__(self) -> None:
-        self.parts: dict[str, list[np.ndarray]] = {"f": [], "i": [], "r": []}
-        self.size = {"f": 0, "i": 0, "r": 0}
-        self.seen: dict[tuple[int, str], tuple[int, int]] = {}
-        self.spans = np.zeros((_N_SLOTS, 2), dtype=np.int64)
-        self.keep: list[Any] = []  # the arrays whose ids key ``seen`` stay alive
-
-    def put(self, slot: int, array: Any, buffer: str) -> None:
-        dtype = {"f": np.float64, "i": np.int64, "r": np.int32}[buffer]
-        key = (id(array), buffer)
-        if key not in self.seen:
-            flat = np.ascontiguousarray(np.asarray(array, dtype=dtype).reshape(-1))
-            lo = self.size[buffer]
-            self.parts[buffer].append(flat)
-            self.size[buffer] += len(flat)
-            self.seen[key] = (lo, lo + len(flat))
-            self.keep.append(array)
-        self.spans[slot] = self.seen[key]
-
-    def buffers(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        out = []
-        for buffer, dtype in (("f", np.float64), ("i", np.int64), ("r", np.int32)):
-            parts = self.parts[buffer]
-            out.append(np.concatenate(parts) if parts else np.zeros(1, dtype=dtype))
-        return (*out, self.spans)
-
-
-def _pack(body, table) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """The checker's body and the set's table as ``(floats, ints, int32s, spans)``."""
-    if Body._fields != _BODY_FIELDS or PrimitiveTable._fields != _TABLE_FIELDS:  # pragma: no cover
-        raise RuntimeError("mprrt's kernel structs changed: update mprrt.bench.ompl_planners._pack")
-    packer = _Packer()
-    for g, grid in enumerate((body.outer, body.inner, body.cover, body.coarse, body.edge)):
-        packer.put(5 * g, grid.cf, "f")
-        packer.put(5 * g + 1, grid.ci, "i")
-        packer.put(5 * g + 2, [grid.margin], "f")
-        packer.put(5 * g + 3, grid.gmeta, "f")
-        packer.put(5 * g + 4, grid.rows, "r")
-    packer.put(_S_DISCS, body.discs, "f")
-    packer.put(_S_CENTRES, body.centres, "f")
-    packer.put(_S_STARTS, body.starts, "i")
-    packer.put(_S_POINTS, body.points, "f")
-    packer.put(_S_INNER, [int(body.use_inner)], "i")
-    packer.put(_S_ENDS, table.ends, "f")
-    packer.put(_S_SAMPLES, table.samples, "f")
-    packer.put(_S_COUNTS, table.counts, "i")
-    packer.put(_S_COSTS, table.costs, "f")
-    packer.put(_S_REACH, [table.reach], "f")
-    packer.put(_S_BIN_STARTS, table.bin_starts, "i")
-    packer.put(_S_BIN_YAWS, table.bin_yaws, "f")
-    packer.put(_S_DIRS, table.directions, "i")
-    packer.put(_S_GEAR, [table.gear], "f")
-    return packer.buffers()
-
-
-def _kernels_stamp() -> int:
-    """A number that changes with the source of the kernels and structs the wrappers inline."""
-    import hashlib
-    from pathlib import Path as FilePath
-
-    from .._core import structs
-
-    digest = hashlib.sha256()
-    for module in (kernels, structs):
-        digest.update(FilePath(module.__file__).read_bytes())
-    return int(digest.hexdigest()[:15], 16)
-
-
-@njit
-def _grid(f, i, r, spans, g):
-    k = 5 * g
-    return CollisionGrid(
-        f[spans[k, 0] : spans[k, 1]], i[spans[k + 1, 0] : spans[k + 1, 1]], f[spans[k + 2, 0]],
-        f[spans[k + 3, 0] : spans[k + 3, 1]], r[spans[k + 4, 0] : spans[k + 4, 1]],
-    )  # fmt: skip
-
-
-@njit
-def _rows_of(f, spans, slot, width):
-    lo, hi = spans[slot, 0], spans[slot, 1]
-    return f[lo:hi].reshape((hi - lo) // width, width)
-
-
-@njit
-def _unpack_body(f, i, r, spans):
-    return Body(
-        _grid(f, i, r, spans, 0), _grid(f, i, r, spans, 1), _grid(f, i, r, spans, 2),
-        _rows_of(f, spans, _S_DISCS, 2), _grid(f, i, r, spans, 3), _grid(f, i, r, spans, 4),
-        _rows_of(f, spans, _S_CENTRES, 2), i[spans[_S_STARTS, 0] : spans[_S_STARTS, 1]],
-        _rows_of(f, spans, _S_POINTS, 2), i[spans[_S_INNER, 0]] != 0,
-    )  # fmt: skip
-
-
-@njit
-def _unpack_table(f, i, spans):
-    counts = i[spans[_S_COUNTS, 0] : spans[_S_COUNTS, 1]]
-    n = counts.shape[0]
-    lo, hi = spans[_S_SAMPLES, 0], spans[_S_SAMPLES, 1]
-    return PrimitiveTable(
-        _rows_of(f, spans, _S_ENDS, 3), f[lo:hi].reshape(n, (hi - lo) // (3 * n), 3), counts,
-        f[spans[_S_COSTS, 0] : spans[_S_COSTS, 1]], f[spans[_S_REACH, 0]],
-        i[spans[_S_BIN_STARTS, 0] : spans[_S_BIN_STARTS, 1]], f[spans[_S_BIN_YAWS, 0] : spans[_S_BIN_YAWS, 1]],
-        i[spans[_S_DIRS, 0] : spans[_S_DIRS, 1]], f[spans[_S_GEAR, 0]],
-    )  # fmt: skip
-
-
-def _compile_entry_points():
-    """The two compiled calls OMPL's callbacks make, cached on disk.
-
-    They inline kernels from another file, and numba's cache checks only the file of the
-    function it caches (see :mod:`mprrt._core.kernels`). Its key does hash a function's
-    closure, though: each closes over a stamp of the kernels' source, so a change there
-    compiles them afresh (some 8 s, once) instead of running stale code.
-    """
-    stamp = _kernels_stamp()
-
-    @njit(cache=True)
-    def pose_ok(x, y, th, f, i, r, spans):
-        """mprrt's certified pose test (:func:`kernels.pose_clear`) of the packed body."""
-        if stamp < 0:  # never: the stamp is read so that it belongs to the cache key
-            return False
-        return kernels.pose_clear(x, y, th, _unpack_body(f, i, r, spans))
-
-    @njit(cache=True)
-    def apply_control(x, y, th, u, f, i, r, spans):
-        """The primitive that control ``u`` selects at (x, y, th), and where it ends:
-        ``(row, x, y, yaw)``, with row -1 when a sample of it is not clear (mprrt's test)."""
-        if stamp < 0:
-            return -1, x, y, th
-        body = _unpack_body(f, i, r, spans)
-        prims = _unpack_table(f, i, spans)
-        first, stop = kernels.bin_rows(th, prims)
-        n = stop - first
-        p = first + min(max(int(u * n), 0), n - 1)
-        if not kernels.primitive_free(x, y, th, p, prims, body):
-            return -1, x, y, th
-        c = math.cos(th)
-        s = math.sin(th)
-        ex = prims.ends[p, 0]
-        ey = prims.ends[p, 1]
-        return p, x + c * ex - s * ey, y + s * ex + c * ey, kernels.wrap(th + prims.ends[p, 2])
-
-    return pose_ok, apply_control
-
-
-_ENTRY_POINTS: list = []
-
-
-def _entry_points():
-    if not _ENTRY_POINTS:
-        _ENTRY_POINTS.extend(_compile_entry_points())
-    return _ENTRY_POINTS
-
-
-class _Checker:
-    """mprrt's validity checker of a problem, as Python callables for OMPL's callbacks."""
-
-    def __init__(self, problem) -> None:
-        from ..planning._common import primitive_table
-
-        self.packed = _pack(problem.checker.body, primitive_table(problem))
-        self._pose_ok, self._apply = _entry_points()
-        # Compile now (once a process), before any clock starts.
-        x, y, yaw = (float(v) for v in problem.start)
-        self.pose_ok(x, y, yaw)
-        self.apply(x, y, yaw, 0.0)
-
-    def pose_ok(self, x: float, y: float, yaw: float) -> bool:
-        return bool(self._pose_ok(x, y, yaw, *self.packed))
-
-    def apply(self, x: float, y: float, yaw: float, u: float) -> tuple[int, float, float, float]:
-        return self._apply(x, y, yaw, u, *self.packed)
-
-
-_CHECKERS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
-
-
-def _checker(problem) -> _Checker:
-    """The problem's packed checker, made once (a sweep's worker keeps its problems)."""
-    if problem not in _CHECKERS:
-        _CHECKERS[problem] = _Checker(problem)
-    return _CHECKERS[problem]
 
 
 # --- OMPL's problem ---------------------------------------------------------------------------------
@@ -594,10 +275,6 @@ def _set_pose(state, pose) -> None:
     state.setX(float(pose[0]))
     state.setY(float(pose[1]))
     state.setYaw(float(pose[2]))
-
-
-def _pose(state) -> tuple[float, float, float]:
-    return state.getX(), state.getY(), state.getYaw()
 
 
 def _goal_region(si, goal):
@@ -654,286 +331,13 @@ def _seeded(seed: int) -> None:
     ou.RNG.setSeed(int(seed) + 1)
 
 
-def dubins_radius(pset) -> float:
-    """The Dubins car's turning radius for ``pset``: its tightest arc's, ``1 / max |curvature|``.
-
-    Raises
-    ------
-    mprrt.errors.InvalidInputError
-        For a set that a forward-only Dubins car does not drive: a primitive that is not an
-        ``arc`` (an in-place turn, a sampled one), one that reverses, or no curved arc at all.
-    """
-    curvatures = []
-    for prim in pset:
-        if prim.kind != "arc" or prim.direction != 1:
-            what = "reverses" if prim.kind == "arc" else f"is a {prim.kind} primitive"
-            raise InvalidInputError(
-                f"og.* planners drive a forward-only Dubins car, made of the set's arcs: primitive "
-                f"{prim.name!r} of set {pset.name!r} {what}; plan this set with an oc.* planner"
-            )
-        curvatures.append(abs(float(prim.curvature)))
-    if max(curvatures) <= 0.0:
-        raise InvalidInputError(
-            f"og.* planners drive a Dubins car of the set's tightest turning radius: set {pset.name!r} "
-            "has straights only; plan it with an oc.* planner"
-        )
-    return 1.0 / max(curvatures)
-
-
-def _check_spacing(problem, radius: float) -> float:
-    """Longest stretch of a Dubins curve between the states OMPL checks, so that the pose rule
-    certifies it: the set's sample spacing for a disc; for a footprint, the motion bound over
-    ``1 + reach / radius``, as a body point moves that much more than the centre on an arc."""
-    checker = problem.checker
-    if problem.robot.shape == "polygon":
-        return checker.motion / (1.0 + problem.robot.reach / radius)
-    return checker.spacing
-
-
 # --- Dubins curves, rebuilt exactly -------------------------------------------------------------
-
-
-def _angle(a: float) -> float:
-    """``a`` in [0, 2 pi), with values a hair under 2 pi (rounding of a zero turn) taken as 0."""
-    a = math.fmod(a, _TWO_PI)
-    if a < 0.0:
-        a += _TWO_PI
-    return 0.0 if a > _TWO_PI - 1e-9 else a
-
-
-def _centre(pose, turn: int, radius: float) -> tuple[float, float]:
-    """Centre of the turning circle of ``pose`` to the left (+1) or right (-1)."""
-    x, y, th = pose
-    return x - turn * radius * math.sin(th), y + turn * radius * math.cos(th)
-
-
-def dubins_words(a, b, radius: float) -> list[list[tuple[int, float]]]:
-    """Every Dubins curve from pose ``a`` to pose ``b``: pieces ``(turn, length)``, turn +1 left,
-    -1 right, 0 straight.
-
-    The four words of two arcs and a tangent (LSL, RSR, LSR, RSL, where they exist) and the
-    three-arc words (LRL, RLR), with both positions of the middle circle. The shortest is the
-    Dubins path; which of equals OMPL took is settled by :func:`_dubins_pieces`.
-    """
-    out = []
-    for t1, t2 in ((1, 1), (-1, -1), (1, -1), (-1, 1)):
-        c1, c2 = _centre(a, t1, radius), _centre(b, t2, radius)
-        vx, vy = c2[0] - c1[0], c2[1] - c1[1]
-        dist = math.hypot(vx, vy)
-        if t1 == t2:  # outer tangent, as long as the centres are apart
-            straight = dist
-            heading = math.atan2(vy, vx) if dist > 0.0 else a[2]
-        else:  # inner tangent: (c2 - c1) is the straight plus 2 radius across it
-            if dist < 2.0 * radius:
-                continue
-            straight = math.sqrt(max(dist * dist - 4.0 * radius * radius, 0.0))
-            heading = math.atan2(vy, vx) + t1 * math.atan2(2.0 * radius, straight)
-        first = _angle(t1 * (heading - a[2]))
-        last = _angle(t2 * (b[2] - heading))
-        out.append([(t1, radius * first), (0, straight), (t2, radius * last)])
-    for turn in (1, -1):
-        c1, c3 = _centre(a, turn, radius), _centre(b, turn, radius)
-        vx, vy = c3[0] - c1[0], c3[1] - c1[1]
-        dist = math.hypot(vx, vy)
-        if not 0.0 < dist <= 4.0 * radius:
-            continue
-        h = math.sqrt(max(4.0 * radius * radius - 0.25 * dist * dist, 0.0))
-        for side in (1.0, -1.0):
-            c2 = (c1[0] + 0.5 * vx - side * h * vy / dist, c1[1] + 0.5 * vy + side * h * vx / dist)
-            # Headings where the middle circle touches the first and the last.
-            h1 = math.atan2(c2[1] - c1[1], c2[0] - c1[0]) + turn * 0.5 * math.pi
-            h2 = math.atan2(c2[1] - c3[1], c2[0] - c3[0]) + turn * 0.5 * math.pi
-            out.append([
-                (turn, radius * _angle(turn * (h1 - a[2]))),
-                (-turn, radius * _angle(turn * (h1 - h2))),
-                (turn, radius * _angle(turn * (b[2] - h2))),
-            ])  # fmt: skip
-    return out
-
-
-def _along(a, word, radius: float, s: float) -> tuple[float, float, float]:
-    """The pose ``s`` along ``word`` from ``a``."""
-    x, y, th = a
-    for turn, length in word:
-        d = min(s, length)
-        s -= d
-        if turn == 0:
-            x, y = x + d * math.cos(th), y + d * math.sin(th)
-        else:
-            k = turn / radius
-            end = th + k * d
-            x, y, th = x + (math.sin(end) - math.sin(th)) / k, y - (math.cos(end) - math.cos(th)) / k, end
-        if s <= 0.0:
-            break
-    return x, y, th
-
-
-def _dubins_pieces(space, s1, s2, radius: float) -> list[tuple[int, float]]:
-    """OMPL's Dubins curve from state ``s1`` to ``s2``, as pieces ``(turn, length)``.
-
-    Raises
-    ------
-    RuntimeError
-        When no Dubins word has OMPL's length and agrees with OMPL's interpolation.
-    """
-    a, b = _pose(s1), _pose(s2)
-    length = space.distance(s1, s2)
-    scale = max(1.0, abs(a[0]), abs(a[1]), abs(b[0]), abs(b[1]), length)
-    if length <= 1e-12 * scale:
-        return []
-    probe = space.allocState()
-    checks = []
-    for t in (0.125, 0.25, 0.375, 0.5, 0.625, 0.75, 0.875, 1.0):
-        space.interpolate(s1, s2, t, probe)
-        checks.append((t, _pose(probe)))
-    words = sorted(dubins_words(a, b, radius), key=lambda w: abs(sum(p[1] for p in w) - length))
-    for word in words:
-        total = sum(p[1] for p in word)
-        if abs(total - length) > _DUBINS_TOL * scale:
-            break
-        for t, (x, y, th) in checks:
-            px, py, pth = _along(a, word, radius, t * total)
-            if (
-                math.hypot(px - x, py - y) > _DUBINS_TOL * scale
-                or abs(math.remainder(pth - th, _TWO_PI)) > 1e-6
-            ):
-                break
-        else:
-            return [(turn, piece) for turn, piece in word if piece > 1e-12 * scale]
-    raise RuntimeError(
-        f"could not rebuild OMPL's Dubins curve from {a} to {b} (length {length:.9g}) as arcs and a straight"
-    )
-
-
-def _dubins_path(problem, space, states, radius: float):
-    """The Dubins path through OMPL's ``states`` as an mprrt path of exact arcs and straights."""
-    from ..planning import Path
-    from ..primitives import MotionPrimitive, PrimitiveSet
-    from ..primitives.primitive import DEFAULT_SPACING
-
-    pieces = [p for s1, s2 in itertools.pairwise(states) for p in _dubins_pieces(space, s1, s2, radius)]
-    start = np.array(_pose(states[0]))
-    if not pieces:
-        return Path.from_indices(start, problem.primitives, [])
-    prims = [
-        MotionPrimitive.arc(f"dubins{k}{'LSR'[1 - turn]}", turn / radius, length, spacing=DEFAULT_SPACING)
-        for k, (turn, length) in enumerate(_dubins_chunks(pieces, radius))
-    ]
-    pset = PrimitiveSet(prims, name=f"{problem.primitives.name} Dubins r={radius:g}")
-    return Path.from_indices(
-        start, pset, np.arange(len(prims)), reverse_penalty=problem.reverse_penalty,
-        gear_change_penalty=problem.gear_change_penalty,
-    )  # fmt: skip
-
-
-def _dubins_chunks(pieces: list[tuple[int, float]], radius: float) -> list[tuple[int, float]]:
-    """The Dubins pieces ``(turn, length)`` cut into equal parts short enough that the set they
-    make fits :data:`MAX_SET_SAMPLES` at the default spacing (every primitive is padded to the
-    longest one's samples, so one long straight would otherwise pad all the others).
-
-    Raises
-    ------
-    mprrt.errors.InvalidInputError
-        For a path too long to sample at the default spacing within that limit.
-    """
-    from ..primitives.primitive import DEFAULT_SPACING, MAX_HEADING_STEP
-    from ..primitives.primitive_set import MAX_SET_SAMPLES
-
-    step = min(DEFAULT_SPACING, radius * MAX_HEADING_STEP)  # an arc's samples: dense in heading too
-
-    def rows(chunk: float) -> int:
-        return sum(math.ceil(length / chunk) for _, length in pieces) * (math.ceil(chunk / step) + 1)
-
-    chunk = max(length for _, length in pieces)
-    while rows(chunk) > MAX_SET_SAMPLES and chunk > DEFAULT_SPACING:
-        chunk /= 2.0
-    if rows(chunk) > MAX_SET_SAMPLES:
-        total = sum(length for _, length in pieces)
-        raise InvalidInputError(
-            f"OMPL's Dubins path is {total:.6g} long: more than {MAX_SET_SAMPLES} samples at the path "
-            f"file's spacing of {DEFAULT_SPACING:g}"
-        )
-    out = []
-    for turn, length in pieces:
-        parts = math.ceil(length / chunk)
-        out.extend([(turn, length / parts)] * parts)
-    return out
 
 
 # --- solving ------------------------------------------------------------------------------------
 
 
-class _Watch:
-    """The termination condition OMPL's planners evaluate: the budget (clock and iterations),
-    and the end of the current chunk of an anytime run (:attr:`until`)."""
-
-    def __init__(
-        self, clock: float, max_iterations: int | None, counter: list[int], count_calls: bool
-    ) -> None:
-        self.clock = clock
-        self.max_iterations = max_iterations
-        self.counter = counter
-        self.count_calls = count_calls  # the evaluations are the iterations (og.*)
-        self.t0 = time.perf_counter()
-        self.until = math.inf  # the current chunk's end: a time, and an iteration count
-        self.until_iteration = math.inf
-        self.stopped: str | None = None  # the budget that ran out
-        self.fired = False  # the last evaluation said stop
-
-    def __call__(self) -> bool:
-        if self.count_calls:
-            self.counter[0] += 1
-        now = time.perf_counter()
-        if self.stopped is None:
-            if self.max_iterations is not None and self.counter[0] >= self.max_iterations:
-                self.stopped = "iterations"
-            elif now - self.t0 >= self.clock:
-                self.stopped = "time"
-        self.fired = self.stopped is not None or now >= self.until or self.counter[0] >= self.until_iteration
-        return self.fired
-
-
-class _Trace:
-    """Each improvement of the best exact solution: time, iteration and cost, and the best
-    solution (OMPL's path object, rebuilt as an mprrt path once, at the end)."""
-
-    def __init__(self, pdef, counter: list[int], cost_of, t0: float) -> None:
-        self.pdef = pdef
-        self.counter = counter
-        self.cost_of = cost_of  # OMPL solution path -> its mprrt cost
-        self.seen = 0
-        self.t0 = t0
-        self.times: list[float] = []
-        self.iterations: list[int] = []
-        self.costs: list[float] = []
-        self.best = None
-
-    def __call__(self) -> None:
-        count = self.pdef.getSolutionCount()
-        if count == self.seen:
-            return
-        self.seen = count
-        if not self.pdef.hasExactSolution():
-            return
-        solution = self.pdef.getSolutionPath()
-        cost = self.cost_of(solution)
-        if not self.costs or cost < self.costs[-1]:
-            self.times.append(time.perf_counter() - self.t0)
-            self.iterations.append(self.counter[0])
-            self.costs.append(cost)
-            self.best = solution
-
-    def cost_trace(self):
-        from ..planning.result import CostTrace
-
-        if not self.costs:
-            return None
-        return CostTrace(
-            np.array(self.times), np.array(self.iterations, dtype=np.int64), np.array(self.costs)
-        )
-
-
-def _control_setup(problem, checker: _Checker, counter: list[int]):
+def _control_setup(problem, checker: PackedChecker, counter: list[int]):
     space = ob.SE2StateSpace()
     _bounded(space, problem.world)
     si = oc.SpaceInformation(space, _control_space(space))
@@ -953,7 +357,7 @@ def _control_setup(problem, checker: _Checker, counter: list[int]):
         last[1] = row >= 0
 
     def is_valid(state) -> bool:
-        pose = _pose(state)
+        pose = state_pose(state)
         if pose == last[0]:  # the end of the motion just applied, its samples just tested
             return last[1]
         return checker.pose_ok(*pose)
@@ -965,7 +369,7 @@ def _control_setup(problem, checker: _Checker, counter: list[int]):
     return oc.SimpleSetup(si), si
 
 
-def _control_path(problem, checker: _Checker, ompl_path):
+def _control_path(problem, checker: PackedChecker, ompl_path):
     """The mprrt path of an OMPL control path: its rows, looked up again from its states."""
     from ..planning import Path
 
@@ -975,22 +379,39 @@ def _control_path(problem, checker: _Checker, ompl_path):
     for state, control in zip(states[:-1], controls, strict=True):
         row = checker.apply(state.getX(), state.getY(), state.getYaw(), control[0])[0]
         if row < 0:  # the propagator accepted it; a mismatch is a bug, not a result
-            raise RuntimeError(f"OMPL's path holds a motion from {_pose(state)} that mprrt's checker refuses")
+            raise RuntimeError(
+                f"OMPL's path holds a motion from {state_pose(state)} that mprrt's checker refuses"
+            )
         rows.append(row)
     return Path.from_indices(
-        np.array(_pose(states[0])), problem.primitives, rows, reverse_penalty=problem.reverse_penalty,
+        np.array(state_pose(states[0])), problem.primitives, rows, reverse_penalty=problem.reverse_penalty,
         gear_change_penalty=problem.gear_change_penalty,
     )  # fmt: skip
 
 
-def _geometric_setup(problem, checker: _Checker, radius: float):
+def _geometric_setup(problem, checker: PackedChecker, radius: float):
     space = ob.DubinsStateSpace(radius)
     _bounded(space, problem.world)
     ss = og.SimpleSetup(space)
     si = ss.getSpaceInformation()
     ss.setStateValidityChecker(lambda state: checker.pose_ok(state.getX(), state.getY(), state.getYaw()))
-    si.setStateValidityCheckingResolution(_check_spacing(problem, radius) / space.getMaximumExtent())
+    si.setStateValidityCheckingResolution(check_spacing(problem, radius) / space.getMaximumExtent())
     return ss, si, space
+
+
+def _ready(problem, info: OMPLPlanner, data: dict, ss, si):
+    """Give the simple setup ``ss`` the problem's start states and goal and the planner with its
+    options, and set it up (before the clock, as OMPL's benchmarks do); returns the planner."""
+    for root in problem.clear_roots():
+        state = si.allocState()
+        _set_pose(state, root)
+        ss.addStartState(state)
+    ss.setGoal(_goal_region(si, problem.goal))
+    planner = _new_planner(info, si)
+    apply_options(planner, info.name, data["planner"]["options"])
+    ss.setPlanner(planner)
+    ss.setup()
+    return planner
 
 
 def _solve(problem, data: dict, timeout: float) -> dict:
@@ -999,7 +420,7 @@ def _solve(problem, data: dict, timeout: float) -> dict:
     budget = data["budget"]
     time_limit, max_iterations = budget["time_limit"], budget["max_iterations"]
     clock = float(time_limit) if time_limit is not None else float(timeout)
-    checker = _checker(problem)
+    checker = checker_of(problem)
     counter = [0]
     if info.kind == "control":
         ss, si = _control_setup(problem, checker, counter)
@@ -1014,48 +435,25 @@ def _solve(problem, data: dict, timeout: float) -> dict:
         ss, si, space = _geometric_setup(problem, checker, radius)
 
         def build(ompl_path):
-            return _dubins_path(problem, space, ompl_path.getStates(), radius)
+            return dubins_path(problem, space, ompl_path.getStates(), radius)
 
         def cost_of(ompl_path):
             # The Dubins length, which the rebuilt path's cost is (to rounding), without
             # rebuilding a path each time the planner hands one over.
             return ompl_path.length()
 
-    for root in problem.clear_roots():
-        state = si.allocState()
-        _set_pose(state, root)
-        ss.addStartState(state)
-    ss.setGoal(_goal_region(si, problem.goal))
-    planner = _new_planner(info, si)
-    _apply_options(planner, name, data["planner"]["options"])
-    ss.setPlanner(planner)
-    ss.setup()  # before the clock, as OMPL's benchmarks do
+    planner = _ready(problem, info, data, ss, si)
     pdef = ss.getProblemDefinition()
-    watch = _Watch(clock, max_iterations, counter, info.kind == "geometric")
+    watch = Watch(clock, max_iterations, counter, info.kind == "geometric")
     trace = None
     t0 = watch.t0 = time.perf_counter()
     if not info.anytime:
         status = ss.solve(ob.PlannerTerminationCondition(watch))
     else:
-        # OMPL's optimizing planners publish their best path when solve returns, so solve in
-        # chunks (each goes on with the same tree), each a twentieth of the time so far: the
-        # trace's times are then within 5 % of when each improvement was found. Under an
-        # iteration budget the chunks are of iterations instead, so that the run repeats.
-        trace = _Trace(pdef, counter, cost_of, t0)
-        while True:
-            if max_iterations is not None:
-                watch.until_iteration = counter[0] + max(
-                    _MIN_CHUNK_ITERATIONS, math.ceil(_CHUNK_FRACTION * counter[0])
-                )
-            else:
-                now = time.perf_counter()
-                watch.until = now + max(_MIN_CHUNK, _CHUNK_FRACTION * (now - t0))
-            watch.fired = False
-            # A new condition each time: one that has said stop says so for ever.
-            status = ss.solve(ob.PlannerTerminationCondition(watch))
-            trace()
-            if watch.stopped is not None or not watch.fired:  # the budget, or the planner, ended
-                break
+        trace = Trace(pdef, counter, cost_of, t0)
+        status = solve_in_chunks(
+            ss, ob.PlannerTerminationCondition, watch, trace, max_iterations, counter, t0
+        )
     elapsed = time.perf_counter() - t0
     found = bool(pdef.hasExactSolution())
     path = None

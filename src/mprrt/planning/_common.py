@@ -51,18 +51,18 @@ def check_run(
 
 
 def goal_array(goal: Goal) -> np.ndarray:
-    """The goal as the kernels take it: ``[x, y, tolerance, has_yaw, yaw, yaw_tolerance]``."""
-    has_yaw = goal.yaw is not None
-    return np.array(
-        [
-            goal.position[0],
-            goal.position[1],
-            goal.tolerance,
-            1.0 if has_yaw else 0.0,
-            goal.yaw if has_yaw else 0.0,
-            goal.yaw_tolerance if has_yaw else 0.0,
-        ]
-    )
+    """The goal as the kernels take it: ``[x, y, tolerance, has_yaw, yaw, yaw_tolerance]`` (slots
+    ``GOAL_*`` of :mod:`mprrt._core.layout`)."""
+    from .._core import layout as L
+
+    out = np.zeros(L.GOAL_SIZE)
+    out[L.GOAL_X], out[L.GOAL_Y] = goal.position[0], goal.position[1]
+    out[L.GOAL_TOLERANCE] = goal.tolerance
+    if goal.yaw is not None:
+        out[L.GOAL_HAS_YAW] = 1.0
+        out[L.GOAL_YAW] = goal.yaw
+        out[L.GOAL_YAW_TOLERANCE] = goal.yaw_tolerance
+    return out
 
 
 def first_in_goal(goal: Goal, roots: np.ndarray) -> int:
@@ -162,15 +162,18 @@ class Quadtree:
     """
 
     def __init__(self, bounds: np.ndarray, depth: int) -> None:
-        from .._core import kernels
+        from .._core import layout as L
 
         depth = int(min(10, max(2, depth)))
         self.depth = depth
         width, height = bounds[1] - bounds[0], bounds[3] - bounds[2]
-        levels = 2.0 ** -np.arange(kernels.QT_LEVELS)
-        self.qt = np.array(
-            [bounds[0], bounds[2], width, height, depth, *(width * levels), *(height * levels)]
-        )
+        levels = 2.0 ** -np.arange(L.QT_LEVELS)
+        self.qt = np.zeros(L.QT_SIZE)
+        self.qt[L.QT_X0], self.qt[L.QT_Y0] = bounds[0], bounds[2]
+        self.qt[L.QT_WIDTH], self.qt[L.QT_HEIGHT] = width, height
+        self.qt[L.QT_DEPTH] = depth
+        self.qt[L.QT_CELL_WIDTHS : L.QT_CELL_WIDTHS + L.QT_LEVELS] = width * levels
+        self.qt[L.QT_CELL_HEIGHTS : L.QT_CELL_HEIGHTS + L.QT_LEVELS] = height * levels
         self.counts = np.zeros(((1 << (2 * (depth + 1))) - 1) // 3, dtype=np.int32)
         self.head = np.full(1 << (2 * depth), -1, dtype=np.int32)
         self.stack = np.zeros((4 * depth + 8, 3), dtype=np.int64)
@@ -197,23 +200,23 @@ class Quadtree:
         each time the nodes quadruple keeps the nearest-node search fast, at an amortised cost
         of one re-insertion per node. The searches are exact at any depth.
         """
-        from .._core import kernels
+        from .._core.nearest import qt_rebuild
 
         if self.depth >= 10 or n_nodes <= 4 * (1 << (2 * self.depth)):
             return self
         grown = Quadtree(bounds, self.depth + 1)
-        kernels.qt_rebuild(n_nodes, links.poses, grown.struct(links))
+        qt_rebuild(n_nodes, links.poses, grown.struct(links))
         return grown
 
     def insert(self, node: int, x: float, y: float, links: NodeArrays) -> None:
-        from .._core import kernels
+        from .._core.nearest import qt_insert
 
-        kernels.qt_insert(node, x, y, self.struct(links))
+        qt_insert(node, x, y, self.struct(links))
 
     def struct(self, links: NodeArrays):
-        """The quadtree as the kernels take it (:class:`mprrt._core.structs.Quadtree`), with the
-        per-node links of ``links``."""
-        from .._core.structs import Quadtree as QuadtreeStruct
+        """The quadtree as the kernels take it (:class:`mprrt._core.structs.QuadtreeArrays`), with
+        the per-node links of ``links``."""
+        from .._core.structs import QuadtreeArrays
 
-        return QuadtreeStruct(self.qt, self.counts, self.head, links.qt_next, links.qt_prev, links.qt_leaf,
+        return QuadtreeArrays(self.qt, self.counts, self.head, links.qt_next, links.qt_prev, links.qt_leaf,
                               self.stack, self.stack_d)  # fmt: skip

@@ -184,13 +184,15 @@ class _Octree:
     """The kernels' counting octree over (x, y, cost), for the nearest node in state-cost space."""
 
     def __init__(self, bounds: np.ndarray, depth: int) -> None:
-        from .._core import kernels
+        from .._core import layout as L
 
         self.depth = int(min(6, max(2, depth)))
-        self.ot = np.zeros(kernels.OT_SIZE)
-        self.ot[:6] = [bounds[0], bounds[2], 0.0, bounds[1] - bounds[0], bounds[3] - bounds[2], 1.0]
-        self.ot[6] = self.depth
-        self.ot[7:] = 2.0 ** -np.arange(kernels.QT_LEVELS)
+        self.ot = np.zeros(L.OT_SIZE)
+        self.ot[[L.OT_X0, L.OT_Y0, L.OT_C0]] = bounds[0], bounds[2], 0.0
+        self.ot[L.OT_WIDTH], self.ot[L.OT_HEIGHT] = bounds[1] - bounds[0], bounds[3] - bounds[2]
+        self.ot[L.OT_COST_EXTENT] = 1.0
+        self.ot[L.OT_DEPTH] = self.depth
+        self.ot[L.OT_SCALES :] = 2.0 ** -np.arange(L.QT_LEVELS)
         self.counts = np.zeros(((1 << (3 * (self.depth + 1))) - 1) // 7, dtype=np.int32)
         self.head = np.full(1 << (3 * self.depth), -1, dtype=np.int32)
         self.stack = np.zeros((8 * self.depth + 8, 4), dtype=np.int64)
@@ -199,13 +201,13 @@ class _Octree:
     def rebuild(self, nodes: NodeArrays, n: int, best_cost: float, s) -> None:
         from .._core import kernels
 
-        self.ot[5] = max(best_cost, 1e-9)
+        self.ot[kernels.OT_COST_EXTENT] = max(best_cost, 1e-9)
         kernels.ot_rebuild(n, best_cost, nodes.poses, nodes.costs, s.cost_to_go, self.struct(nodes))
 
     def struct(self, links: NodeArrays):
-        """The octree as the kernels take it (:class:`mprrt._core.structs.Octree`), linked
+        """The octree as the kernels take it (:class:`mprrt._core.structs.OctreeArrays`), linked
         through the quadtree's per-node arrays of ``links``."""
-        from .._core.structs import Octree
+        from .._core.structs import OctreeArrays
 
-        return Octree(self.ot, self.counts, self.head, links.qt_next, links.qt_prev, links.qt_leaf, self.stack,
+        return OctreeArrays(self.ot, self.counts, self.head, links.qt_next, links.qt_prev, links.qt_leaf, self.stack,
                       self.stack_d)  # fmt: skip

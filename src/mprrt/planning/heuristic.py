@@ -124,18 +124,23 @@ class DistanceHeuristic:
 
     @property
     def meta(self) -> np.ndarray:
-        """``[x0, y0, cell, nx, ny, stretch, offset, cost_per_length]``."""
+        """``[x0, y0, cell, nx, ny, stretch, offset, cost_per_length]`` (slots ``GRID_*`` and
+        ``CTG_*`` of :mod:`mprrt._core.layout`)."""
         return self.struct.meta
 
     @property
     def cell(self) -> float:
         """The grid's cell size, in metres."""
-        return float(self.struct.meta[2])
+        from .._core.layout import GRID_CELL
+
+        return float(self.struct.meta[GRID_CELL])
 
     @property
     def settled(self) -> int:
         """Corners the search from the goal has settled so far."""
-        return int(self.struct.counters[2])
+        from .._core.layout import CTG_SETTLED
+
+        return int(self.struct.counters[CTG_SETTLED])
 
     @property
     def size(self) -> int:
@@ -158,6 +163,7 @@ class DistanceHeuristic:
 
     @classmethod
     def _build(cls, problem: Problem, cell: float) -> DistanceHeuristic:
+        from .._core import layout as L
         from .._core.structs import CostToGo
 
         world, goal, pset = problem.world, problem.goal, problem.primitives
@@ -179,7 +185,7 @@ class DistanceHeuristic:
         # needs to pass. Each cell is asked once: an index of the planner's coarser cells builds
         # several times faster on a map of many walls than one of cells as small as this margin.
         slack = 3.0 * half_diag + RHO * cell + 1e-9
-        index = problem.checker.inscribed_index(slack, min_cell=float(problem.checker.index.grid[2]))
+        index = problem.checker.inscribed_index(slack, min_cell=problem.checker.index.cell)
         ctest = np.zeros((ny, nx), dtype=np.int8)
         if index is not None:
             grid = index.struct
@@ -212,19 +218,23 @@ class DistanceHeuristic:
         nxt[sources[:-1]] = sources[1:]
         prv[sources[1:]] = sources[:-1]
         head = int(sources[0]) if len(sources) else -1
-        counters = np.array([0, len(sources), 0, 0, head, -1, -1, -1], dtype=np.int64)
+        counters = np.zeros(L.CTG_COUNTERS_SIZE, dtype=np.int64)
+        counters[L.CTG_OPEN] = len(sources)
+        counters[L.CTG_HEAD :] = [head, -1, -1, -1]
         moving = pset.lengths > 0
         lam = float(np.min(problem.costs[moving] / pset.lengths[moving])) if moving.any() else 0.0
         # The offset has 1e-9 more, for the rounding of the distances' sums.
         offset = 2.0 * math.sqrt(2.0) * cell + 1e-9
-        meta = np.array([xmin, ymin, cell, float(nx), float(ny), STRETCH, offset, lam])
+        meta = np.zeros(L.CTG_META_SIZE)
+        meta[[L.GRID_X0, L.GRID_Y0, L.GRID_CELL, L.GRID_NX, L.GRID_NY]] = xmin, ymin, cell, nx, ny
+        meta[[L.CTG_STRETCH, L.CTG_OFFSET, L.CTG_COST_PER_LENGTH]] = STRETCH, offset, lam
         struct = CostToGo(meta, np.full((ny, nx), -1.0), ctest, grid, _MOVES, _MOVE_CELLS * cell,
                           dist, cstate, nxt, prv, counters)  # fmt: skip
         return cls(struct, lam, problem.robot.inscribed_radius - slack)
 
     def at(self, points: np.ndarray) -> np.ndarray:
         """The bound at each of ``points`` (M, 2) (clamped to the grid), shape (M,)."""
-        from .._core.kernels import ctg_at_points
+        from .._core.cost_to_go import ctg_at_points
 
         pts = np.ascontiguousarray(points, dtype=np.float64).reshape(-1, 2)
         return ctg_at_points(pts, self.struct)
@@ -232,9 +242,10 @@ class DistanceHeuristic:
     def complete(self) -> DistanceHeuristic:
         """Run the search from the goal to the end, so that every cell has its value; returns
         ``self``."""
-        from .._core.kernels import ctg_advance
+        from .._core.cost_to_go import ctg_advance
+        from .._core.layout import CTG_DONE
 
-        if self.struct.counters[3] == 0:
+        if self.struct.counters[CTG_DONE] == 0:
             ctg_advance(self.struct, -1, -1)
         return self
 
@@ -243,7 +254,9 @@ class DistanceHeuristic:
         """Every cell's bound, shape (ny, nx), completing the search first (see
         :meth:`complete`): ``inf`` where nothing joins the cell to the goal."""
         self.complete()
-        x0, y0, cell, nx, ny = self.meta[:5]
+        from .._core import layout as L
+
+        x0, y0, cell, nx, ny = self.meta[[L.GRID_X0, L.GRID_Y0, L.GRID_CELL, L.GRID_NX, L.GRID_NY]]
         centres = np.stack(
             np.meshgrid(x0 + (np.arange(int(nx)) + 0.5) * cell, y0 + (np.arange(int(ny)) + 0.5) * cell), -1
         )

@@ -152,15 +152,19 @@ class HybridAStar(Planner):
                 f"lattice grid of {nx} x {ny} x {n_bins} cells is too fine (at most "
                 f"{_MAX_CELLS:,}): raise cell_size or lower heading_bins"
             )
-        lmeta = np.array(
-            [start[0] + ix0 * cell, start[1] + iy0 * cell, cell, nx, ny, n_bins, start[2], n_dirs]
-        )
+        lmeta = np.zeros(kernels.LAT_META_SIZE)
+        lmeta[kernels.GRID_X0], lmeta[kernels.GRID_Y0] = start[0] + ix0 * cell, start[1] + iy0 * cell
+        lmeta[kernels.GRID_CELL] = cell
+        lmeta[[kernels.GRID_NX, kernels.GRID_NY, kernels.LAT_BINS]] = nx, ny, n_bins
+        lmeta[kernels.LAT_YAW0], lmeta[kernels.LAT_DIRECTIONS] = start[2], n_dirs
         # A heading-dependent set's bins, not evenly spaced (nav2's): nearest-heading binning.
         lyaws = np.array(
             pset.bin_headings if pset.heading_dependent else np.zeros(n_bins + 1), dtype=np.float64
         )
         epsilon = float(self.epsilon)
-        search = np.array([epsilon, np.inf, 1.0])
+        search = np.zeros(kernels.SEARCH_SIZE)
+        search[kernels.SEARCH_EPSILON], search[kernels.SEARCH_INCUMBENT] = epsilon, np.inf
+        search[kernels.SEARCH_ROUND] = 1.0
         n_prims = pset.max_bin_size
         cap = 4096
         # Every row is written when its node is made (the roots below, the others in the kernel)
@@ -231,27 +235,26 @@ class HybridAStar(Planner):
             def next_round() -> bool:
                 """ARA*'s next round: the suboptimality bound the round proved, then a smaller
                 epsilon over the open and waiting nodes, re-keyed; False when done."""
-                incumbent = float(search[1])
+                incumbent = float(search[kernels.SEARCH_INCUMBENT])
                 if not math.isfinite(incumbent):
                     return False  # the open list ran out: no path at all
                 n = int(counters[kernels.C_NODES])
                 open_ = nodes.closed[:n] == 0
                 f = nodes.g[:n] + nodes.h[:n]
                 least = float(f[open_].min()) if open_.any() else np.inf
-                bound = min(float(search[0]), incumbent / least) if least > 0 else float(search[0])
+                eps_now = float(search[kernels.SEARCH_EPSILON])
+                bound = min(eps_now, incumbent / least) if least > 0 else eps_now
                 bound = max(1.0, bound)
-                rounds.append(
-                    {"epsilon": float(search[0]), "bound": bound, "time_s": time.perf_counter() - run.t0}
-                )
-                if search[0] <= 1.0 or bound <= 1.0 + 1e-12:
+                rounds.append({"epsilon": eps_now, "bound": bound, "time_s": time.perf_counter() - run.t0})
+                if eps_now <= 1.0 or bound <= 1.0 + 1e-12:
                     rounds[-1]["bound"] = 1.0
                     return False
                 if first_round:
                     return False
-                search[0] = _next_epsilon(float(search[0]), bound)
-                search[2] += 1.0
+                search[kernels.SEARCH_EPSILON] = _next_epsilon(eps_now, bound)
+                search[kernels.SEARCH_ROUND] += 1.0
                 keep = np.flatnonzero(open_ & (f < incumbent))
-                keys = nodes.g[keep] + search[0] * nodes.h[keep]
+                keys = nodes.g[keep] + search[kernels.SEARCH_EPSILON] * nodes.h[keep]
                 order = np.lexsort((keep, -nodes.g[keep], keys))  # sorted: already a heap
                 heap.reserve(len(keep) + 1)
                 heap.keys[: len(keep)] = keys[order]

@@ -179,7 +179,7 @@ class StableSparseRRT(Planner):
         # another, however close their headings; a witness list is newest first, as the kernel
         # links them.
         roots = s.roots
-        wnx, wny = int(wmeta[3]), int(wmeta[4])
+        wnx, wny = int(wmeta[kernels.GRID_NX]), int(wmeta[kernels.GRID_NY])
 
         def add_node(k: int, pose: np.ndarray, parent: int = -1, prim: int = -1, cost: float = 0.0) -> None:
             """Node ``k``, active, the representative of a witness of its own (witness ``k``)."""
@@ -194,8 +194,9 @@ class StableSparseRRT(Planner):
             quad.insert(k, pose[0], pose[1], nodes)
             witnesses.wpos[k] = pose
             witnesses.wrep[k] = k
-            wx = min(max(int((pose[0] - wmeta[0]) / wmeta[2]), 0), wnx - 1)
-            wy = min(max(int((pose[1] - wmeta[1]) / wmeta[2]), 0), wny - 1)
+            wcell = wmeta[kernels.GRID_CELL]
+            wx = min(max(int((pose[0] - wmeta[kernels.GRID_X0]) / wcell), 0), wnx - 1)
+            wy = min(max(int((pose[1] - wmeta[kernels.GRID_Y0]) / wcell), 0), wny - 1)
             witnesses.wnext[k] = grid[0][wy * wnx + wx]
             grid[0][wy * wnx + wx] = k
 
@@ -267,12 +268,14 @@ _MAX_WITNESS_CELLS = 1 << 22
 
 def _witness_grid(bounds: np.ndarray, delta_s: float) -> tuple[np.ndarray, np.ndarray]:
     """The witness grid's ``[x0, y0, cell, nx, ny]`` for radius ``delta_s``, and empty list heads."""
+    from .._core import layout as L
+
     width, height = bounds[1] - bounds[0], bounds[3] - bounds[2]
     cell = max(delta_s, math.sqrt(width * height / _MAX_WITNESS_CELLS))
     nx, ny = max(1, math.ceil(width / cell)), max(1, math.ceil(height / cell))
-    return np.array([bounds[0], bounds[2], cell, nx, ny], dtype=np.float64), np.full(
-        nx * ny, -1, dtype=np.int64
-    )
+    wmeta = np.zeros(L.GRID_SIZE)
+    wmeta[[L.GRID_X0, L.GRID_Y0, L.GRID_CELL, L.GRID_NX, L.GRID_NY]] = bounds[0], bounds[2], cell, nx, ny
+    return wmeta, np.full(nx * ny, -1, dtype=np.int64)
 
 
 def _alive_tree(nodes: NodeArrays, n_rows: int, best: int) -> tuple[Tree, int]:

@@ -34,7 +34,9 @@ def _run_kernels(groups: set[str]) -> None:
     the argument types planning uses."""
     import numpy as np
 
-    from .._core import kernels
+    from .._core.collision import primitive_free, surely_clear_within
+    from .._core.rrt import hash_rebuild
+    from .._core.steps import bin_rows
     from ..primitives import MotionPrimitive, PrimitiveSet
     from ..robot import Robot
     from ..world import Wall, World
@@ -50,12 +52,12 @@ def _run_kernels(groups: set[str]) -> None:
     if "rrt" in groups:
         index = problem.world.collision_index(problem.margin)
         index.is_clear([[1.0, 1.0]])
-        kernels.hash_rebuild(np.full(8, -1, dtype=np.int64), np.zeros((2, 3)), 2)
+        hash_rebuild(np.full(8, -1, dtype=np.int64), np.zeros((2, 3)), 2)
         # A free start heading has its roots' primitives checked from Python (rrt.py).
         prims, body = primitive_table(problem), problem.checker.body
-        kernels.surely_clear_within(1.0, 1.0, prims.reach, body.outer)
-        kernels.primitive_free(1.0, 1.0, 0.0, 0, prims, body)
-        kernels.bin_rows(0.0, prims)
+        surely_clear_within(1.0, 1.0, prims.reach, body.outer)
+        primitive_free(1.0, 1.0, 0.0, 0, prims, body)
+        bin_rows(0.0, prims)
     if groups & {"rrt", "ao-rrt"}:  # a run without an iteration cap deepens its quadtree
         from ._common import QUADTREE_NODE_SPEC, NodeArrays, Quadtree
 

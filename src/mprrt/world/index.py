@@ -5,7 +5,7 @@ margin? Only edges closer than the margin (plus their half-width) to a point's c
 no, so each cell lists exactly those, found once by measuring each edge against the cells
 near it. An occupancy grid needs no list: a summed-area table of its occupied cells bounds each
 index cell's clearance to it, and a point in a cell that bound cannot clear is tested exactly
-against the grid's rows (:func:`mprrt._core.kernels.grid_clear`). The check stays exact (the
+against the grid's rows (:func:`mprrt._core.collision.grid_clear`). The check stays exact (the
 same answer as :meth:`World.is_clear`), with no grid error to add to the margin.
 """
 
@@ -33,14 +33,14 @@ _SLACK = 1e-9
 
 @dataclass(frozen=True, eq=False)
 class CollisionIndex:
-    """Flat arrays for :func:`mprrt._core.kernels.point_clear`; see :func:`build_index`.
+    """Flat arrays for :func:`mprrt._core.collision.point_clear`; see :func:`build_index`.
 
     Attributes
     ----------
     margin : float
         The clearance the index answers for.
     grid : numpy.ndarray, shape (5,)
-        ``[x0, y0, cell, nx, ny]``.
+        ``[x0, y0, cell, nx, ny]`` (slots ``GRID_*`` of :mod:`mprrt._core.layout`).
     cell_start, cell_edges : numpy.ndarray of int
         CSR lists of edge indices per cell.
     edges, offsets : numpy.ndarray
@@ -59,11 +59,11 @@ class CollisionIndex:
         A lower bound of the clearance anywhere in each cell: a node whose cell's bound exceeds
         the margin by the primitives' reach needs no per-sample check at all.
     gmeta, grid_rows : numpy.ndarray
-        The occupancy grid as :func:`mprrt._core.kernels.grid_clear` reads it (see
-        :class:`mprrt._core.structs.CollisionGrid`); ``gmeta[3] == 0`` when there is none.
+        The occupancy grid as :func:`mprrt._core.collision.grid_clear` reads it (see
+        :class:`mprrt._core.structs.CollisionGrid`); its ``nx`` is 0 when there is none.
     cf, ci : numpy.ndarray
         All of the above but the grid packed into one float64 and one int64 array, as the kernels take it
-        (see the layout notes in :mod:`mprrt._core.kernels`); built with the index.
+        (slots ``CF_*`` and ``CI_*`` of :mod:`mprrt._core.layout`); built with the index.
     """
 
     margin: float
@@ -86,30 +86,36 @@ class CollisionIndex:
     ci: np.ndarray = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
+        from .._core import layout as L
+
+        head = np.zeros(L.CF_EDGES)
+        head[[L.CF_XMIN, L.CF_XMAX, L.CF_YMIN, L.CF_YMAX]] = self.bounds
+        head[L.CF_GRID : L.CF_GRID + L.GRID_SIZE] = self.grid
         cf = np.concatenate(
-            [
-                self.bounds,
-                self.grid,
-                self.edges.ravel(),
-                self.offsets,
-                self.poly_edges.ravel(),
-                self.cell_clearance,
-            ]
+            [head, self.edges.ravel(), self.offsets, self.poly_edges.ravel(), self.cell_clearance]
         ).astype(np.float64)
-        sections = [
-            self.cell_start,
-            self.cell_edges,
-            self.cell_state.astype(np.int64),
-            self.cell_poly_start,
-            self.cell_polys,
-            self.poly_start,
-        ]
-        header = 8  # kernels.I_HEADER: E, the start of each section, the clearances' start in cf
-        starts = header + np.cumsum([0] + [len(a) for a in sections[:-1]])
-        clearance_at = len(cf) - len(self.cell_clearance)
-        ci = np.concatenate([[len(self.edges)], starts, [clearance_at], *sections]).astype(np.int64)
+        sections = {  # in the order they are laid out
+            L.CI_CELL_START: self.cell_start,
+            L.CI_CELL_EDGES: self.cell_edges,
+            L.CI_CELL_STATE: self.cell_state.astype(np.int64),
+            L.CI_CELL_POLY_START: self.cell_poly_start,
+            L.CI_CELL_POLYS: self.cell_polys,
+            L.CI_POLY_START: self.poly_start,
+        }
+        header = np.zeros(L.CI_HEADER, dtype=np.int64)
+        header[L.CI_NEDGES] = len(self.edges)
+        header[list(sections)] = L.CI_HEADER + np.cumsum([0, *(len(a) for a in sections.values())][:-1])
+        header[L.CI_CELL_CLEARANCE] = len(cf) - len(self.cell_clearance)
+        ci = np.concatenate([header, *sections.values()]).astype(np.int64)
         object.__setattr__(self, "cf", np.ascontiguousarray(cf))
         object.__setattr__(self, "ci", np.ascontiguousarray(ci))
+
+    @property
+    def cell(self) -> float:
+        """The index's cell size."""
+        from .._core.layout import GRID_CELL
+
+        return float(self.grid[GRID_CELL])
 
     def packed(self) -> tuple[np.ndarray, np.ndarray]:
         """The packed arrays ``(cf, ci)``."""
@@ -124,7 +130,7 @@ class CollisionIndex:
 
     def is_clear(self, points: np.ndarray) -> np.ndarray:
         """Compiled check of ``points`` (M, 2): True where the clearance is at least ``margin``."""
-        from .._core.kernels import clear_points
+        from .._core.collision import clear_points
 
         pts = np.ascontiguousarray(points, dtype=np.float64).reshape(-1, 2)
         return clear_points(pts, self.struct)
@@ -255,60 +261,22 @@ def build_index(world, margin: float, min_cell: float = 0.0) -> CollisionIndex:
     if not math.isfinite(margin):
         raise InvalidInputError(f"collision index margin must be finite, got {margin!r}")
     x0, x1, y0, y1 = (float(v) for v in world.bounds)
-    width, height = x1 - x0, y1 - y0
     # Cells as wide as the margin: a thin band of them near walls needs exact tests, and the
     # index builds in milliseconds (finer cells plan a little faster, build slower).
-    cell = max(margin, float(min_cell), math.sqrt(width * height / _MAX_CELLS))
-    nx, ny = max(1, math.ceil(width / cell)), max(1, math.ceil(height / cell))
+    cell = max(margin, float(min_cell), math.sqrt((x1 - x0) * (y1 - y0) / _MAX_CELLS))
+    nx, ny = max(1, math.ceil((x1 - x0) / cell)), max(1, math.ceil((y1 - y0) / cell))
     n_cells = nx * ny
     ix, iy = np.meshgrid(np.arange(nx), np.arange(ny))
     ix, iy = ix.ravel(), iy.ravel()  # cell index = iy * nx + ix
-
-    n_wall = len(world.wall_segments)
-    edges = np.ascontiguousarray(np.vstack([world.wall_segments, world.polygon_edges]), dtype=np.float64)
-    offsets = np.concatenate([world.wall_half_widths, np.zeros(len(world.polygon_edges))])
-    owner = np.full(len(edges), -1, dtype=np.int64)  # polygon of each edge, -1 for walls
-    for k, first in enumerate(world.polygon_starts):
-        last = world.polygon_starts[k + 1] if k + 1 < len(world.polygon_starts) else len(world.polygon_edges)
-        owner[n_wall + first : n_wall + last] = k
-
-    # One query finds every edge near each cell, far enough out for both uses: the listing
-    # (edges closer than the margin) and each cell's clearance lower bound, known up to
-    # margin + _LOOKAHEAD (a cell with nothing that near is at least that clear).
-    rows = cols = np.zeros(0, dtype=np.int64)
-    edge_bound = np.full(n_cells, margin + _LOOKAHEAD)
-    if len(edges):
-        look = margin + _LOOKAHEAD + float(offsets.max()) + _SLACK
-        rows, cols, distance = _cell_edge_pairs(edges, x0, y0, cell, nx, ny, look)
-        exact = distance - offsets[cols]
-        # Fail closed: a distance that is NaN or inf (an overflow; World's limits rule it out)
-        # lists the edge and drops the cell's bound, rather than passing the cell as clear.
-        exact = np.where(np.isfinite(exact), exact, -np.inf)
-        np.minimum.at(edge_bound, rows, exact)
-        keep = ~(exact >= margin + _SLACK)
-        rows, cols = rows[keep], cols[keep]
-    cell_start, cell_edges = _csr(rows, cols, n_cells)
-
-    # Polygons: a cell listing one of a polygon's edges tests points against it; a cell that
-    # lists none of them lies wholly inside or wholly outside, which its centre tells.
-    is_poly = owner[cols] >= 0
-    pairs = np.unique(np.stack([rows[is_poly], owner[cols[is_poly]]], axis=1), axis=0).reshape(-1, 2)
-    cell_poly_start, cell_polys = _csr(pairs[:, 0], pairs[:, 1], n_cells)
-    blocked = np.zeros(n_cells, dtype=bool)
-    cx, cy = x0 + (ix + 0.5) * cell, y0 + (iy + 0.5) * cell
-    for k, poly in enumerate(world.polygons):
-        inside = shapely.contains_xy(shapely.Polygon(poly), cx, cy)
-        tested = np.zeros(n_cells, dtype=bool)
-        tested[pairs[pairs[:, 1] == k, 0]] = True
-        blocked |= inside & ~tested
-    # A cell is clear everywhere when it lists nothing and lies inside the bounds by the margin.
     lo_x, lo_y = x0 + ix * cell, y0 + iy * cell
-    inner = (
-        (lo_x - x0 >= margin + _SLACK)
-        & (x1 - (lo_x + cell) >= margin + _SLACK)
-        & (lo_y - y0 >= margin + _SLACK)
-        & (y1 - (lo_y + cell) >= margin + _SLACK)
-    )
+
+    edges, offsets, owner = _obstacle_edges(world)
+    rows, cols, edge_bound = _near_edges(edges, offsets, (x0, y0, cell, nx, ny), margin)
+    cell_start, cell_edges = _csr(rows, cols, n_cells)
+    centres = x0 + (ix + 0.5) * cell, y0 + (iy + 0.5) * cell
+    cell_poly_start, cell_polys, blocked = _polygon_cells(world, rows, cols, owner, *centres)
+    # A cell is clear everywhere when it lists nothing and lies inside the bounds by the margin.
+    inner = _inside_by(lo_x, lo_y, cell, (x0, x1, y0, y1), margin + _SLACK)
     listed = (np.diff(cell_start) > 0) | (np.diff(cell_poly_start) > 0)
     # The occupancy grid: a bound on each cell's clearance to it, and whether the grid covers
     # the whole cell (then it is blocked); a cell nearer to it than the margin tests points.
@@ -321,23 +289,16 @@ def build_index(world, margin: float, min_cell: float = 0.0) -> CollisionIndex:
     state[inner & ~listed & ~near_grid] = 0
     state[near_grid] = 3
     state[blocked] = 1
-    poly_start = np.append(world.polygon_starts, len(world.polygon_edges)).astype(np.int64)
 
     # Clearance lower bound per cell: the nearer of the bounds, the edges found above and the grid.
     hi_x, hi_y = lo_x + cell, lo_y + cell
     clearance = np.minimum.reduce([lo_x - x0, x1 - hi_x, lo_y - y0, y1 - hi_y, edge_bound, grid_bound])
     clearance[blocked | np.isnan(clearance)] = -np.inf
-
-    if world.grid is None:
-        gmeta, rows = np.zeros(5), np.zeros(1, dtype=np.int32)
-    else:
-        g = world.grid
-        gmeta = np.array([g.origin[0], g.origin[1], g.resolution, g.shape[1], g.shape[0]], dtype=np.float64)
-        rows = g.row_counts
+    gmeta, grid_rows = _occupancy(world)
     return CollisionIndex(
         margin=float(margin),
         gmeta=gmeta,
-        grid_rows=rows,
+        grid_rows=grid_rows,
         bounds=np.ascontiguousarray(world.bounds, dtype=np.float64),
         grid=np.array([x0, y0, cell, nx, ny], dtype=np.float64),
         cell_start=cell_start,
@@ -347,7 +308,92 @@ def build_index(world, margin: float, min_cell: float = 0.0) -> CollisionIndex:
         cell_state=state,
         cell_poly_start=cell_poly_start,
         cell_polys=cell_polys,
-        poly_start=poly_start,
+        poly_start=np.append(world.polygon_starts, len(world.polygon_edges)).astype(np.int64),
         poly_edges=np.ascontiguousarray(world.polygon_edges, dtype=np.float64),
         cell_clearance=clearance,
     )
+
+
+def _inside_by(lo_x, lo_y, cell: float, bounds, margin: float) -> np.ndarray:
+    """Whether each square cell (lower-left corners ``lo_x``, ``lo_y``) lies inside ``bounds``
+    ``(x0, x1, y0, y1)`` by ``margin``."""
+    x0, x1, y0, y1 = bounds
+    return (
+        (lo_x - x0 >= margin)
+        & (x1 - (lo_x + cell) >= margin)
+        & (lo_y - y0 >= margin)
+        & (y1 - (lo_y + cell) >= margin)
+    )
+
+
+def _obstacle_edges(world) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Every obstacle edge ``[ax, ay, bx, by]`` (walls, then polygon boundaries), the distance to
+    subtract from each (a wall's half-width, 0 for polygons), and each edge's polygon (-1 for
+    walls)."""
+    n_wall = len(world.wall_segments)
+    edges = np.ascontiguousarray(np.vstack([world.wall_segments, world.polygon_edges]), dtype=np.float64)
+    offsets = np.concatenate([world.wall_half_widths, np.zeros(len(world.polygon_edges))])
+    owner = np.full(len(edges), -1, dtype=np.int64)
+    for k, first in enumerate(world.polygon_starts):
+        last = world.polygon_starts[k + 1] if k + 1 < len(world.polygon_starts) else len(world.polygon_edges)
+        owner[n_wall + first : n_wall + last] = k
+    return edges, offsets, owner
+
+
+def _near_edges(edges, offsets, grid, margin: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The (cell, edge) pairs each cell lists, as ``(rows, cols)``, and each cell's clearance lower
+    bound to the edges, of the cells of ``grid`` ``(x0, y0, cell, nx, ny)``.
+
+    One query finds every edge near each cell, far enough out for both uses: the listing (edges
+    closer than the margin) and the bound, known up to margin + _LOOKAHEAD (a cell with nothing
+    that near is at least that clear).
+    """
+    x0, y0, cell, nx, ny = grid
+    rows = cols = np.zeros(0, dtype=np.int64)
+    edge_bound = np.full(nx * ny, margin + _LOOKAHEAD)
+    if len(edges):
+        look = margin + _LOOKAHEAD + float(offsets.max()) + _SLACK
+        rows, cols, distance = _cell_edge_pairs(edges, x0, y0, cell, nx, ny, look)
+        exact = distance - offsets[cols]
+        # Fail closed: a distance that is NaN or inf (an overflow; World's limits rule it out)
+        # lists the edge and drops the cell's bound, rather than passing the cell as clear.
+        exact = np.where(np.isfinite(exact), exact, -np.inf)
+        np.minimum.at(edge_bound, rows, exact)
+        keep = ~(exact >= margin + _SLACK)
+        rows, cols = rows[keep], cols[keep]
+    return rows, cols, edge_bound
+
+
+def _polygon_cells(world, rows, cols, owner, cx, cy) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The CSR lists of polygons each cell tests points against, and the cells wholly inside a
+    polygon (``cx``, ``cy``: the cells' centres).
+
+    A cell listing one of a polygon's edges tests points against it; a cell that lists none of
+    them lies wholly inside or wholly outside, which its centre tells.
+    """
+    n_cells = len(cx)
+    is_poly = owner[cols] >= 0
+    pairs = np.unique(np.stack([rows[is_poly], owner[cols[is_poly]]], axis=1), axis=0).reshape(-1, 2)
+    cell_poly_start, cell_polys = _csr(pairs[:, 0], pairs[:, 1], n_cells)
+    blocked = np.zeros(n_cells, dtype=bool)
+    for k, poly in enumerate(world.polygons):
+        inside = shapely.contains_xy(shapely.Polygon(poly), cx, cy)
+        tested = np.zeros(n_cells, dtype=bool)
+        tested[pairs[pairs[:, 1] == k, 0]] = True
+        blocked |= inside & ~tested
+    return cell_poly_start, cell_polys, blocked
+
+
+def _occupancy(world) -> tuple[np.ndarray, np.ndarray]:
+    """The occupancy grid as the kernels read it: ``gmeta`` (a grid, slots ``GRID_*`` of
+    :mod:`mprrt._core.layout`; no columns when the world has no grid) and its row counts."""
+    from .._core import layout as L
+
+    gmeta = np.zeros(L.GRID_SIZE)
+    if world.grid is None:
+        return gmeta, np.zeros(1, dtype=np.int32)
+    g = world.grid
+    gmeta[L.GRID_X0], gmeta[L.GRID_Y0] = g.origin[0], g.origin[1]
+    gmeta[L.GRID_CELL] = g.resolution
+    gmeta[L.GRID_NX], gmeta[L.GRID_NY] = g.shape[1], g.shape[0]
+    return gmeta, g.row_counts

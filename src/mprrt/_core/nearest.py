@@ -1,0 +1,518 @@
+"""Nearest-node searches: an implicit quadtree over (x, y) and, for AO-RRT, an octree over
+(x, y, cost), both with per-cell counts.
+
+Level l of the quadtree has 2^l x 2^l cells over the bounds; ``counts[off(l) + iy * 2^l + ix]``
+is the number of active nodes in a cell. Leaves (level D) hold doubly linked lists of their
+nodes. A query descends depth-first, nearest child first, pruning empty cells and cells
+farther than the best node so far. Insertion and removal touch one cell per level: O(D).
+Empty regions of the map cost nothing, unlike a uniform grid whose ring search must cross
+them. The octree is the quadtree's twin one dimension up, so that the nearest node in the
+state-cost metric is found without scanning nodes whose cost is far from the sample's. Every
+search is exact: it returns what a linear scan's argmin returns, lowest index on ties.
+(The parameters' slots, ``QT_*`` and ``OT_*``, are in :mod:`mprrt._core.layout`.)
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from .geometry import se2_distance
+from .layout import (
+    OT_C0,
+    OT_COST_EXTENT,
+    OT_DEPTH,
+    OT_HEIGHT,
+    OT_SCALES,
+    OT_WIDTH,
+    OT_X0,
+    OT_Y0,
+    QT_CELL_HEIGHTS,
+    QT_CELL_WIDTHS,
+    QT_DEPTH,
+    QT_HEIGHT,
+    QT_WIDTH,
+    QT_X0,
+    QT_Y0,
+)
+
+# --- the quadtree ---------------------------------------------------------------------------------
+
+
+@njit(cache=True, inline="always")
+def _level_offset(level):
+    return ((1 << (2 * level)) - 1) // 3  # 1 + 4 + ... + 4^(level-1)
+
+
+@njit(cache=True, inline="always")
+def _leaf_of(x, y, qt):
+    depth = int(qt[QT_DEPTH])
+    side = 1 << depth
+    ix = int((x - qt[QT_X0]) / qt[QT_WIDTH] * side)
+    iy = int((y - qt[QT_Y0]) / qt[QT_HEIGHT] * side)
+    ix = min(max(ix, 0), side - 1)
+    iy = min(max(iy, 0), side - 1)
+    return ix, iy
+
+
+@njit(cache=True, inline="always")
+def qt_insert(node, x, y, quad):
+    qt = quad.params
+    counts = quad.counts
+    head = quad.head
+    nxt = quad.next
+    prv = quad.prev
+    leaf_of = quad.leaf
+    depth = int(qt[QT_DEPTH])
+    ix, iy = _leaf_of(x, y, qt)
+    for level in range(depth + 1):
+        shift = depth - level
+        counts[_level_offset(level) + (iy >> shift) * (1 << level) + (ix >> shift)] += 1
+    leaf = iy * (1 << depth) + ix
+    leaf_of[node] = leaf
+    prv[node] = -1
+    nxt[node] = head[leaf]
+    if head[leaf] >= 0:
+        prv[head[leaf]] = node
+    head[leaf] = node
+
+
+@njit(cache=True, inline="always")
+def qt_remove(node, quad):
+    counts = quad.counts
+    head = quad.head
+    nxt = quad.next
+    prv = quad.prev
+    leaf_of = quad.leaf
+    depth = int(quad.params[QT_DEPTH])
+    leaf = leaf_of[node]
+    if leaf < 0:
+        return
+    side = 1 << depth
+    ix = leaf % side
+    iy = leaf // side
+    for level in range(depth + 1):
+        shift = depth - level
+        counts[_level_offset(level) + (iy >> shift) * (1 << level) + (ix >> shift)] -= 1
+    if prv[node] >= 0:
+        nxt[prv[node]] = nxt[node]
+    else:
+        head[leaf] = nxt[node]
+    if nxt[node] >= 0:
+        prv[nxt[node]] = prv[node]
+    leaf_of[node] = -1
+
+
+@njit(cache=True)
+def qt_rebuild(n_nodes, poses, quad):
+    """Insert every node that is in a quadtree (``leaf_of >= 0``) into the empty one ``qt``,
+    ``quad`` describes: a tree grown deeper for more nodes. The nearest-node
+    searches are exact whatever the depth, so this changes speed only, never an answer."""
+    for n in range(n_nodes):
+        if quad.leaf[n] >= 0:
+            qt_insert(n, poses[n, 0], poses[n, 1], quad)
+
+
+@njit(cache=True, inline="always")
+def _cell_dist2(qx, qy, level, ix, iy, qt):
+    # The parameters hold the cells' sizes at each level: no division.
+    w = qt[QT_CELL_WIDTHS + level]
+    h = qt[QT_CELL_HEIGHTS + level]
+    x0 = qt[QT_X0] + w * ix
+    y0 = qt[QT_Y0] + h * iy
+    dx = max(x0 - qx, 0.0, qx - (x0 + w))
+    dy = max(y0 - qy, 0.0, qy - (y0 + h))
+    return dx * dx + dy * dy
+
+
+@njit(cache=True, inline="always")
+def _scan_leaf(node, qx, qy, poses, nxt, best, best_i):
+    """Fold a leaf's list of nodes, starting at ``node``, into the running nearest."""
+    while node >= 0:
+        dx = poses[node, 0] - qx
+        dy = poses[node, 1] - qy
+        d = dx * dx + dy * dy
+        if d < best or (d == best and node < best_i):
+            best = d
+            best_i = node
+        node = nxt[node]
+    return best, best_i
+
+
+@njit(cache=True, inline="always")
+def _sort_far_first(order, dists, n):
+    """Sort the first ``n`` children (``order``, with distances ``dists``) farthest first."""
+    for a in range(n):
+        far = a
+        for b in range(a + 1, n):
+            if dists[b] > dists[far]:
+                far = b
+        tmp_d = dists[a]
+        dists[a] = dists[far]
+        dists[far] = tmp_d
+        tmp_o = order[a]
+        order[a] = order[far]
+        order[far] = tmp_o
+
+
+@njit(cache=True, inline="always")
+def _ring_gap(qx, qy, lx, ly, r, side, qt):
+    """The distance from the query to the outer edge of the leaves within ``r`` rings of its
+    leaf (lx, ly), the sides at the map's edge excepted (no node lies beyond them)."""
+    depth = int(qt[QT_DEPTH])
+    w = qt[QT_CELL_WIDTHS + depth]
+    h = qt[QT_CELL_HEIGHTS + depth]
+    gap = np.inf
+    if lx - r > 0:
+        gap = min(gap, qx - (qt[QT_X0] + w * (lx - r)))
+    if lx + r < side - 1:
+        gap = min(gap, qt[QT_X0] + w * (lx + r + 1) - qx)
+    if ly - r > 0:
+        gap = min(gap, qy - (qt[QT_Y0] + h * (ly - r)))
+    if ly + r < side - 1:
+        gap = min(gap, qt[QT_Y0] + h * (ly + r + 1) - qy)
+    return gap
+
+
+@njit(cache=True, inline="always")
+def _ring_search(qx, qy, poses, qt, head, nxt):
+    """The leaves around the query, ring by ring: ``(best, best_i, proven)``.
+
+    In a dense tree the answer is there, and it is proven once no node outside the rings can be
+    as near (strictly, so that ties still go to the lowest index); otherwise the tree search
+    starts with this bound.
+    """
+    side = 1 << int(qt[QT_DEPTH])
+    best = np.inf
+    best_i = -1
+    lx, ly = _leaf_of(qx, qy, qt)
+    for r in range(3):
+        for jy in range(max(ly - r, 0), min(ly + r, side - 1) + 1):
+            if jy == ly - r or jy == ly + r:  # the ring's top and bottom rows, whole
+                for jx in range(max(lx - r, 0), min(lx + r, side - 1) + 1):
+                    best, best_i = _scan_leaf(head[jy * side + jx], qx, qy, poses, nxt, best, best_i)
+            else:  # the rows between: the ring's two ends
+                if lx - r >= 0:
+                    best, best_i = _scan_leaf(head[jy * side + lx - r], qx, qy, poses, nxt, best, best_i)
+                if lx + r <= side - 1:
+                    best, best_i = _scan_leaf(head[jy * side + lx + r], qx, qy, poses, nxt, best, best_i)
+        if best_i >= 0:
+            gap = _ring_gap(qx, qy, lx, ly, r, side, qt)
+            if best + 1e-12 < gap * gap:
+                return best, best_i, True
+    return best, best_i, False
+
+
+@njit(cache=True, inline="always")
+def qt_nearest(qx, qy, poses, quad, order, dists):
+    """Index of the active node nearest to (qx, qy), lowest index on ties; -1 if none.
+
+    Returns exactly what a linear scan's argmin over the active nodes returns. ``quad.stack``
+    (4 * depth + 8, 3) int, ``quad.stack_d`` (4 * depth + 8,), ``order`` (4,) int and ``dists``
+    (4,) are scratch space.
+    """
+    qt = quad.params
+    counts = quad.counts
+    head = quad.head
+    nxt = quad.next
+    stack = quad.stack
+    stack_d = quad.stack_d
+    if counts[0] == 0:
+        return -1
+    best, best_i, proven = _ring_search(qx, qy, poses, qt, head, nxt)
+    if proven:
+        return best_i
+    depth = int(qt[QT_DEPTH])
+    side = 1 << depth
+    # Stack rows: level, ix, iy, with the cell's distance in stack_d. A cell is searched while
+    # it may hold a node at no more than the best distance so far; 1e-12 of slack keeps cells
+    # whose computed bounds round a hair past a node.
+    stack[0, 0] = 0
+    stack[0, 1] = 0
+    stack[0, 2] = 0
+    stack_d[0] = 0.0
+    top = 1
+    while top > 0:
+        top -= 1
+        if stack_d[top] > best + 1e-12:
+            continue
+        level = stack[top, 0]
+        ix = stack[top, 1]
+        iy = stack[top, 2]
+        if level == depth:
+            best, best_i = _scan_leaf(head[iy * side + ix], qx, qy, poses, nxt, best, best_i)
+            continue
+        child = level + 1
+        base = _level_offset(child)
+        n = 0
+        for k in range(4):
+            cx = 2 * ix + (k & 1)
+            cy = 2 * iy + (k >> 1)
+            if counts[base + cy * (1 << child) + cx] > 0:
+                d = _cell_dist2(qx, qy, child, cx, cy, qt)
+                if d <= best + 1e-12:
+                    order[n] = k
+                    dists[n] = d
+                    n += 1
+        # Push the farthest first so that the nearest child is searched first.
+        _sort_far_first(order, dists, n)
+        for a in range(n):
+            k = order[a]
+            stack[top, 0] = child
+            stack[top, 1] = 2 * ix + (k & 1)
+            stack[top, 2] = 2 * iy + (k >> 1)
+            stack_d[top] = dists[a]
+            top += 1
+    return best_i
+
+
+@njit(cache=True)
+def qt_nearest_se2(qx, qy, qth, heading_weight, poses, quad, order, dists):
+    """The searchable node nearest to the query in the metric ``|dxy| + heading_weight |dθ|``;
+    -1 if none; lowest index on ties.
+
+    A depth-first search, nearest cell first, pruning cells whose planar distance (a lower
+    bound of the metric) exceeds the best so far.
+    """
+    qt = quad.params
+    counts = quad.counts
+    head = quad.head
+    nxt = quad.next
+    stack = quad.stack
+    stack_d = quad.stack_d
+    if counts[0] == 0:
+        return -1
+    depth = int(qt[QT_DEPTH])
+    side = 1 << depth
+    best = np.inf
+    best_i = -1
+    stack[0, 0] = 0
+    stack[0, 1] = 0
+    stack[0, 2] = 0
+    stack_d[0] = 0.0
+    top = 1
+    while top > 0:
+        top -= 1
+        if stack_d[top] > best + 1e-12:
+            continue
+        level = stack[top, 0]
+        ix = stack[top, 1]
+        iy = stack[top, 2]
+        if level == depth:
+            node = head[iy * side + ix]
+            while node >= 0:
+                d = se2_distance(poses[node, 0], poses[node, 1], poses[node, 2], qx, qy, qth, heading_weight)
+                if d < best or (d == best and node < best_i):
+                    best = d
+                    best_i = node
+                node = nxt[node]
+            continue
+        child = level + 1
+        base = _level_offset(child)
+        n = 0
+        for k in range(4):
+            cx = 2 * ix + (k & 1)
+            cy = 2 * iy + (k >> 1)
+            if counts[base + cy * (1 << child) + cx] > 0:
+                d = math.sqrt(_cell_dist2(qx, qy, child, cx, cy, qt))
+                if d <= best + 1e-12:
+                    order[n] = k
+                    dists[n] = d
+                    n += 1
+        _sort_far_first(order, dists, n)  # farthest pushed first: the nearest child is searched first
+        for a in range(n):
+            k = order[a]
+            stack[top, 0] = child
+            stack[top, 1] = 2 * ix + (k & 1)
+            stack[top, 2] = 2 * iy + (k >> 1)
+            stack_d[top] = dists[a]
+            top += 1
+    return best_i
+
+
+@njit(cache=True)
+def qt_best_within(qx, qy, qth, radius, heading_weight, poses, node_costs, quad):
+    """The searchable node of least cost within ``radius`` (SE(2) metric) of the query; -1 if none.
+
+    Scans the leaves that overlap the square of side ``2 * radius`` around the query: the
+    planar distance never exceeds the metric, so no node within the radius lies outside it.
+    Ties go to the lowest index.
+    """
+    qt = quad.params
+    head = quad.head
+    nxt = quad.next
+    side = 1 << int(qt[QT_DEPTH])
+    ix0, iy0 = _leaf_of(qx - radius, qy - radius, qt)
+    ix1, iy1 = _leaf_of(qx + radius, qy + radius, qt)
+    best = -1
+    best_c = np.inf
+    for iy in range(iy0, iy1 + 1):
+        for ix in range(ix0, ix1 + 1):
+            node = head[iy * side + ix]
+            while node >= 0:
+                c = node_costs[node]
+                if c < best_c or (c == best_c and node < best):
+                    d = se2_distance(
+                        poses[node, 0], poses[node, 1], poses[node, 2], qx, qy, qth, heading_weight
+                    )
+                    if d <= radius:
+                        best = node
+                        best_c = c
+                node = nxt[node]
+    return best
+
+
+# --- the octree over (x, y, cost) ----------------------------------------------------------------
+
+
+@njit(cache=True, inline="always")
+def _ot_level_offset(level):
+    return ((1 << (3 * level)) - 1) // 7  # 1 + 8 + ... + 8^(level-1)
+
+
+@njit(cache=True, inline="always")
+def _ot_leaf_of(x, y, c, ot):
+    side = 1 << int(ot[OT_DEPTH])
+    ix = min(max(int((x - ot[OT_X0]) / ot[OT_WIDTH] * side), 0), side - 1)
+    iy = min(max(int((y - ot[OT_Y0]) / ot[OT_HEIGHT] * side), 0), side - 1)
+    ic = min(max(int((c - ot[OT_C0]) / ot[OT_COST_EXTENT] * side), 0), side - 1)
+    return ix, iy, ic
+
+
+@njit(cache=True, inline="always")
+def ot_insert(node, x, y, c, octree):
+    ot = octree.params
+    counts = octree.counts
+    head = octree.head
+    nxt = octree.next
+    prv = octree.prev
+    leaf_of = octree.leaf
+    depth = int(ot[OT_DEPTH])
+    ix, iy, ic = _ot_leaf_of(x, y, c, ot)
+    for level in range(depth + 1):
+        sh = depth - level
+        side = 1 << level
+        counts[_ot_level_offset(level) + ((ic >> sh) * side + (iy >> sh)) * side + (ix >> sh)] += 1
+    side = 1 << depth
+    leaf = (ic * side + iy) * side + ix
+    leaf_of[node] = leaf
+    prv[node] = -1
+    nxt[node] = head[leaf]
+    if head[leaf] >= 0:
+        prv[head[leaf]] = node
+    head[leaf] = node
+
+
+@njit(cache=True, inline="always")
+def ot_remove(node, octree):
+    counts = octree.counts
+    head = octree.head
+    nxt = octree.next
+    prv = octree.prev
+    leaf_of = octree.leaf
+    leaf = leaf_of[node]
+    if leaf < 0:
+        return
+    depth = int(octree.params[OT_DEPTH])
+    side = 1 << depth
+    ix = leaf % side
+    iy = (leaf // side) % side
+    ic = leaf // (side * side)
+    for level in range(depth + 1):
+        sh = depth - level
+        s = 1 << level
+        counts[_ot_level_offset(level) + ((ic >> sh) * s + (iy >> sh)) * s + (ix >> sh)] -= 1
+    if prv[node] >= 0:
+        nxt[prv[node]] = nxt[node]
+    else:
+        head[leaf] = nxt[node]
+    if nxt[node] >= 0:
+        prv[nxt[node]] = prv[node]
+    leaf_of[node] = -1
+
+
+@njit(cache=True, inline="always")
+def _ot_cell_bound(qx, qy, qc, cost_weight, level, ix, iy, ic, ot):
+    """A lower bound of the state-cost metric from the query to any node in a cell."""
+    f = ot[OT_SCALES + level]
+    w = ot[OT_WIDTH] * f
+    h = ot[OT_HEIGHT] * f
+    d = ot[OT_COST_EXTENT] * f
+    x0 = ot[OT_X0] + w * ix
+    y0 = ot[OT_Y0] + h * iy
+    c0 = ot[OT_C0] + d * ic
+    dx = max(x0 - qx, 0.0, qx - (x0 + w))
+    dy = max(y0 - qy, 0.0, qy - (y0 + h))
+    dc = max(c0 - qc, 0.0, qc - (c0 + d))
+    if ic == (1 << level) - 1:
+        dc = max(c0 - qc, 0.0)  # the top layer also holds the costs clamped into it
+    return math.sqrt(dx * dx + dy * dy) + cost_weight * dc
+
+
+@njit(cache=True)
+def ot_nearest(qx, qy, qth, qc, heading_weight, cost_weight, poses, node_costs, octree, order, dists):
+    """The octree node nearest to the query in ``|dxy| + heading_weight |dθ| + cost_weight |dc|``;
+    -1 if none; lowest index on ties. ``octree.stack`` (8 * depth + 8, 4) int, ``order`` and
+    ``dists`` (8,) are scratch space."""
+    ot = octree.params
+    counts = octree.counts
+    head = octree.head
+    nxt = octree.next
+    stack = octree.stack
+    stack_d = octree.stack_d
+    if counts[0] == 0:
+        return -1
+    depth = int(ot[OT_DEPTH])
+    side = 1 << depth
+    best = np.inf
+    best_i = -1
+    stack[0, 0] = 0
+    stack[0, 1] = 0
+    stack[0, 2] = 0
+    stack[0, 3] = 0
+    stack_d[0] = 0.0
+    top = 1
+    while top > 0:
+        top -= 1
+        if stack_d[top] > best + 1e-12:
+            continue
+        level = stack[top, 0]
+        ix = stack[top, 1]
+        iy = stack[top, 2]
+        ic = stack[top, 3]
+        if level == depth:
+            node = head[(ic * side + iy) * side + ix]
+            while node >= 0:
+                d = se2_distance(poses[node, 0], poses[node, 1], poses[node, 2], qx, qy, qth, heading_weight)
+                d += cost_weight * abs(node_costs[node] - qc)
+                if d < best or (d == best and node < best_i):
+                    best = d
+                    best_i = node
+                node = nxt[node]
+            continue
+        child = level + 1
+        base = _ot_level_offset(child)
+        cs = 1 << child
+        n = 0
+        for k in range(8):
+            cx = 2 * ix + (k & 1)
+            cy = 2 * iy + ((k >> 1) & 1)
+            cc = 2 * ic + (k >> 2)
+            if counts[base + (cc * cs + cy) * cs + cx] > 0:
+                d = _ot_cell_bound(qx, qy, qc, cost_weight, child, cx, cy, cc, ot)
+                if d <= best + 1e-12:
+                    order[n] = k
+                    dists[n] = d
+                    n += 1
+        _sort_far_first(order, dists, n)  # farthest pushed first: the nearest child is searched first
+        for a in range(n):
+            k = order[a]
+            stack[top, 0] = child
+            stack[top, 1] = 2 * ix + (k & 1)
+            stack[top, 2] = 2 * iy + ((k >> 1) & 1)
+            stack[top, 3] = 2 * ic + (k >> 2)
+            stack_d[top] = dists[a]
+            top += 1
+    return best_i
