@@ -209,7 +209,7 @@ def test_warmup_compiles_once():
 
 def test_unwritable_cache_falls_back(tmp_path):
     """A cache folder that cannot be made: numba falls back to its own choice, the __pycache__
-    beside kernels.py, and planning goes on. The package is copied (file times kept, which
+    beside the kernels, and planning goes on. The package is copied (file times kept, which
     numba's cache index checks) so that the fallback is this test's own folder, never the
     repository's, and that folder is given the session's compiled code, so nothing compiles."""
     package = tmp_path / "site" / "mprrt"
@@ -236,8 +236,8 @@ def test_damaged_cache_is_rebuilt(tmp_path):
     # runs has its index and data overwritten; that kernel alone is compiled again.
     env = {"NUMBA_CACHE_DIR": str(private_cache(tmp_path / "cache"))}
     first = _run(env, "maze_small", "CAR1", "300", "lattice")
-    files = sorted((tmp_path / "cache").rglob("kernels.*.nb[ci]"))
-    damaged = [f for f in files if f.name.startswith("kernels.cell_insert-")]
+    files = sorted((tmp_path / "cache").rglob("*.nb[ci]"))
+    damaged = [f for f in files if f.name.startswith("lattice.cell_insert-")]
     # The session filled the cache: the kernel's index, and a data file for each compiled version.
     assert sorted(f.suffix for f in damaged)[-1:] == [".nbi"] and len(damaged) >= 2
     for f in damaged:
@@ -254,7 +254,7 @@ def test_damaged_cache_is_rebuilt(tmp_path):
     assert "CacheWarning" in proc.stderr and f"deleted that kernel's {len(damaged)} files" in proc.stderr
     assert proc.stderr.count("CacheWarning") == 1
     assert json.loads(proc.stdout) == first  # and the answer is the same
-    rebuilt = sorted((tmp_path / "cache").rglob("kernels.cell_insert-*.nb[ci]"))
+    rebuilt = sorted((tmp_path / "cache").rglob("lattice.cell_insert-*.nb[ci]"))
     assert rebuilt and all(f.read_bytes() != b"garbage\n" for f in rebuilt)  # saved anew
     assert {f: (f.stat().st_mtime_ns, f.read_bytes()) for f in others} == others  # the rest untouched
     again = subprocess.run(  # and the next run loads the new cache without a word
