@@ -128,20 +128,6 @@ def _cell_dist2(qx, qy, level, ix, iy, qt):
 
 
 @njit(cache=True, inline="always")
-def _scan_leaf(node, qx, qy, poses, nxt, best, best_i):
-    """Fold a leaf's list of nodes, starting at ``node``, into the running nearest."""
-    while node >= 0:
-        dx = poses[node, 0] - qx
-        dy = poses[node, 1] - qy
-        d = dx * dx + dy * dy
-        if d < best or (d == best and node < best_i):
-            best = d
-            best_i = node
-        node = nxt[node]
-    return best, best_i
-
-
-@njit(cache=True, inline="always")
 def _sort_far_first(order, dists, n):
     """Sort the first ``n`` children (``order``, with distances ``dists``) farthest first."""
     for a in range(n):
@@ -155,6 +141,108 @@ def _sort_far_first(order, dists, n):
         tmp_o = order[a]
         order[a] = order[far]
         order[far] = tmp_o
+
+
+# --- the search the three share -----------------------------------------------------------------
+#
+# One depth-first search, nearest cell first, for both trees and all three metrics. ``kind`` is a
+# constant at each call site, and the search is inlined there, so the compiler drops the other
+# kinds' branches: each query compiles to the loop it would be if written alone. The quadtree's
+# queries have no node costs: they pass a float array the other kinds never read (``dists``),
+# since numba types every branch.
+_PLANAR = 0  # the quadtree, squared planar distance (the order of the planar distance)
+_SE2 = 1  # the quadtree, |dxy| + heading_weight |dθ|; cells bound it by their planar distance
+_STATE_COST = 2  # the octree, |dxy| + heading_weight |dθ| + cost_weight |dc|
+
+
+@njit(cache=True, inline="always")
+def _fold_leaf(kind, node, qx, qy, qth, qc, heading_weight, cost_weight, poses, node_costs, nxt, best, best_i):
+    """Fold a leaf's list of nodes, starting at ``node``, into the running nearest."""
+    while node >= 0:
+        if kind == _PLANAR:
+            dx = poses[node, 0] - qx
+            dy = poses[node, 1] - qy
+            d = dx * dx + dy * dy
+        else:
+            d = se2_distance(poses[node, 0], poses[node, 1], poses[node, 2], qx, qy, qth, heading_weight)
+            if kind == _STATE_COST:
+                d += cost_weight * abs(node_costs[node] - qc)
+        if d < best or (d == best and node < best_i):
+            best = d
+            best_i = node
+        node = nxt[node]
+    return best, best_i
+
+
+@njit(cache=True, inline="always")
+def _cell_bound(kind, qx, qy, qc, cost_weight, level, ix, iy, ic, params):
+    """A lower bound of the metric from the query to any node in a cell."""
+    if kind == _STATE_COST:
+        return _ot_cell_bound(qx, qy, qc, cost_weight, level, ix, iy, ic, params)
+    d2 = _cell_dist2(qx, qy, level, ix, iy, params)
+    return d2 if kind == _PLANAR else math.sqrt(d2)
+
+
+@njit(cache=True, inline="always")
+def _tree_search(kind, qx, qy, qth, qc, heading_weight, cost_weight, poses, node_costs, tree, order, dists, best,
+                 best_i):  # fmt: skip
+    """The node of ``tree`` nearest to the query in ``kind``'s metric, starting from the bound
+    ``(best, best_i)``: -1 if none is nearer; lowest index on ties.
+
+    Stack rows: level, ix, iy (and the cost layer ic in the octree), with the cell's bound in
+    ``tree.stack_d``. A cell is searched while it may hold a node at no more than the best
+    distance so far; 1e-12 of slack keeps cells whose computed bounds round a hair past a node.
+    ``order`` and ``dists`` (a child per cell: 4, or 8 in the octree) are scratch space.
+    """
+    octree = kind == _STATE_COST
+    params = tree.params
+    counts = tree.counts
+    head = tree.head
+    stack = tree.stack
+    stack_d = tree.stack_d
+    depth = int(params[OT_DEPTH]) if octree else int(params[QT_DEPTH])
+    n_children = 8 if octree else 4
+    side = 1 << depth
+    stack[0, :] = 0
+    stack_d[0] = 0.0
+    top = 1
+    while top > 0:
+        top -= 1
+        if stack_d[top] > best + 1e-12:
+            continue
+        level = stack[top, 0]
+        ix = stack[top, 1]
+        iy = stack[top, 2]
+        ic = stack[top, 3] if octree else 0
+        if level == depth:
+            best, best_i = _fold_leaf(kind, head[(ic * side + iy) * side + ix], qx, qy, qth, qc, heading_weight,
+                                      cost_weight, poses, node_costs, tree.next, best, best_i)  # fmt: skip
+            continue
+        child = level + 1
+        base = _ot_level_offset(child) if octree else _level_offset(child)
+        cs = 1 << child
+        n = 0
+        for k in range(n_children):
+            cx = 2 * ix + (k & 1)
+            cy = 2 * iy + ((k >> 1) & 1)
+            cc = 2 * ic + (k >> 2)
+            if counts[base + (cc * cs + cy) * cs + cx] > 0:
+                d = _cell_bound(kind, qx, qy, qc, cost_weight, child, cx, cy, cc, params)
+                if d <= best + 1e-12:
+                    order[n] = k
+                    dists[n] = d
+                    n += 1
+        _sort_far_first(order, dists, n)  # farthest pushed first: the nearest child is searched first
+        for a in range(n):
+            k = order[a]
+            stack[top, 0] = child
+            stack[top, 1] = 2 * ix + (k & 1)
+            stack[top, 2] = 2 * iy + ((k >> 1) & 1)
+            if octree:
+                stack[top, 3] = 2 * ic + (k >> 2)
+            stack_d[top] = dists[a]
+            top += 1
+    return best_i
 
 
 @njit(cache=True, inline="always")
@@ -177,7 +265,7 @@ def _ring_gap(qx, qy, lx, ly, r, side, qt):
 
 
 @njit(cache=True, inline="always")
-def _ring_search(qx, qy, poses, qt, head, nxt):
+def _ring_search(qx, qy, poses, qt, head, nxt, dists):
     """The leaves around the query, ring by ring: ``(best, best_i, proven)``.
 
     In a dense tree the answer is there, and it is proven once no node outside the rings can be
@@ -192,12 +280,12 @@ def _ring_search(qx, qy, poses, qt, head, nxt):
         for jy in range(max(ly - r, 0), min(ly + r, side - 1) + 1):
             if jy == ly - r or jy == ly + r:  # the ring's top and bottom rows, whole
                 for jx in range(max(lx - r, 0), min(lx + r, side - 1) + 1):
-                    best, best_i = _scan_leaf(head[jy * side + jx], qx, qy, poses, nxt, best, best_i)
+                    best, best_i = _fold_leaf(_PLANAR, head[jy * side + jx], qx, qy, 0.0, 0.0, 0.0, 0.0, poses, dists, nxt, best, best_i)
             else:  # the rows between: the ring's two ends
                 if lx - r >= 0:
-                    best, best_i = _scan_leaf(head[jy * side + lx - r], qx, qy, poses, nxt, best, best_i)
+                    best, best_i = _fold_leaf(_PLANAR, head[jy * side + lx - r], qx, qy, 0.0, 0.0, 0.0, 0.0, poses, dists, nxt, best, best_i)
                 if lx + r <= side - 1:
-                    best, best_i = _scan_leaf(head[jy * side + lx + r], qx, qy, poses, nxt, best, best_i)
+                    best, best_i = _fold_leaf(_PLANAR, head[jy * side + lx + r], qx, qy, 0.0, 0.0, 0.0, 0.0, poses, dists, nxt, best, best_i)
         if best_i >= 0:
             gap = _ring_gap(qx, qy, lx, ly, r, side, qt)
             if best + 1e-12 < gap * gap:
@@ -213,59 +301,12 @@ def qt_nearest(qx, qy, poses, quad, order, dists):
     (4 * depth + 8, 3) int, ``quad.stack_d`` (4 * depth + 8,), ``order`` (4,) int and ``dists``
     (4,) are scratch space.
     """
-    qt = quad.params
-    counts = quad.counts
-    head = quad.head
-    nxt = quad.next
-    stack = quad.stack
-    stack_d = quad.stack_d
-    if counts[0] == 0:
+    if quad.counts[0] == 0:
         return -1
-    best, best_i, proven = _ring_search(qx, qy, poses, qt, head, nxt)
+    best, best_i, proven = _ring_search(qx, qy, poses, quad.params, quad.head, quad.next, dists)
     if proven:
         return best_i
-    depth = int(qt[QT_DEPTH])
-    side = 1 << depth
-    # Stack rows: level, ix, iy, with the cell's distance in stack_d. A cell is searched while
-    # it may hold a node at no more than the best distance so far; 1e-12 of slack keeps cells
-    # whose computed bounds round a hair past a node.
-    stack[0, 0] = 0
-    stack[0, 1] = 0
-    stack[0, 2] = 0
-    stack_d[0] = 0.0
-    top = 1
-    while top > 0:
-        top -= 1
-        if stack_d[top] > best + 1e-12:
-            continue
-        level = stack[top, 0]
-        ix = stack[top, 1]
-        iy = stack[top, 2]
-        if level == depth:
-            best, best_i = _scan_leaf(head[iy * side + ix], qx, qy, poses, nxt, best, best_i)
-            continue
-        child = level + 1
-        base = _level_offset(child)
-        n = 0
-        for k in range(4):
-            cx = 2 * ix + (k & 1)
-            cy = 2 * iy + (k >> 1)
-            if counts[base + cy * (1 << child) + cx] > 0:
-                d = _cell_dist2(qx, qy, child, cx, cy, qt)
-                if d <= best + 1e-12:
-                    order[n] = k
-                    dists[n] = d
-                    n += 1
-        # Push the farthest first so that the nearest child is searched first.
-        _sort_far_first(order, dists, n)
-        for a in range(n):
-            k = order[a]
-            stack[top, 0] = child
-            stack[top, 1] = 2 * ix + (k & 1)
-            stack[top, 2] = 2 * iy + (k >> 1)
-            stack_d[top] = dists[a]
-            top += 1
-    return best_i
+    return _tree_search(_PLANAR, qx, qy, 0.0, 0.0, 0.0, 0.0, poses, dists, quad, order, dists, best, best_i)
 
 
 @njit(cache=True)
@@ -276,60 +317,9 @@ def qt_nearest_se2(qx, qy, qth, heading_weight, poses, quad, order, dists):
     A depth-first search, nearest cell first, pruning cells whose planar distance (a lower
     bound of the metric) exceeds the best so far.
     """
-    qt = quad.params
-    counts = quad.counts
-    head = quad.head
-    nxt = quad.next
-    stack = quad.stack
-    stack_d = quad.stack_d
-    if counts[0] == 0:
+    if quad.counts[0] == 0:
         return -1
-    depth = int(qt[QT_DEPTH])
-    side = 1 << depth
-    best = np.inf
-    best_i = -1
-    stack[0, 0] = 0
-    stack[0, 1] = 0
-    stack[0, 2] = 0
-    stack_d[0] = 0.0
-    top = 1
-    while top > 0:
-        top -= 1
-        if stack_d[top] > best + 1e-12:
-            continue
-        level = stack[top, 0]
-        ix = stack[top, 1]
-        iy = stack[top, 2]
-        if level == depth:
-            node = head[iy * side + ix]
-            while node >= 0:
-                d = se2_distance(poses[node, 0], poses[node, 1], poses[node, 2], qx, qy, qth, heading_weight)
-                if d < best or (d == best and node < best_i):
-                    best = d
-                    best_i = node
-                node = nxt[node]
-            continue
-        child = level + 1
-        base = _level_offset(child)
-        n = 0
-        for k in range(4):
-            cx = 2 * ix + (k & 1)
-            cy = 2 * iy + (k >> 1)
-            if counts[base + cy * (1 << child) + cx] > 0:
-                d = math.sqrt(_cell_dist2(qx, qy, child, cx, cy, qt))
-                if d <= best + 1e-12:
-                    order[n] = k
-                    dists[n] = d
-                    n += 1
-        _sort_far_first(order, dists, n)  # farthest pushed first: the nearest child is searched first
-        for a in range(n):
-            k = order[a]
-            stack[top, 0] = child
-            stack[top, 1] = 2 * ix + (k & 1)
-            stack[top, 2] = 2 * iy + (k >> 1)
-            stack_d[top] = dists[a]
-            top += 1
-    return best_i
+    return _tree_search(_SE2, qx, qy, qth, 0.0, heading_weight, 0.0, poses, dists, quad, order, dists, np.inf, -1)
 
 
 @njit(cache=True)
@@ -456,63 +446,8 @@ def ot_nearest(qx, qy, qth, qc, heading_weight, cost_weight, poses, node_costs, 
     """The octree node nearest to the query in ``|dxy| + heading_weight |dθ| + cost_weight |dc|``;
     -1 if none; lowest index on ties. ``octree.stack`` (8 * depth + 8, 4) int, ``order`` and
     ``dists`` (8,) are scratch space."""
-    ot = octree.params
-    counts = octree.counts
-    head = octree.head
-    nxt = octree.next
-    stack = octree.stack
-    stack_d = octree.stack_d
-    if counts[0] == 0:
+    if octree.counts[0] == 0:
         return -1
-    depth = int(ot[OT_DEPTH])
-    side = 1 << depth
-    best = np.inf
-    best_i = -1
-    stack[0, 0] = 0
-    stack[0, 1] = 0
-    stack[0, 2] = 0
-    stack[0, 3] = 0
-    stack_d[0] = 0.0
-    top = 1
-    while top > 0:
-        top -= 1
-        if stack_d[top] > best + 1e-12:
-            continue
-        level = stack[top, 0]
-        ix = stack[top, 1]
-        iy = stack[top, 2]
-        ic = stack[top, 3]
-        if level == depth:
-            node = head[(ic * side + iy) * side + ix]
-            while node >= 0:
-                d = se2_distance(poses[node, 0], poses[node, 1], poses[node, 2], qx, qy, qth, heading_weight)
-                d += cost_weight * abs(node_costs[node] - qc)
-                if d < best or (d == best and node < best_i):
-                    best = d
-                    best_i = node
-                node = nxt[node]
-            continue
-        child = level + 1
-        base = _ot_level_offset(child)
-        cs = 1 << child
-        n = 0
-        for k in range(8):
-            cx = 2 * ix + (k & 1)
-            cy = 2 * iy + ((k >> 1) & 1)
-            cc = 2 * ic + (k >> 2)
-            if counts[base + (cc * cs + cy) * cs + cx] > 0:
-                d = _ot_cell_bound(qx, qy, qc, cost_weight, child, cx, cy, cc, ot)
-                if d <= best + 1e-12:
-                    order[n] = k
-                    dists[n] = d
-                    n += 1
-        _sort_far_first(order, dists, n)  # farthest pushed first: the nearest child is searched first
-        for a in range(n):
-            k = order[a]
-            stack[top, 0] = child
-            stack[top, 1] = 2 * ix + (k & 1)
-            stack[top, 2] = 2 * iy + ((k >> 1) & 1)
-            stack[top, 3] = 2 * ic + (k >> 2)
-            stack_d[top] = dists[a]
-            top += 1
-    return best_i
+    return _tree_search(_STATE_COST, qx, qy, qth, qc, heading_weight, cost_weight, poses, node_costs, octree, order,
+                        dists, np.inf, -1)  # fmt: skip
+
