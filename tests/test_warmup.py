@@ -54,6 +54,37 @@ def test_core_is_a_leaf():
             assert ok, f"{path.name} imports {name}: _core may import only itself and mprrt.errors"
 
 
+def test_the_sources_stamp_covers_every_module_of_the_core(tmp_path, monkeypatch):
+    # Kernels inline kernels of other modules, and numba checks a cache against one file: the
+    # core's stamp is a digest of all of its modules, so editing any one recompiles them all.
+    copy = tmp_path / "_core"
+    copy.mkdir()
+    for path in CORE.glob("*.py"):
+        (copy / path.name).write_bytes(path.read_bytes())
+    monkeypatch.setattr(core, "_HERE", copy)
+    monkeypatch.setattr(core, "_STAMP", [])
+    before = core.sources_stamp()
+    assert core.sources_stamp() == before  # computed once
+    for name in ("rng.py", "nearest.py", "layout.py"):
+        monkeypatch.setattr(core, "_STAMP", [])
+        with (copy / name).open("a") as f:
+            f.write("# edited\n")
+        after = core.sources_stamp()
+        assert after != before
+        before = after
+
+
+def test_a_kernel_is_cached_against_the_cores_stamp():
+    from mprrt._core import rrt
+
+    cache = getattr(rrt.rrt_iterate, "_cache", None)
+    locator = getattr(getattr(cache, "_impl", None), "locator", None)
+    if locator is None:
+        pytest.skip("kernels are not compiled here (NUMBA_DISABLE_JIT)")
+    assert locator.get_source_stamp() == core.sources_stamp()
+    assert Path(locator.get_cache_path()) in core.cache_folders()
+
+
 def test_cache_folder_choice(tmp_path):
     blocker = tmp_path / "file"
     blocker.write_text("")

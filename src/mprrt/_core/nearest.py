@@ -186,8 +186,8 @@ def _cell_bound(kind, qx, qy, qc, cost_weight, level, ix, iy, ic, params):
 @njit(cache=True, inline="always")
 def _tree_search(kind, qx, qy, qth, qc, heading_weight, cost_weight, poses, node_costs, tree, order, dists, best,
                  best_i):  # fmt: skip
-    """The node of ``tree`` nearest to the query in ``kind``'s metric, starting from the bound
-    ``(best, best_i)``: -1 if none is nearer; lowest index on ties.
+    """The node of ``tree`` nearest to the query in ``kind``'s metric, lowest index on ties,
+    starting from the bound ``(best, best_i)`` (``best_i`` itself when no node is nearer).
 
     Stack rows: level, ix, iy (and the cost layer ic in the octree), with the cell's bound in
     ``tree.stack_d``. A cell is searched while it may hold a node at no more than the best
