@@ -8,18 +8,15 @@ a cheaper path.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from numba import njit
 
 from .collision import edge_free, surely_clear_within
 from .cost_to_go import heuristic_at
-from .geometry import wrap
 from .layout import C_BEST, C_CHECKS, C_EXHAUSTED, C_IMPROVED, C_ITER, C_NODES
 from .nearest import ot_insert, ot_nearest, ot_remove, qt_insert, qt_nearest_se2, qt_remove
 from .rng import rng_uniform
-from .steps import bin_rows, in_goal, pick_untried, sample_state, step_cost
+from .steps import bin_rows, in_goal, pick_untried, sample_state, step_cost, step_end
 
 
 @njit(cache=True)
@@ -34,18 +31,6 @@ def ot_rebuild(n_nodes, best_cost, poses, node_costs, cost_to_go, octree):
             ot_insert(n, poses[n, 0], poses[n, 1], node_costs[n], octree)
 
 
-@njit(cache=True, inline="always")
-def _select(settings, solved, best_cost, grid, poses, node_costs, quad, octree, rng, order, dists):
-    """(x_rand, c_rand) and the nearest node to it: a state, and a cost below the best so far
-    (none before a solution, when the quadtree answers in the SE(2) metric)."""
-    qx, qy, qth = sample_state(settings.goal, settings.goal_bias, grid, rng)
-    if solved:
-        qc = best_cost * rng_uniform(rng)
-        return ot_nearest(qx, qy, qth, qc, settings.heading_weight, settings.cost_weight, poses, node_costs,
-                          octree, order, dists)  # fmt: skip
-    return qt_nearest_se2(qx, qy, qth, settings.heading_weight, poses, quad, order, dists)
-
-
 @njit(cache=True)
 def aorrt_iterate(max_iteration, settings, prims, body, cost_to_go, tree, quad, octree, rng, counters):
     """Run AO-RRT iterations until ``counters[C_ITER] == max_iteration``, the best path improves
@@ -53,6 +38,8 @@ def aorrt_iterate(max_iteration, settings, prims, body, cost_to_go, tree, quad, 
     octree (rebuilt by :func:`ot_rebuild` at each improvement); both share the per-node links
     (``next``, ``prev``, ``leaf``), which link whichever is in use. The arrays must have room
     for the remaining iterations' nodes."""
+    goal, goal_bias = settings.goal, settings.goal_bias
+    heading_weight, cost_weight = settings.heading_weight, settings.cost_weight
     ends = prims.ends
     grid = body.outer
     poses = tree.poses
@@ -69,7 +56,13 @@ def aorrt_iterate(max_iteration, settings, prims, body, cost_to_go, tree, quad, 
         best = counters[C_BEST]
         solved = best >= 0
         best_cost = node_costs[best] if solved else np.inf
-        near = _select(settings, solved, best_cost, grid, poses, node_costs, quad, octree, rng, order, dists)
+        # (x_rand, c_rand): a state, and a cost below the best so far (none before a solution).
+        qx, qy, qth = sample_state(goal, goal_bias, grid, rng)
+        if solved:
+            qc = best_cost * rng_uniform(rng)
+            near = ot_nearest(qx, qy, qth, qc, heading_weight, cost_weight, poses, node_costs, octree, order, dists)
+        else:
+            near = qt_nearest_se2(qx, qy, qth, heading_weight, poses, quad, order, dists)
         if near < 0:
             counters[C_EXHAUSTED] = 1
             break
@@ -91,11 +84,7 @@ def aorrt_iterate(max_iteration, settings, prims, body, cost_to_go, tree, quad, 
         counters[C_CHECKS] += 1
         if not edge_free(near, p, x, y, th, free_node, prims, body):
             continue
-        c = math.cos(th)
-        s = math.sin(th)
-        nx_ = x + c * ends[p, 0] - s * ends[p, 1]
-        ny_ = y + s * ends[p, 0] + c * ends[p, 1]
-        nt = wrap(th + ends[p, 2])
+        nx_, ny_, nt = step_end(x, y, th, p, ends)
         new_cost = node_costs[near] + step_cost(node_prims[near], p, prims)
         if new_cost + heuristic_at(nx_, ny_, cost_to_go) >= best_cost:
             continue
@@ -112,7 +101,7 @@ def aorrt_iterate(max_iteration, settings, prims, body, cost_to_go, tree, quad, 
             ot_insert(n, nx_, ny_, new_cost, octree)
         else:
             qt_insert(n, nx_, ny_, quad)
-        if in_goal(nx_, ny_, nt, settings.goal):
+        if in_goal(nx_, ny_, nt, goal):
             counters[C_BEST] = n
             counters[C_IMPROVED] = 1
             break

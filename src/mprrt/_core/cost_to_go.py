@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .collision import point_clear
+from .collision import ASK_GRID, CLEAR, grid_clear, index_clear
 from .layout import (
     CTG_BUCKET,
     CTG_COST_PER_LENGTH,
@@ -86,17 +86,22 @@ def _ctg_link(nxt, prv, cnt, cstate, u, slot):
 
 
 @njit(cache=True)
-def _ctg_test_cell(ci, cj, meta, ctest, grid):
-    """1 when cell (ci, cj)'s centre is clear in ``grid``, else 2, remembered in ``ctest`` (not
-    inlined: it runs once a cell)."""
+def _ctg_test_cell(ci, cj, meta, ctest, cf, index, margin, gmeta, rows):
+    """1 when cell (ci, cj)'s centre is clear in the collision grid (its arrays ``cf``, ``index``,
+    ``margin``, ``gmeta``, ``rows``), else 2, remembered in ``ctest`` (not inlined: it runs once a
+    cell). :func:`~mprrt._core.collision.point_clear`, on the grid's arrays."""
     cell = meta[GRID_CELL]
-    t = 1 if point_clear(meta[GRID_X0] + (ci + 0.5) * cell, meta[GRID_Y0] + (cj + 0.5) * cell, grid) else 2
+    px = meta[GRID_X0] + (ci + 0.5) * cell
+    py = meta[GRID_Y0] + (cj + 0.5) * cell
+    answer = index_clear(px, py, cf, index, margin)
+    clear = grid_clear(px, py, margin, gmeta, rows) if answer == ASK_GRID else answer == CLEAR
+    t = 1 if clear else 2
     ctest[cj, ci] = t
     return t
 
 
 @njit(cache=True, inline="always")
-def _crossing_passes(i, j, k, moves, ctest, ctg):
+def _crossing_passes(i, j, k, moves, ctest, meta, cf, index, margin, gmeta, rows):
     """Whether move ``k`` from corner (i, j) may be made: the cells it crosses pass. A cell
     outside the grid passes (a lower bound may only be too permissive), and a cell not yet
     asked is asked once."""
@@ -108,21 +113,20 @@ def _crossing_passes(i, j, k, moves, ctest, ctg):
             continue
         t = ctest[cj, ci]
         if t == 0:
-            t = _ctg_test_cell(ci, cj, ctg.meta, ctest, ctg.grid)
+            t = _ctg_test_cell(ci, cj, meta, ctest, cf, index, margin, gmeta, rows)
         if t != 1:
             return False
     return True
 
 
 @njit(cache=True, inline="always")
-def _settle(u, b, n_open, ctg):
+def _settle(u, b, n_open, cval, dist, cstate, moves, mcost, nxt, prv, cnt, ctest, meta, cf, index, margin, gmeta,
+            rows):  # fmt: skip
     """Settle corner ``u`` (just unlinked from bucket ``b``): it gives its distance to the
-    cells around it that have none smaller, and relaxes its moves. Returns the open count."""
-    cval = ctg.cval
-    dist = ctg.dist
-    cstate = ctg.cstate
-    moves = ctg.moves
-    mcost = ctg.mcost
+    cells around it that have none smaller, and relaxes its moves. Returns the open count.
+
+    Takes arrays, not structs: an inlined helper handed a struct, or reading its fields, counts
+    a reference to each of its arrays at every call, here every corner."""
     ny, nx = cval.shape
     ncx = nx + 1
     du = dist[u]
@@ -142,16 +146,16 @@ def _settle(u, b, n_open, ctg):
         if state == 1:
             continue
         nd = du + mcost[k]
-        if not nd < dist[v] or not _crossing_passes(i, j, k, moves, ctg.ctest, ctg):
+        if not nd < dist[v] or not _crossing_passes(i, j, k, moves, ctest, meta, cf, index, margin, gmeta, rows):
             continue
         dist[v] = nd
         if state >= 2:
-            _ctg_unlink(ctg.heap, ctg.hpos, ctg.counters, v, state - 2)
+            _ctg_unlink(nxt, prv, cnt, v, state - 2)
         else:
             n_open += 1
         # At least one bucket on (rounding can never put it back in this one), at most three.
-        nb = min(max(b + 1, int(nd / ctg.meta[GRID_CELL])), b + 3)
-        _ctg_link(ctg.heap, ctg.hpos, ctg.counters, cstate, v, nb & 3)
+        nb = min(max(b + 1, int(nd / meta[GRID_CELL])), b + 3)
+        _ctg_link(nxt, prv, cnt, cstate, v, nb & 3)
     return n_open
 
 
@@ -167,8 +171,10 @@ def ctg_advance(ctg, ix, iy):
     depend on the order questions come in. Each settled corner relaxes its moves
     (``ctg.moves``) whose crossed cells pass. Resumable: its state lives in ``ctg``'s arrays.
     """
-    cval = ctg.cval
-    cnt = ctg.counters
+    meta, cval, ctest, grid = ctg.meta, ctg.cval, ctg.ctest, ctg.grid
+    cf, index, margin, gmeta, rows = grid.cf, grid.ci, grid.margin, grid.gmeta, grid.rows
+    dist, cstate, nxt, prv, cnt = ctg.dist, ctg.cstate, ctg.heap, ctg.hpos, ctg.counters
+    moves, mcost = ctg.moves, ctg.mcost
     b = cnt[CTG_BUCKET]
     n_open = cnt[CTG_OPEN]
     settled = cnt[CTG_SETTLED]
@@ -183,11 +189,12 @@ def ctg_advance(ctg, ix, iy):
                 break
             b += 1
             continue
-        _ctg_unlink(ctg.heap, ctg.hpos, cnt, u, slot)
-        ctg.cstate[u] = 1
+        _ctg_unlink(nxt, prv, cnt, u, slot)
+        cstate[u] = 1
         n_open -= 1
         settled += 1
-        n_open = _settle(u, b, n_open, ctg)
+        n_open = _settle(u, b, n_open, cval, dist, cstate, moves, mcost, nxt, prv, cnt, ctest, meta, cf, index, margin,
+                         gmeta, rows)  # fmt: skip
     cnt[CTG_BUCKET] = b
     cnt[CTG_OPEN] = n_open
     cnt[CTG_SETTLED] = settled

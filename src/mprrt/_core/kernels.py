@@ -214,6 +214,7 @@ from .steps import (
     pick_untried,
     sample_state,
     step_cost,
+    step_end,
 )
 
 __all__ = [
@@ -374,6 +375,7 @@ __all__ = [
     "sst_iterate",
     "sst_refine",
     "step_cost",
+    "step_end",
     "surely_clear_within",
     "witness_nearest",
     "wrap",

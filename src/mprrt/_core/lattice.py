@@ -116,66 +116,51 @@ def cells_rehash(ckeys, cvals, new_keys, new_vals):
 
 
 
+# The helpers below take arrays, not structs: an inlined helper handed a struct, or reading its
+# fields, counts a reference to each of its arrays at every call, here every successor.
+
+
 @njit(cache=True, inline="always")
-def _arrive(node, p, x, y, th, ex, ey, et, clear, eps, incumbent, rnd, settings, prims, body, cost_to_go,
-            nodes, heap, size, counters):  # fmt: skip
-    """Relax the successor of ``node`` (at (x, y, th)) by primitive ``p``, ending at
-    (ex, ey, et): it joins its cell unless the cell holds a state as cheap, its motion is not
-    clear (``clear``: no sample can collide) or it cannot beat the incumbent. Returns the heap's
-    new size."""
-    key = lattice_cell(ex, ey, et, prims.directions[p], settings.lmeta, settings.lyaws)
-    if key < 0:
-        return size
-    poses = nodes.poses
-    g = nodes.g
-    closed = nodes.closed
-    gn = g[node] + step_cost(nodes.prims[node], p, prims)
-    slot = cell_slot(nodes.ckeys, key)
-    m = nodes.cvals[slot] if nodes.ckeys[slot] == key else -1
+def _occupant(ex, ey, et, gn, key, ckeys, cvals, g, poses, counters):
+    """The slot of cell ``key`` and its node (-1 for none), and whether that node holds a state
+    at least as cheap as an arrival at (ex, ey, et) of cost ``gn`` (which is then dropped)."""
+    slot = cell_slot(ckeys, key)
+    m = cvals[slot] if ckeys[slot] == key else -1
     if m >= 0 and gn >= g[m] - 1e-9:
         if not _same_pose(ex, ey, et, poses, m):
             counters[C_PRUNED] += 1  # a different state: a chain through it may be lost
-        return size
-    # The cost-to-go bound (heuristic_at, its struct passed on only when the cell has no value
-    # yet: passing it on counts references to its arrays). A known bound prunes before the
-    # collision check; an unknown one is asked only after it, since a motion into a wall can end
-    # in a cell the search from the goal never reaches, and asking there runs that search to its
-    # end.
-    hmeta = cost_to_go.meta
-    ix, iy = ctg_cell(ex, ey, hmeta)
-    d = cost_to_go.cval[iy, ix]
-    if d >= 0.0 and not gn + ctg_bound(d, hmeta) < incumbent:
-        return size
-    counters[C_CHECKS] += 1
-    if not clear and not primitive_free(x, y, th, p, prims, body):
-        return size
-    if d < 0.0:
-        d = ctg_advance(cost_to_go, ix, iy)
-    h = ctg_bound(d, hmeta)
-    if not gn + h < incumbent:  # inf: nothing joins the cell to the goal
-        return size
+        return slot, m, True
+    return slot, m, False
+
+
+@njit(cache=True, inline="always")
+def _join(node, p, ex, ey, et, gn, h, key, slot, m, eps, rnd, poses, parents, node_prims, g, closed, node_h, incons,
+          ckeys, cvals, hk, ht, hv, size, counters):  # fmt: skip
+    """The arrival at (ex, ey, et) from ``node`` by primitive ``p`` joins cell ``key`` (in
+    ``slot``, held by node ``m`` or none): it replaces the cell's open state, or opens a new node
+    when the cell's was expanded. Returns the heap's new size."""
     if m >= 0 and closed[m] == 0 and not _same_pose(ex, ey, et, poses, m):
         counters[C_PRUNED] += 1  # the open state it replaces is dropped
     # ARA*: an arrival at a cell expanded in this round waits for the next.
-    waits = eps > 1.0 and m >= 0 and (closed[m] == rnd or (closed[m] == 0 and nodes.incons[m]))
+    waits = eps > 1.0 and m >= 0 and (closed[m] == rnd or (closed[m] == 0 and incons[m]))
     if m < 0 or closed[m] > 0:
         m = counters[C_NODES]
         counters[C_NODES] = m + 1
-        nodes.ckeys[slot] = key
-        nodes.cvals[slot] = m
+        ckeys[slot] = key
+        cvals[slot] = m
         closed[m] = 0
     poses[m, 0] = ex
     poses[m, 1] = ey
     poses[m, 2] = et
-    nodes.parents[m] = node
-    nodes.prims[m] = p
+    parents[m] = node
+    node_prims[m] = p
     g[m] = gn
-    nodes.h[m] = h
+    node_h[m] = h
     if waits:
-        nodes.incons[m] = True
+        incons[m] = True
         return size
     # Ties on f go to the deeper node (larger g): it is nearer the goal.
-    return heap_push_arrays(heap.keys, heap.ties, heap.values, size, gn + eps * h, -gn, m)
+    return heap_push_arrays(hk, ht, hv, size, gn + eps * h, -gn, m)
 
 
 @njit(cache=True)
@@ -194,22 +179,20 @@ def lattice_expand(max_iteration, settings, prims, body, cost_to_go, nodes, heap
     cannot lead to a cheaper path and is dropped. The arrays must have room for the remaining
     expansions' nodes, heap entries and table slots (``n_primitives`` per expansion).
     """
-    search = settings.search
-    eps = search[SEARCH_EPSILON]
-    incumbent = search[SEARCH_INCUMBENT]
-    rnd = int(search[SEARCH_ROUND])
-    ends = prims.ends
-    poses = nodes.poses
-    g = nodes.g
-    closed = nodes.closed
-    hk = heap.keys
+    goal, lmeta, lyaws, search = settings.goal, settings.lmeta, settings.lyaws, settings.search
+    eps, incumbent, rnd = search[SEARCH_EPSILON], search[SEARCH_INCUMBENT], int(search[SEARCH_ROUND])
+    ends, directions, grid = prims.ends, prims.directions, body.outer
+    poses, parents, node_prims, g = nodes.poses, nodes.parents, nodes.prims, nodes.g
+    closed, node_h, incons, ckeys, cvals = nodes.closed, nodes.h, nodes.incons, nodes.ckeys, nodes.cvals
+    hk, ht, hv = heap.keys, heap.ties, heap.values
+    hmeta, hval = cost_to_go.meta, cost_to_go.cval
     size = counters[C_HEAP]
     counters[C_IMPROVED] = 0
     while counters[C_ITER] < max_iteration:
         if size == 0 or hk[0] >= incumbent:
             counters[C_EXHAUSTED] = 1
             break
-        _, neg_g, node, size = heap_pop_arrays(hk, heap.ties, heap.values, size)
+        _, neg_g, node, size = heap_pop_arrays(hk, ht, hv, size)
         if closed[node] > 0 or -neg_g > g[node]:
             continue  # expanded already, or replaced in its cell by a cheaper state
         closed[node] = rnd
@@ -217,7 +200,7 @@ def lattice_expand(max_iteration, settings, prims, body, cost_to_go, nodes, heap
         x = poses[node, 0]
         y = poses[node, 1]
         th = poses[node, 2]
-        if in_goal(x, y, th, settings.goal):
+        if in_goal(x, y, th, goal):
             # Every other key is at least this node's (g, its bound being 0): the round is over.
             if g[node] < incumbent:
                 search[SEARCH_INCUMBENT] = g[node]
@@ -225,7 +208,7 @@ def lattice_expand(max_iteration, settings, prims, body, cost_to_go, nodes, heap
                 counters[C_IMPROVED] = 1
             counters[C_EXHAUSTED] = 1
             break
-        clear = surely_clear_within(x, y, prims.reach, body.outer)
+        clear = surely_clear_within(x, y, prims.reach, grid)
         c = math.cos(th)
         s = math.sin(th)
         lo, hi = bin_rows(th, prims)
@@ -233,6 +216,30 @@ def lattice_expand(max_iteration, settings, prims, body, cost_to_go, nodes, heap
             ex = x + c * ends[p, 0] - s * ends[p, 1]
             ey = y + s * ends[p, 0] + c * ends[p, 1]
             et = wrap(th + ends[p, 2])
-            size = _arrive(node, p, x, y, th, ex, ey, et, clear, eps, incumbent, rnd, settings, prims, body,
-                           cost_to_go, nodes, heap, size, counters)  # fmt: skip
+            key = lattice_cell(ex, ey, et, directions[p], lmeta, lyaws)
+            if key < 0:
+                continue
+            gn = g[node] + step_cost(node_prims[node], p, prims)
+            slot, m, dominated = _occupant(ex, ey, et, gn, key, ckeys, cvals, g, poses, counters)
+            if dominated:
+                continue
+            # The cost-to-go bound (heuristic_at, its struct passed on only when the cell has no
+            # value yet: passing it on counts references to its arrays). A known bound prunes
+            # before the collision check; an unknown one is asked only after it, since a motion
+            # into a wall can end in a cell the search from the goal never reaches, and asking
+            # there runs that search to its end.
+            ix, iy = ctg_cell(ex, ey, hmeta)
+            d = hval[iy, ix]
+            if d >= 0.0 and not gn + ctg_bound(d, hmeta) < incumbent:
+                continue
+            counters[C_CHECKS] += 1
+            if not clear and not primitive_free(x, y, th, p, prims, body):
+                continue
+            if d < 0.0:
+                d = ctg_advance(cost_to_go, ix, iy)
+            h = ctg_bound(d, hmeta)
+            if not gn + h < incumbent:  # inf: nothing joins the cell to the goal
+                continue
+            size = _join(node, p, ex, ey, et, gn, h, key, slot, m, eps, rnd, poses, parents, node_prims, g, closed,
+                         node_h, incons, ckeys, cvals, hk, ht, hv, size, counters)  # fmt: skip
     counters[C_HEAP] = size

@@ -184,22 +184,19 @@ def _cell_bound(kind, qx, qy, qc, cost_weight, level, ix, iy, ic, params):
 
 
 @njit(cache=True, inline="always")
-def _tree_search(kind, qx, qy, qth, qc, heading_weight, cost_weight, poses, node_costs, tree, order, dists, best,
-                 best_i):  # fmt: skip
+def _tree_search(kind, qx, qy, qth, qc, heading_weight, cost_weight, poses, node_costs,
+                 params, counts, head, nxt, stack, stack_d, order, dists, best, best_i):  # fmt: skip
     """The node of ``tree`` nearest to the query in ``kind``'s metric, lowest index on ties,
     starting from the bound ``(best, best_i)`` (``best_i`` itself when no node is nearer).
 
-    Stack rows: level, ix, iy (and the cost layer ic in the octree), with the cell's bound in
-    ``tree.stack_d``. A cell is searched while it may hold a node at no more than the best
+    The tree comes as its arrays (``params`` to ``stack_d``, the fields of a
+    :class:`~mprrt._core.structs.QuadtreeArrays` or ``OctreeArrays``): an inlined helper that
+    takes the struct counts references to its arrays at every call. Stack rows: level, ix, iy
+    (and the cost layer ic in the octree), with the cell's bound in ``stack_d``. A cell is searched while it may hold a node at no more than the best
     distance so far; 1e-12 of slack keeps cells whose computed bounds round a hair past a node.
     ``order`` and ``dists`` (a child per cell: 4, or 8 in the octree) are scratch space.
     """
     octree = kind == _STATE_COST
-    params = tree.params
-    counts = tree.counts
-    head = tree.head
-    stack = tree.stack
-    stack_d = tree.stack_d
     depth = int(params[OT_DEPTH]) if octree else int(params[QT_DEPTH])
     n_children = 8 if octree else 4
     side = 1 << depth
@@ -216,7 +213,7 @@ def _tree_search(kind, qx, qy, qth, qc, heading_weight, cost_weight, poses, node
         ic = stack[top, 3] if octree else 0
         if level == depth:
             best, best_i = _fold_leaf(kind, head[(ic * side + iy) * side + ix], qx, qy, qth, qc, heading_weight,
-                                      cost_weight, poses, node_costs, tree.next, best, best_i)  # fmt: skip
+                                      cost_weight, poses, node_costs, nxt, best, best_i)  # fmt: skip
             continue
         child = level + 1
         base = _ot_level_offset(child) if octree else _level_offset(child)
@@ -301,12 +298,17 @@ def qt_nearest(qx, qy, poses, quad, order, dists):
     (4 * depth + 8, 3) int, ``quad.stack_d`` (4 * depth + 8,), ``order`` (4,) int and ``dists``
     (4,) are scratch space.
     """
-    if quad.counts[0] == 0:
+    qt = quad.params
+    counts = quad.counts
+    head = quad.head
+    nxt = quad.next
+    if counts[0] == 0:
         return -1
-    best, best_i, proven = _ring_search(qx, qy, poses, quad.params, quad.head, quad.next, dists)
+    best, best_i, proven = _ring_search(qx, qy, poses, qt, head, nxt, dists)
     if proven:
         return best_i
-    return _tree_search(_PLANAR, qx, qy, 0.0, 0.0, 0.0, 0.0, poses, dists, quad, order, dists, best, best_i)
+    return _tree_search(_PLANAR, qx, qy, 0.0, 0.0, 0.0, 0.0, poses, dists,
+                        qt, counts, head, nxt, quad.stack, quad.stack_d, order, dists, best, best_i)  # fmt: skip
 
 
 @njit(cache=True)
@@ -319,7 +321,8 @@ def qt_nearest_se2(qx, qy, qth, heading_weight, poses, quad, order, dists):
     """
     if quad.counts[0] == 0:
         return -1
-    return _tree_search(_SE2, qx, qy, qth, 0.0, heading_weight, 0.0, poses, dists, quad, order, dists, np.inf, -1)
+    return _tree_search(_SE2, qx, qy, qth, 0.0, heading_weight, 0.0, poses, dists, quad.params, quad.counts,
+                        quad.head, quad.next, quad.stack, quad.stack_d, order, dists, np.inf, -1)  # fmt: skip
 
 
 @njit(cache=True)
@@ -448,6 +451,7 @@ def ot_nearest(qx, qy, qth, qc, heading_weight, cost_weight, poses, node_costs, 
     ``dists`` (8,) are scratch space."""
     if octree.counts[0] == 0:
         return -1
-    return _tree_search(_STATE_COST, qx, qy, qth, qc, heading_weight, cost_weight, poses, node_costs, octree, order,
-                        dists, np.inf, -1)  # fmt: skip
+    return _tree_search(_STATE_COST, qx, qy, qth, qc, heading_weight, cost_weight, poses, node_costs, octree.params,
+                        octree.counts, octree.head, octree.next, octree.stack, octree.stack_d, order, dists, np.inf,
+                        -1)  # fmt: skip
 

@@ -111,34 +111,26 @@ def _sample_target(goal, goal_bias, cf, rng):
 
 
 @njit(cache=True, inline="always")
-def _check_primitives(near, lo, hi, prims, body, tree, counters):
-    """Which of the rows ``lo:hi`` are collision-free from node ``near`` (``tree.free``), once
-    per node."""
-    if tree.checked[near]:
-        return
-    x = tree.poses[near, 0]
-    y = tree.poses[near, 1]
-    th = tree.poses[near, 2]
-    free = tree.free
-    if surely_clear_within(x, y, prims.reach, body.outer):
+def _check_primitives(near, lo, hi, prims, body, grid, poses, free, checked, counters):
+    """Which of the rows ``lo:hi`` are collision-free from node ``near`` (``free``)."""
+    x = poses[near, 0]
+    y = poses[near, 1]
+    th = poses[near, 2]
+    if surely_clear_within(x, y, prims.reach, grid):
         free[near, :] = True  # far from everything: no sample can collide
     else:
         for j in range(hi - lo):
             free[near, j] = primitive_free(x, y, th, lo + j, prims, body)
-    tree.checked[near] = True
+    checked[near] = True
     counters[C_CHECKS] += hi - lo
 
 
 @njit(cache=True, inline="always")
-def _candidates(near, lo, hi, qx, qy, weigh_heading, settings, prims, tree, cand, cand_d, cand_x, cand_y, cand_t):
+def _candidates(near, lo, hi, qx, qy, heading_weight, goal_yaw, no_repeat, ends, poses, free, used,
+                cand, cand_d, cand_x, cand_y, cand_t):  # fmt: skip
     """The end poses of node ``near``'s free rows (unused ones too, with ``no_repeat``) and
-    their distances to (qx, qy), plus the heading term when ``weigh_heading``: rows ``j`` in
-    ``cand``, the rest beside them. Returns how many."""
-    ends = prims.ends
-    poses = tree.poses
-    free = tree.free
-    used = tree.used
-    no_repeat = settings.no_repeat
+    their distances to (qx, qy), plus ``heading_weight`` per radian off ``goal_yaw`` (0: none):
+    rows ``j`` in ``cand``, the rest beside them. Returns how many."""
     x = poses[near, 0]
     y = poses[near, 1]
     th = poses[near, 2]
@@ -152,8 +144,8 @@ def _candidates(near, lo, hi, qx, qy, weigh_heading, settings, prims, tree, cand
             ey = y + s * ends[p, 0] + c * ends[p, 1]
             et = wrap(th + ends[p, 2])
             d = math.sqrt((ex - qx) * (ex - qx) + (ey - qy) * (ey - qy))
-            if weigh_heading:
-                d += settings.heading_weight * abs(wrap(et - settings.goal[GOAL_YAW]))
+            if heading_weight > 0.0:
+                d += heading_weight * abs(wrap(et - goal_yaw))
             cand[n_cand] = j
             cand_d[n_cand] = d
             cand_x[n_cand] = ex
@@ -164,12 +156,11 @@ def _candidates(near, lo, hi, qx, qy, weigh_heading, settings, prims, tree, cand
 
 
 @njit(cache=True, inline="always")
-def _extend(near, lo, n_cand, cand, cand_d, cand_x, cand_y, cand_t, settings, prims, tree, quad, counters):
+def _extend(near, lo, n_cand, cand, cand_d, cand_x, cand_y, cand_t, prune, retire, prims,
+            poses, parents, node_prims, node_costs, used, table, quad, counters):  # fmt: skip
     """Add the candidate nearest to q_rand as a child of ``near``, or the next nearest when it
     duplicates a pose in the tree; returns the new node, -1 when every candidate did."""
-    poses = tree.poses
-    used = tree.used
-    parent_prim = tree.prims[near]
+    parent_prim = node_prims[near]
     for _ in range(n_cand):
         j = -1
         for k in range(n_cand):
@@ -186,15 +177,15 @@ def _extend(near, lo, n_cand, cand, cand_d, cand_x, cand_y, cand_t, settings, pr
         poses[n, 0] = cand_x[j]
         poses[n, 1] = cand_y[j]
         poses[n, 2] = cand_t[j]
-        if settings.prune and hash_find_or_add(cand_x[j], cand_y[j], cand_t[j], n, tree.table, poses) >= 0:
+        if prune and hash_find_or_add(cand_x[j], cand_y[j], cand_t[j], n, table, poses) >= 0:
             continue
-        tree.parents[n] = near
-        tree.prims[n] = p
-        tree.costs[n] = tree.costs[near] + step_cost(parent_prim, p, prims)
+        parents[n] = near
+        node_prims[n] = p
+        node_costs[n] = node_costs[near] + step_cost(parent_prim, p, prims)
         counters[C_NODES] = n + 1
         # A repeat can never be the nearest node while its twin (lower index, same distance)
         # is searchable, and without retiring the twin always is: leave it out of the search.
-        if not (repeat and not settings.retire):
+        if not (repeat and not retire):
             qt_insert(n, cand_x[j], cand_y[j], quad)
         return n
     return -1
@@ -221,11 +212,27 @@ def rrt_iterate(max_iteration, settings, prims, body, tree, quad, rng, counters)
     for ``max_iteration - counters[C_ITER]`` more nodes.
     """
     goal = settings.goal
+    goal_bias = settings.goal_bias
     n_roots = settings.n_roots
-    weigh_heading = goal[GOAL_HAS_YAW] > 0.0 and settings.heading_weight > 0.0
-    cf = body.outer.cf
+    no_repeat = settings.no_repeat
+    retire = settings.retire
+    # The heading term of a candidate's distance to a goal sample, when the goal has a heading.
+    goal_weight = settings.heading_weight if goal[GOAL_HAS_YAW] > 0.0 else 0.0
+    goal_yaw = goal[GOAL_YAW]
+    ends = prims.ends
+    grid = body.outer
+    cf = grid.cf
+    # The tree's arrays, taken out of their structs once: an inlined helper reading a struct's
+    # field counts a reference to the array at every call.
     poses = tree.poses
-    n_prims = prims.ends.shape[0]
+    parents = tree.parents
+    node_prims = tree.prims
+    node_costs = tree.costs
+    used = tree.used
+    free = tree.free
+    checked = tree.checked
+    table = tree.table
+    n_prims = ends.shape[0]
     cand = np.empty(n_prims, dtype=np.int64)
     cand_d = np.empty(n_prims)
     cand_x = np.empty(n_prims)
@@ -238,7 +245,7 @@ def rrt_iterate(max_iteration, settings, prims, body, tree, quad, rng, counters)
             break
         counters[C_ITER] += 1
         # q_rand <- RandomPoint(C); with probability goal_bias the goal itself.
-        qx, qy, to_goal = _sample_target(goal, settings.goal_bias, cf, rng)
+        qx, qy, to_goal = _sample_target(goal, goal_bias, cf, rng)
         # q_near <- NearestNode(q_rand, G), over the nodes that can still grow.
         near = qt_nearest(qx, qy, poses, quad, order, dists)
         if near < 0:
@@ -249,21 +256,23 @@ def rrt_iterate(max_iteration, settings, prims, body, tree, quad, rng, counters)
             # every time: draw one of those still growing instead, so that every heading grows.
             near = pick_root(n_roots, quad, rng)
         lo, hi = bin_rows(poses[near, 2], prims)  # the primitives of the node's heading bin
-        # feasible_prim <- CollisionCheck(q_near, prim, obs), once per node.
-        _check_primitives(near, lo, hi, prims, body, tree, counters)
+        # feasible_prim <- CollisionCheck(q_near, prim, obs), once per node (the test here, not
+        # in the helper: passing the structs on counts references to their arrays, each time).
+        if not checked[near]:
+            _check_primitives(near, lo, hi, prims, body, grid, poses, free, checked, counters)
         # poses <- Transform(q_near, feasible_prim), with their distances to q_rand.
-        n_cand = _candidates(
-            near, lo, hi, qx, qy, to_goal and weigh_heading, settings, prims, tree, cand, cand_d, cand_x, cand_y, cand_t
-        )
+        n_cand = _candidates(near, lo, hi, qx, qy, goal_weight if to_goal else 0.0, goal_yaw, no_repeat, ends,
+                             poses, free, used, cand, cand_d, cand_x, cand_y, cand_t)  # fmt: skip
         if n_cand == 0:
-            if settings.retire:
+            if retire:
                 qt_remove(near, quad)
             continue
         # q_new <- ClosestPose(poses, q_rand); a pose already in the tree yields to the next.
-        new = _extend(near, lo, n_cand, cand, cand_d, cand_x, cand_y, cand_t, settings, prims, tree, quad, counters)
-        if settings.retire and settings.no_repeat and _spent(near, hi - lo, tree.free, tree.used):
+        new = _extend(near, lo, n_cand, cand, cand_d, cand_x, cand_y, cand_t, settings.prune, retire, prims,
+                      poses, parents, node_prims, node_costs, used, table, quad, counters)  # fmt: skip
+        if retire and no_repeat and _spent(near, hi - lo, free, used):
             qt_remove(near, quad)
         if new >= 0 and in_goal(poses[new, 0], poses[new, 1], poses[new, 2], goal):
             best = counters[C_BEST]
-            if best < 0 or tree.costs[new] < tree.costs[best]:
+            if best < 0 or node_costs[new] < node_costs[best]:
                 counters[C_BEST] = new

@@ -9,14 +9,12 @@ never less than the planar distance) is in the 3 x 3 cells around it.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from numba import njit
 
 from .collision import edge_free, surely_clear_within
 from .cost_to_go import heuristic_at
-from .geometry import se2_distance, wrap
+from .geometry import se2_distance
 from .layout import (
     C_BEST,
     C_CHECKS,
@@ -33,7 +31,7 @@ from .layout import (
     GRID_Y0,
 )
 from .nearest import qt_best_within, qt_insert, qt_nearest_se2, qt_remove
-from .steps import bin_rows, in_goal, pick_untried, sample_state, step_cost
+from .steps import bin_rows, in_goal, pick_untried, sample_state, step_cost, step_end
 
 
 @njit(cache=True, inline="always")
@@ -94,81 +92,69 @@ def sst_refine(n_rows, n_witnesses, witnesses, tree, quad):
 
 
 @njit(cache=True, inline="always")
-def _select(goal, goal_bias, heading_weight, delta_bn, grid, poses, node_costs, quad, rng, order, dists):
-    """x_rand <- Sample(X); x_selected <- BestNear(V_active, x_rand, delta_BN): the cheapest
-    node within delta_BN, else the nearest; -1 when no node is selectable."""
-    qx, qy, qth = sample_state(goal, goal_bias, grid, rng)
-    sel = qt_best_within(qx, qy, qth, delta_bn, heading_weight, poses, node_costs, quad)
-    if sel < 0:
-        sel = qt_nearest_se2(qx, qy, qth, heading_weight, poses, quad, order, dists)
-    return sel
-
-
-@njit(cache=True, inline="always")
-def _witness_of(x, y, th, heading_weight, delta_s, witnesses, counters):
-    """The witness of state (x, y, th): the nearest one, or a new one at the state when none is
-    within delta_s."""
-    w, wd = witness_nearest(x, y, th, heading_weight, witnesses)
-    if not (w < 0 or wd > delta_s):
-        return w
+def _new_witness(x, y, th, wmeta, whead, wnext, wpos, wrep, counters):
+    """A new witness at state (x, y, th), linked into its cell; returns it."""
     w = counters[C_WITNESSES]
     counters[C_WITNESSES] = w + 1
-    witnesses.pos[w, 0] = x
-    witnesses.pos[w, 1] = y
-    witnesses.pos[w, 2] = th
-    witnesses.rep[w] = -1
-    gx, gy = _witness_cell(x, y, witnesses.meta)
-    cell = gy * int(witnesses.meta[GRID_NX]) + gx
-    witnesses.next[w] = witnesses.head[cell]
-    witnesses.head[cell] = w
+    wpos[w, 0] = x
+    wpos[w, 1] = y
+    wpos[w, 2] = th
+    wrep[w] = -1
+    gx, gy = _witness_cell(x, y, wmeta)
+    cell = gy * int(wmeta[GRID_NX]) + gx
+    wnext[w] = whead[cell]
+    whead[cell] = w
     return w
 
 
 @njit(cache=True, inline="always")
-def _add_node(x, y, th, sel, p, cost, reach, grid, tree, quad, counters):
-    """x_new as an active child of ``sel``, in a row freed by pruning if there is one."""
-    if counters[C_FREE_TOP] > 0:
-        counters[C_FREE_TOP] -= 1
-        n = tree.free_rows[counters[C_FREE_TOP]]
-    else:
-        n = counters[C_NODES]
-        counters[C_NODES] = n + 1
-    tree.poses[n, 0] = x
-    tree.poses[n, 1] = y
-    tree.poses[n, 2] = th
-    tree.parents[n] = sel
-    tree.prims[n] = p
-    tree.costs[n] = cost
-    tree.children[n] = 0
-    tree.children[sel] += 1
-    tree.alive[n] = 1
-    tree.pinned[n] = False
-    tree.tried[n, :] = False
-    tree.free_node[n] = surely_clear_within(x, y, reach, grid)
-    qt_insert(n, x, y, quad)
-    return n
-
-
-@njit(cache=True, inline="always")
-def _prune_dominated(peer, tree, quad, counters):
+def _prune_dominated(peer, alive, children, pinned, parents, free_rows, quad, counters):
     """PruneDominatedNodes: the witness's old representative ``peer`` turns inactive, and
     inactive leaves are removed up the branch (their rows freed)."""
-    alive = tree.alive
-    children = tree.children
     while peer >= 0 and alive[peer] != 0:
         if alive[peer] == 1:
             alive[peer] = 2
             qt_remove(peer, quad)
-        if children[peer] > 0 or tree.pinned[peer] or alive[peer] != 2:
+        if children[peer] > 0 or pinned[peer] or alive[peer] != 2:
             break
-        parent = tree.parents[peer]
+        parent = parents[peer]
         alive[peer] = 0
-        tree.free_rows[counters[C_FREE_TOP]] = peer
+        free_rows[counters[C_FREE_TOP]] = peer
         counters[C_FREE_TOP] += 1
         children[parent] -= 1
         peer = parent
         if alive[peer] != 2:
             break
+
+
+@njit(cache=True, inline="always")
+def _new_row(free_rows, counters):
+    """A row for a new node: one freed by pruning if there is one, else the next unused."""
+    if counters[C_FREE_TOP] > 0:
+        counters[C_FREE_TOP] -= 1
+        return free_rows[counters[C_FREE_TOP]]
+    n = counters[C_NODES]
+    counters[C_NODES] = n + 1
+    return n
+
+
+@njit(cache=True, inline="always")
+def _set_node(n, x, y, th, parent, p, cost, poses, parents, node_prims, node_costs, children, alive, pinned, tried):
+    """Row ``n`` as an active child of ``parent`` by primitive ``p``, with nothing tried yet.
+
+    The helpers here take arrays, not structs: an inlined helper handed a struct, or reading its
+    fields, counts a reference to each of its arrays at every call."""
+    poses[n, 0] = x
+    poses[n, 1] = y
+    poses[n, 2] = th
+    parents[n] = parent
+    node_prims[n] = p
+    node_costs[n] = cost
+    children[n] = 0
+    children[parent] += 1
+    alive[n] = 1
+    pinned[n] = False
+    tried[n, :] = False
 
 
 @njit(cache=True)
@@ -180,11 +166,14 @@ def sst_iterate(max_iteration, settings, prims, body, cost_to_go, tree, quad, wi
     in its witness region, kept while it has children). Rows freed by pruning are reused.
     The arrays must have room for ``max_iteration - counters[C_ITER]`` more nodes and witnesses.
     """
-    heading_weight = settings.heading_weight
+    goal, goal_bias, heading_weight = settings.goal, settings.goal_bias, settings.heading_weight
+    delta_bn, delta_s = settings.delta_bn, settings.delta_s
     ends = prims.ends
     grid = body.outer
-    poses = tree.poses
-    node_costs = tree.costs
+    poses, parents, node_prims, node_costs = tree.poses, tree.parents, tree.prims, tree.costs
+    children, alive, pinned, tried = tree.children, tree.alive, tree.pinned, tree.tried
+    free_node, free_rows = tree.free_node, tree.free_rows
+    wmeta, whead, wnext, wpos, wrep = witnesses.meta, witnesses.head, witnesses.next, witnesses.pos, witnesses.rep
     order = np.empty(4, dtype=np.int64)
     dists = np.empty(4)
     counters[C_IMPROVED] = 0
@@ -192,8 +181,11 @@ def sst_iterate(max_iteration, settings, prims, body, cost_to_go, tree, quad, wi
         counters[C_ITER] += 1
         best = counters[C_BEST]
         best_cost = np.inf if best < 0 else node_costs[best]
-        sel = _select(settings.goal, settings.goal_bias, heading_weight, settings.delta_bn, grid, poses,
-                      node_costs, quad, rng, order, dists)  # fmt: skip
+        # x_rand <- Sample(X); x_selected <- BestNear(V_active, x_rand, delta_BN).
+        qx, qy, qth = sample_state(goal, goal_bias, grid, rng)
+        sel = qt_best_within(qx, qy, qth, delta_bn, heading_weight, poses, node_costs, quad)
+        if sel < 0:
+            sel = qt_nearest_se2(qx, qy, qth, heading_weight, poses, quad, order, dists)
         if sel < 0:
             counters[C_EXHAUSTED] = 1
             break
@@ -208,36 +200,38 @@ def sst_iterate(max_iteration, settings, prims, body, cost_to_go, tree, quad, wi
         # x_new <- MonteCarlo-Prop(x_selected): a random primitive not yet applied here (the
         # same primitive from the same node gives the same state, never locally better).
         lo, hi = bin_rows(th, prims)
-        p = pick_untried(sel, tree.tried, hi - lo, rng)
+        p = pick_untried(sel, tried, hi - lo, rng)
         if p < 0:
             qt_remove(sel, quad)
             continue
         p += lo
         counters[C_CHECKS] += 1
-        if not edge_free(sel, p, x, y, th, tree.free_node, prims, body):
+        if not edge_free(sel, p, x, y, th, free_node, prims, body):
             continue
-        c = math.cos(th)
-        s = math.sin(th)
-        nx_ = x + c * ends[p, 0] - s * ends[p, 1]
-        ny_ = y + s * ends[p, 0] + c * ends[p, 1]
-        nt = wrap(th + ends[p, 2])
-        new_cost = node_costs[sel] + step_cost(tree.prims[sel], p, prims)
+        nx_, ny_, nt = step_end(x, y, th, p, ends)
+        new_cost = node_costs[sel] + step_cost(node_prims[sel], p, prims)
         if new_cost + heuristic_at(nx_, ny_, cost_to_go) >= best_cost:
             continue
         # IsNodeLocallyTheBest(x_new, S, delta_s): a witness farther than delta_s is created.
-        w = _witness_of(nx_, ny_, nt, heading_weight, settings.delta_s, witnesses, counters)
-        peer = witnesses.rep[w]
+        w, wd = witness_nearest(nx_, ny_, nt, heading_weight, witnesses)
+        if w < 0 or wd > delta_s:
+            w = _new_witness(nx_, ny_, nt, wmeta, whead, wnext, wpos, wrep, counters)
+        peer = wrep[w]
         if peer >= 0 and new_cost >= node_costs[peer]:
             continue
         # V_active <- V_active + x_new, E <- E + (x_selected -> x_new), in a free row if any.
-        n = _add_node(nx_, ny_, nt, sel, p, new_cost, prims.reach, grid, tree, quad, counters)
-        if in_goal(nx_, ny_, nt, settings.goal) and new_cost < best_cost:
+        n = _new_row(free_rows, counters)
+        _set_node(n, nx_, ny_, nt, sel, p, new_cost, poses, parents, node_prims, node_costs, children, alive, pinned,
+                  tried)  # fmt: skip
+        free_node[n] = surely_clear_within(nx_, ny_, prims.reach, grid)
+        qt_insert(n, nx_, ny_, quad)
+        if in_goal(nx_, ny_, nt, goal) and new_cost < best_cost:
             if best >= 0:
-                tree.pinned[best] = False
-            tree.pinned[n] = True  # the best path's end is never pruned away
+                pinned[best] = False
+            pinned[n] = True  # the best path's end is never pruned away
             counters[C_BEST] = n
             counters[C_IMPROVED] = 1
-        witnesses.rep[w] = n
-        _prune_dominated(peer, tree, quad, counters)
+        wrep[w] = n
+        _prune_dominated(peer, alive, children, pinned, parents, free_rows, quad, counters)
         if counters[C_IMPROVED]:
             break

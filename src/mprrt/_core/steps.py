@@ -1,6 +1,6 @@
 """The steps every planner's loop shares: which primitives apply at a heading, what a step
-costs, whether a state is in the goal, drawing a state to grow towards, and drawing a
-primitive not yet tried from a node.
+costs and where it ends, whether a state is in the goal, drawing a state to grow towards, and
+drawing a primitive not yet tried from a node.
 """
 
 from __future__ import annotations
@@ -94,3 +94,11 @@ def pick_untried(node, tried, n_prims, rng):
                 return p
             k -= 1
     return -1
+
+
+@njit(cache=True, inline="always")
+def step_end(x, y, th, p, ends):
+    """Where primitive ``p`` (its local end pose ``ends[p]``) ends when applied at (x, y, th)."""
+    c = math.cos(th)
+    s = math.sin(th)
+    return x + c * ends[p, 0] - s * ends[p, 1], y + s * ends[p, 0] + c * ends[p, 1], wrap(th + ends[p, 2])
