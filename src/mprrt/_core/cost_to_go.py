@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .collision import ASK_GRID, CLEAR, grid_clear, index_clear
+from .collision import point_clear
 from .layout import (
     CTG_BUCKET,
     CTG_COST_PER_LENGTH,
@@ -86,77 +86,13 @@ def _ctg_link(nxt, prv, cnt, cstate, u, slot):
 
 
 @njit(cache=True)
-def _ctg_test_cell(ci, cj, meta, ctest, cf, index, margin, gmeta, rows):
-    """1 when cell (ci, cj)'s centre is clear in the collision grid (its arrays ``cf``, ``index``,
-    ``margin``, ``gmeta``, ``rows``), else 2, remembered in ``ctest`` (not inlined: it runs once a
-    cell). :func:`~mprrt._core.collision.point_clear`, on the grid's arrays."""
+def _ctg_test_cell(ci, cj, meta, ctest, grid):
+    """1 when cell (ci, cj)'s centre is clear in ``grid``, else 2, remembered in ``ctest`` (not
+    inlined: it runs once a cell)."""
     cell = meta[GRID_CELL]
-    px = meta[GRID_X0] + (ci + 0.5) * cell
-    py = meta[GRID_Y0] + (cj + 0.5) * cell
-    answer = index_clear(px, py, cf, index, margin)
-    clear = grid_clear(px, py, margin, gmeta, rows) if answer == ASK_GRID else answer == CLEAR
-    t = 1 if clear else 2
+    t = 1 if point_clear(meta[GRID_X0] + (ci + 0.5) * cell, meta[GRID_Y0] + (cj + 0.5) * cell, grid) else 2
     ctest[cj, ci] = t
     return t
-
-
-@njit(cache=True, inline="always")
-def _crossing_passes(i, j, k, moves, ctest, meta, cf, index, margin, gmeta, rows):
-    """Whether move ``k`` from corner (i, j) may be made: the cells it crosses pass. A cell
-    outside the grid passes (a lower bound may only be too permissive), and a cell not yet
-    asked is asked once."""
-    ny, nx = ctest.shape
-    for c in range(2):
-        ci = i + moves[k, 2 + 2 * c]
-        cj = j + moves[k, 3 + 2 * c]
-        if ci < 0 or cj < 0 or ci >= nx or cj >= ny:
-            continue
-        t = ctest[cj, ci]
-        if t == 0:
-            t = _ctg_test_cell(ci, cj, meta, ctest, cf, index, margin, gmeta, rows)
-        if t != 1:
-            return False
-    return True
-
-
-@njit(cache=True, inline="always")
-def _settle(u, b, n_open, cval, dist, cstate, moves, mcost, nxt, prv, cnt, ctest, meta, cf, index, margin, gmeta,
-            rows):  # fmt: skip
-    """Settle corner ``u`` (just unlinked from bucket ``b``): it gives its distance to the
-    cells around it that have none smaller, and relaxes its moves. Returns the open count.
-
-    Takes arrays, not structs: an inlined helper handed a struct, or reading its fields, counts
-    a reference to each of its arrays at every call, here every corner."""
-    ny, nx = cval.shape
-    ncx = nx + 1
-    du = dist[u]
-    i = u % ncx
-    j = u // ncx
-    for cj in range(max(j - 1, 0), min(j + 1, ny)):
-        for ci in range(max(i - 1, 0), min(i + 1, nx)):
-            if cval[cj, ci] < 0.0 or du < cval[cj, ci]:
-                cval[cj, ci] = du
-    for k in range(moves.shape[0]):
-        vi = i + moves[k, 0]
-        vj = j + moves[k, 1]
-        if vi < 0 or vj < 0 or vi > nx or vj > ny:
-            continue
-        v = vj * ncx + vi
-        state = cstate[v]
-        if state == 1:
-            continue
-        nd = du + mcost[k]
-        if not nd < dist[v] or not _crossing_passes(i, j, k, moves, ctest, meta, cf, index, margin, gmeta, rows):
-            continue
-        dist[v] = nd
-        if state >= 2:
-            _ctg_unlink(nxt, prv, cnt, v, state - 2)
-        else:
-            n_open += 1
-        # At least one bucket on (rounding can never put it back in this one), at most three.
-        nb = min(max(b + 1, int(nd / meta[GRID_CELL])), b + 3)
-        _ctg_link(nxt, prv, cnt, cstate, v, nb & 3)
-    return n_open
 
 
 @njit(cache=True)
@@ -172,12 +108,13 @@ def ctg_advance(ctg, ix, iy):
     (``ctg.moves``) whose crossed cells pass. Resumable: its state lives in ``ctg``'s arrays.
     """
     meta, cval, ctest, grid = ctg.meta, ctg.cval, ctg.ctest, ctg.grid
-    cf, index, margin, gmeta, rows = grid.cf, grid.ci, grid.margin, grid.gmeta, grid.rows
     dist, cstate, nxt, prv, cnt = ctg.dist, ctg.cstate, ctg.heap, ctg.hpos, ctg.counters
     moves, mcost = ctg.moves, ctg.mcost
-    b = cnt[CTG_BUCKET]
-    n_open = cnt[CTG_OPEN]
-    settled = cnt[CTG_SETTLED]
+    n_moves = moves.shape[0]
+    width = meta[GRID_CELL]
+    ny, nx = cval.shape
+    ncx = nx + 1
+    b, n_open, settled = cnt[CTG_BUCKET], cnt[CTG_OPEN], cnt[CTG_SETTLED]
     while True:
         slot = b & 3
         u = cnt[CTG_HEAD + slot]
@@ -193,8 +130,50 @@ def ctg_advance(ctg, ix, iy):
         cstate[u] = 1
         n_open -= 1
         settled += 1
-        n_open = _settle(u, b, n_open, cval, dist, cstate, moves, mcost, nxt, prv, cnt, ctest, meta, cf, index, margin,
-                         gmeta, rows)  # fmt: skip
+        du = dist[u]
+        i = u % ncx
+        j = u // ncx
+        for cj in range(max(j - 1, 0), min(j + 1, ny)):
+            for ci in range(max(i - 1, 0), min(i + 1, nx)):
+                if cval[cj, ci] < 0.0 or du < cval[cj, ci]:
+                    cval[cj, ci] = du
+        for k in range(n_moves):
+            vi = i + moves[k, 0]
+            vj = j + moves[k, 1]
+            if vi < 0 or vj < 0 or vi > nx or vj > ny:
+                continue
+            v = vj * ncx + vi
+            state = cstate[v]
+            if state == 1:
+                continue
+            nd = du + mcost[k]
+            if not nd < dist[v]:
+                continue
+            # The crossed cells must pass; a cell outside the grid passes (a lower bound may only
+            # be too permissive), and a cell not yet asked is asked once. Written out here, not
+            # in a helper taking ``grid``: passing the struct on costs reference counting.
+            blocked = False
+            for c in range(2):
+                ci = i + moves[k, 2 + 2 * c]
+                cj = j + moves[k, 3 + 2 * c]
+                if ci < 0 or cj < 0 or ci >= nx or cj >= ny:
+                    continue
+                t = ctest[cj, ci]
+                if t == 0:
+                    t = _ctg_test_cell(ci, cj, meta, ctest, grid)
+                if t != 1:
+                    blocked = True
+                    break
+            if blocked:
+                continue
+            dist[v] = nd
+            if state >= 2:
+                _ctg_unlink(nxt, prv, cnt, v, state - 2)
+            else:
+                n_open += 1
+            # At least one bucket on (rounding can never put it back in this one), at most three.
+            nb = min(max(b + 1, int(nd / width)), b + 3)
+            _ctg_link(nxt, prv, cnt, cstate, v, nb & 3)
     cnt[CTG_BUCKET] = b
     cnt[CTG_OPEN] = n_open
     cnt[CTG_SETTLED] = settled

@@ -116,53 +116,6 @@ def cells_rehash(ckeys, cvals, new_keys, new_vals):
 
 
 
-# The helpers below take arrays, not structs: an inlined helper handed a struct, or reading its
-# fields, counts a reference to each of its arrays at every call, here every successor.
-
-
-@njit(cache=True, inline="always")
-def _occupant(ex, ey, et, gn, key, ckeys, cvals, g, poses, counters):
-    """The slot of cell ``key`` and its node (-1 for none), and whether that node holds a state
-    at least as cheap as an arrival at (ex, ey, et) of cost ``gn`` (which is then dropped)."""
-    slot = cell_slot(ckeys, key)
-    m = cvals[slot] if ckeys[slot] == key else -1
-    if m >= 0 and gn >= g[m] - 1e-9:
-        if not _same_pose(ex, ey, et, poses, m):
-            counters[C_PRUNED] += 1  # a different state: a chain through it may be lost
-        return slot, m, True
-    return slot, m, False
-
-
-@njit(cache=True, inline="always")
-def _join(node, p, ex, ey, et, gn, h, key, slot, m, eps, rnd, poses, parents, node_prims, g, closed, node_h, incons,
-          ckeys, cvals, hk, ht, hv, size, counters):  # fmt: skip
-    """The arrival at (ex, ey, et) from ``node`` by primitive ``p`` joins cell ``key`` (in
-    ``slot``, held by node ``m`` or none): it replaces the cell's open state, or opens a new node
-    when the cell's was expanded. Returns the heap's new size."""
-    if m >= 0 and closed[m] == 0 and not _same_pose(ex, ey, et, poses, m):
-        counters[C_PRUNED] += 1  # the open state it replaces is dropped
-    # ARA*: an arrival at a cell expanded in this round waits for the next.
-    waits = eps > 1.0 and m >= 0 and (closed[m] == rnd or (closed[m] == 0 and incons[m]))
-    if m < 0 or closed[m] > 0:
-        m = counters[C_NODES]
-        counters[C_NODES] = m + 1
-        ckeys[slot] = key
-        cvals[slot] = m
-        closed[m] = 0
-    poses[m, 0] = ex
-    poses[m, 1] = ey
-    poses[m, 2] = et
-    parents[m] = node
-    node_prims[m] = p
-    g[m] = gn
-    node_h[m] = h
-    if waits:
-        incons[m] = True
-        return size
-    # Ties on f go to the deeper node (larger g): it is nearer the goal.
-    return heap_push_arrays(hk, ht, hv, size, gn + eps * h, -gn, m)
-
-
 @njit(cache=True)
 def lattice_expand(max_iteration, settings, prims, body, cost_to_go, nodes, heap, counters):
     """Expand Hybrid A* nodes until ``counters[C_ITER] == max_iteration``, or the round ends
@@ -178,9 +131,14 @@ def lattice_expand(max_iteration, settings, prims, body, cost_to_go, nodes, heap
     most ``epsilon`` times the optimum. A successor whose cost plus bound reaches the incumbent
     cannot lead to a cheaper path and is dropped. The arrays must have room for the remaining
     expansions' nodes, heap entries and table slots (``n_primitives`` per expansion).
+
+    One loop, not split into helpers: inlined helpers handed its arrays cost it a tenth of its
+    speed (measured on maze_large), numba counting references to them at every successor.
     """
     goal, lmeta, lyaws, search = settings.goal, settings.lmeta, settings.lyaws, settings.search
-    eps, incumbent, rnd = search[SEARCH_EPSILON], search[SEARCH_INCUMBENT], int(search[SEARCH_ROUND])
+    eps = search[SEARCH_EPSILON]
+    incumbent = search[SEARCH_INCUMBENT]
+    rnd = int(search[SEARCH_ROUND])
     ends, directions, grid = prims.ends, prims.directions, body.outer
     poses, parents, node_prims, g = nodes.poses, nodes.parents, nodes.prims, nodes.g
     closed, node_h, incons, ckeys, cvals = nodes.closed, nodes.h, nodes.incons, nodes.ckeys, nodes.cvals
@@ -220,8 +178,11 @@ def lattice_expand(max_iteration, settings, prims, body, cost_to_go, nodes, heap
             if key < 0:
                 continue
             gn = g[node] + step_cost(node_prims[node], p, prims)
-            slot, m, dominated = _occupant(ex, ey, et, gn, key, ckeys, cvals, g, poses, counters)
-            if dominated:
+            slot = cell_slot(ckeys, key)
+            m = cvals[slot] if ckeys[slot] == key else -1
+            if m >= 0 and gn >= g[m] - 1e-9:
+                if not _same_pose(ex, ey, et, poses, m):
+                    counters[C_PRUNED] += 1  # a different state: a chain through it may be lost
                 continue
             # The cost-to-go bound (heuristic_at, its struct passed on only when the cell has no
             # value yet: passing it on counts references to its arrays). A known bound prunes
@@ -240,6 +201,26 @@ def lattice_expand(max_iteration, settings, prims, body, cost_to_go, nodes, heap
             h = ctg_bound(d, hmeta)
             if not gn + h < incumbent:  # inf: nothing joins the cell to the goal
                 continue
-            size = _join(node, p, ex, ey, et, gn, h, key, slot, m, eps, rnd, poses, parents, node_prims, g, closed,
-                         node_h, incons, ckeys, cvals, hk, ht, hv, size, counters)  # fmt: skip
+            if m >= 0 and closed[m] == 0 and not _same_pose(ex, ey, et, poses, m):
+                counters[C_PRUNED] += 1  # the open state it replaces is dropped
+            # ARA*: an arrival at a cell expanded in this round waits for the next.
+            waits = eps > 1.0 and m >= 0 and (closed[m] == rnd or (closed[m] == 0 and incons[m]))
+            if m < 0 or closed[m] > 0:
+                m = counters[C_NODES]
+                counters[C_NODES] = m + 1
+                ckeys[slot] = key
+                cvals[slot] = m
+                closed[m] = 0
+            poses[m, 0] = ex
+            poses[m, 1] = ey
+            poses[m, 2] = et
+            parents[m] = node
+            node_prims[m] = p
+            g[m] = gn
+            node_h[m] = h
+            if waits:
+                incons[m] = True
+            else:
+                # Ties on f go to the deeper node (larger g): it is nearer the goal.
+                size = heap_push_arrays(hk, ht, hv, size, gn + eps * h, -gn, m)
     counters[C_HEAP] = size

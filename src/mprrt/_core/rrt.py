@@ -1,7 +1,6 @@
 """Motion-Primitives-RRT's loop (:func:`rrt_iterate`) and its duplicate-pose table.
 
-The loop reads like the paper's Algorithm 1, one comment per step; its steps are inlined
-helpers, which cost nothing compiled (numba inlines them before optimising).
+The loop reads like the paper's Algorithm 1, one comment per step.
 """
 
 from __future__ import annotations
@@ -96,110 +95,6 @@ def pick_root(n_roots, quad, rng):
     return -1
 
 
-@njit(cache=True, inline="always")
-def _sample_target(goal, goal_bias, cf, rng):
-    """q_rand: a point drawn uniformly over the bounds or, with probability ``goal_bias``, the
-    goal itself; ``(qx, qy, to_goal)``."""
-    to_goal = False
-    if goal_bias > 0.0:
-        to_goal = rng_uniform(rng) < goal_bias
-    if to_goal:
-        return goal[GOAL_X], goal[GOAL_Y], True
-    qx = cf[CF_XMIN] + (cf[CF_XMAX] - cf[CF_XMIN]) * rng_uniform(rng)
-    qy = cf[CF_YMIN] + (cf[CF_YMAX] - cf[CF_YMIN]) * rng_uniform(rng)
-    return qx, qy, False
-
-
-@njit(cache=True, inline="always")
-def _check_primitives(near, lo, hi, prims, body, grid, poses, free, checked, counters):
-    """Which of the rows ``lo:hi`` are collision-free from node ``near`` (``free``)."""
-    x = poses[near, 0]
-    y = poses[near, 1]
-    th = poses[near, 2]
-    if surely_clear_within(x, y, prims.reach, grid):
-        free[near, :] = True  # far from everything: no sample can collide
-    else:
-        for j in range(hi - lo):
-            free[near, j] = primitive_free(x, y, th, lo + j, prims, body)
-    checked[near] = True
-    counters[C_CHECKS] += hi - lo
-
-
-@njit(cache=True, inline="always")
-def _candidates(near, lo, hi, qx, qy, heading_weight, goal_yaw, no_repeat, ends, poses, free, used,
-                cand, cand_d, cand_x, cand_y, cand_t):  # fmt: skip
-    """The end poses of node ``near``'s free rows (unused ones too, with ``no_repeat``) and
-    their distances to (qx, qy), plus ``heading_weight`` per radian off ``goal_yaw`` (0: none):
-    rows ``j`` in ``cand``, the rest beside them. Returns how many."""
-    x = poses[near, 0]
-    y = poses[near, 1]
-    th = poses[near, 2]
-    c = math.cos(th)
-    s = math.sin(th)
-    n_cand = 0
-    for j in range(hi - lo):
-        p = lo + j
-        if free[near, j] and not (no_repeat and used[near, j]):
-            ex = x + c * ends[p, 0] - s * ends[p, 1]
-            ey = y + s * ends[p, 0] + c * ends[p, 1]
-            et = wrap(th + ends[p, 2])
-            d = math.sqrt((ex - qx) * (ex - qx) + (ey - qy) * (ey - qy))
-            if heading_weight > 0.0:
-                d += heading_weight * abs(wrap(et - goal_yaw))
-            cand[n_cand] = j
-            cand_d[n_cand] = d
-            cand_x[n_cand] = ex
-            cand_y[n_cand] = ey
-            cand_t[n_cand] = et
-            n_cand += 1
-    return n_cand
-
-
-@njit(cache=True, inline="always")
-def _extend(near, lo, n_cand, cand, cand_d, cand_x, cand_y, cand_t, prune, retire, prims,
-            poses, parents, node_prims, node_costs, used, table, quad, counters):  # fmt: skip
-    """Add the candidate nearest to q_rand as a child of ``near``, or the next nearest when it
-    duplicates a pose in the tree; returns the new node, -1 when every candidate did."""
-    parent_prim = node_prims[near]
-    for _ in range(n_cand):
-        j = -1
-        for k in range(n_cand):
-            if cand[k] >= 0 and (j < 0 or cand_d[k] < cand_d[j]):
-                j = k
-        jp = cand[j]
-        p = lo + jp
-        cand[j] = -1
-        repeat = used[near, jp]  # this expansion was made before: the same pose, bit for bit
-        used[near, jp] = True
-        # Extend(G, q_near, q_new): the pose goes into the next free row first, where the
-        # duplicate table reads it; a duplicate leaves the row free for the next candidate.
-        n = counters[C_NODES]
-        poses[n, 0] = cand_x[j]
-        poses[n, 1] = cand_y[j]
-        poses[n, 2] = cand_t[j]
-        if prune and hash_find_or_add(cand_x[j], cand_y[j], cand_t[j], n, table, poses) >= 0:
-            continue
-        parents[n] = near
-        node_prims[n] = p
-        node_costs[n] = node_costs[near] + step_cost(parent_prim, p, prims)
-        counters[C_NODES] = n + 1
-        # A repeat can never be the nearest node while its twin (lower index, same distance)
-        # is searchable, and without retiring the twin always is: leave it out of the search.
-        if not (repeat and not retire):
-            qt_insert(n, cand_x[j], cand_y[j], quad)
-        return n
-    return -1
-
-
-@njit(cache=True, inline="always")
-def _spent(near, n_rows, free, used):
-    """True when node ``near`` has no free row left unused."""
-    for j in range(n_rows):
-        if free[near, j] and not used[near, j]:
-            return False
-    return True
-
-
 @njit(cache=True)
 def rrt_iterate(max_iteration, settings, prims, body, tree, quad, rng, counters):
     """Run Motion-Primitives-RRT iterations until ``counters[C_ITER] == max_iteration`` or a stop.
@@ -210,28 +105,18 @@ def rrt_iterate(max_iteration, settings, prims, body, tree, quad, rng, counters)
     ``used`` flags are by row within its heading bin. All state lives in the arrays, so a run
     can be continued by calling again with a larger ``max_iteration``; arrays must have room
     for ``max_iteration - counters[C_ITER]`` more nodes.
+
+    One loop, not split into helpers: inlined helpers cost this loop a fifth of its speed
+    (measured: 1.50 against 1.24 microseconds an iteration on maze_large), numba counting
+    references to the arrays and structs handed to them at every iteration.
     """
-    goal = settings.goal
-    goal_bias = settings.goal_bias
-    n_roots = settings.n_roots
-    no_repeat = settings.no_repeat
-    retire = settings.retire
-    # The heading term of a candidate's distance to a goal sample, when the goal has a heading.
-    goal_weight = settings.heading_weight if goal[GOAL_HAS_YAW] > 0.0 else 0.0
-    goal_yaw = goal[GOAL_YAW]
+    goal, goal_bias, heading_weight = settings.goal, settings.goal_bias, settings.heading_weight
+    no_repeat, retire, prune, keep_going = settings.no_repeat, settings.retire, settings.prune, settings.keep_going
     ends = prims.ends
     grid = body.outer
     cf = grid.cf
-    # The tree's arrays, taken out of their structs once: an inlined helper reading a struct's
-    # field counts a reference to the array at every call.
-    poses = tree.poses
-    parents = tree.parents
-    node_prims = tree.prims
-    node_costs = tree.costs
-    used = tree.used
-    free = tree.free
-    checked = tree.checked
-    table = tree.table
+    poses, parents, node_prims, node_costs = tree.poses, tree.parents, tree.prims, tree.costs
+    used, free, checked, table = tree.used, tree.free, tree.checked, tree.table
     n_prims = ends.shape[0]
     cand = np.empty(n_prims, dtype=np.int64)
     cand_d = np.empty(n_prims)
@@ -240,38 +125,108 @@ def rrt_iterate(max_iteration, settings, prims, body, tree, quad, rng, counters)
     cand_t = np.empty(n_prims)
     order = np.empty(4, dtype=np.int64)
     dists = np.empty(4)
+    gx = goal[GOAL_X]
+    gy = goal[GOAL_Y]
+    has_yaw = goal[GOAL_HAS_YAW] > 0.0
+    use_heading = has_yaw and heading_weight > 0.0
     while counters[C_ITER] < max_iteration:
-        if counters[C_BEST] >= 0 and not settings.keep_going:
+        if counters[C_BEST] >= 0 and not keep_going:
             break
         counters[C_ITER] += 1
         # q_rand <- RandomPoint(C); with probability goal_bias the goal itself.
-        qx, qy, to_goal = _sample_target(goal, goal_bias, cf, rng)
+        to_goal = False
+        if goal_bias > 0.0:
+            to_goal = rng_uniform(rng) < goal_bias
+        if to_goal:
+            qx = gx
+            qy = gy
+        else:
+            qx = cf[CF_XMIN] + (cf[CF_XMAX] - cf[CF_XMIN]) * rng_uniform(rng)
+            qy = cf[CF_YMIN] + (cf[CF_YMAX] - cf[CF_YMIN]) * rng_uniform(rng)
         # q_near <- NearestNode(q_rand, G), over the nodes that can still grow.
         near = qt_nearest(qx, qy, poses, quad, order, dists)
         if near < 0:
             counters[C_EXHAUSTED] = 1
             break
-        if near < n_roots and n_roots > 1:
+        if near < settings.n_roots and settings.n_roots > 1:
             # The roots of a free start heading tie in (x, y), and the lowest index would win
             # every time: draw one of those still growing instead, so that every heading grows.
-            near = pick_root(n_roots, quad, rng)
-        lo, hi = bin_rows(poses[near, 2], prims)  # the primitives of the node's heading bin
-        # feasible_prim <- CollisionCheck(q_near, prim, obs), once per node (the test here, not
-        # in the helper: passing the structs on counts references to their arrays, each time).
+            near = pick_root(settings.n_roots, quad, rng)
+        x = poses[near, 0]
+        y = poses[near, 1]
+        th = poses[near, 2]
+        lo, hi = bin_rows(th, prims)  # the primitives of the node's heading bin
+        # feasible_prim <- CollisionCheck(q_near, prim, obs), once per node.
         if not checked[near]:
-            _check_primitives(near, lo, hi, prims, body, grid, poses, free, checked, counters)
+            if surely_clear_within(x, y, prims.reach, grid):
+                free[near, :] = True  # far from everything: no sample can collide
+            else:
+                for j in range(hi - lo):
+                    free[near, j] = primitive_free(x, y, th, lo + j, prims, body)
+            checked[near] = True
+            counters[C_CHECKS] += hi - lo
         # poses <- Transform(q_near, feasible_prim), with their distances to q_rand.
-        n_cand = _candidates(near, lo, hi, qx, qy, goal_weight if to_goal else 0.0, goal_yaw, no_repeat, ends,
-                             poses, free, used, cand, cand_d, cand_x, cand_y, cand_t)  # fmt: skip
+        c = math.cos(th)
+        s = math.sin(th)
+        parent_prim = node_prims[near]
+        n_cand = 0
+        for j in range(hi - lo):
+            p = lo + j
+            if free[near, j] and not (no_repeat and used[near, j]):
+                ex = x + c * ends[p, 0] - s * ends[p, 1]
+                ey = y + s * ends[p, 0] + c * ends[p, 1]
+                et = wrap(th + ends[p, 2])
+                d = math.sqrt((ex - qx) * (ex - qx) + (ey - qy) * (ey - qy))
+                if to_goal and use_heading:
+                    d += heading_weight * abs(wrap(et - goal[GOAL_YAW]))
+                cand[n_cand] = j
+                cand_d[n_cand] = d
+                cand_x[n_cand] = ex
+                cand_y[n_cand] = ey
+                cand_t[n_cand] = et
+                n_cand += 1
         if n_cand == 0:
             if retire:
                 qt_remove(near, quad)
             continue
         # q_new <- ClosestPose(poses, q_rand); a pose already in the tree yields to the next.
-        new = _extend(near, lo, n_cand, cand, cand_d, cand_x, cand_y, cand_t, settings.prune, retire, prims,
-                      poses, parents, node_prims, node_costs, used, table, quad, counters)  # fmt: skip
-        if retire and no_repeat and _spent(near, hi - lo, free, used):
-            qt_remove(near, quad)
+        new = -1
+        for _ in range(n_cand):
+            j = -1
+            for k in range(n_cand):
+                if cand[k] >= 0 and (j < 0 or cand_d[k] < cand_d[j]):
+                    j = k
+            jp = cand[j]
+            p = lo + jp
+            cand[j] = -1
+            repeat = used[near, jp]  # this expansion was made before: the same pose, bit for bit
+            used[near, jp] = True
+            # Extend(G, q_near, q_new): the pose goes into the next free row first, where the
+            # duplicate table reads it; a duplicate leaves the row free for the next candidate.
+            n = counters[C_NODES]
+            poses[n, 0] = cand_x[j]
+            poses[n, 1] = cand_y[j]
+            poses[n, 2] = cand_t[j]
+            if prune and hash_find_or_add(cand_x[j], cand_y[j], cand_t[j], n, table, poses) >= 0:
+                continue
+            parents[n] = near
+            node_prims[n] = p
+            node_costs[n] = node_costs[near] + step_cost(parent_prim, p, prims)
+            counters[C_NODES] = n + 1
+            # A repeat can never be the nearest node while its twin (lower index, same distance)
+            # is searchable, and without retiring the twin always is: leave it out of the search.
+            if not (repeat and not retire):
+                qt_insert(n, cand_x[j], cand_y[j], quad)
+            new = n
+            break
+        if retire and no_repeat:
+            spent = True
+            for jp in range(hi - lo):
+                if free[near, jp] and not used[near, jp]:
+                    spent = False
+                    break
+            if spent:
+                qt_remove(near, quad)
         if new >= 0 and in_goal(poses[new, 0], poses[new, 1], poses[new, 2], goal):
             best = counters[C_BEST]
             if best < 0 or node_costs[new] < node_costs[best]:
