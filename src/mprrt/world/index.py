@@ -268,13 +268,14 @@ def build_index(world, margin: float, min_cell: float = 0.0) -> CollisionIndex:
     n_cells = nx * ny
     ix, iy = np.meshgrid(np.arange(nx), np.arange(ny))
     ix, iy = ix.ravel(), iy.ravel()  # cell index = iy * nx + ix
-    lo_x, lo_y = x0 + ix * cell, y0 + iy * cell
 
     edges, offsets, owner = _obstacle_edges(world)
     rows, cols, edge_bound = _near_edges(edges, offsets, (x0, y0, cell, nx, ny), margin)
     cell_start, cell_edges = _csr(rows, cols, n_cells)
-    centres = x0 + (ix + 0.5) * cell, y0 + (iy + 0.5) * cell
-    cell_poly_start, cell_polys, blocked = _polygon_cells(world, rows, cols, owner, *centres)
+    cell_poly_start, cell_polys, blocked = _polygon_cells(
+        world, rows, cols, owner, x0 + (ix + 0.5) * cell, y0 + (iy + 0.5) * cell
+    )
+    lo_x, lo_y = x0 + ix * cell, y0 + iy * cell
     # A cell is clear everywhere when it lists nothing and lies inside the bounds by the margin.
     inner = _inside_by(lo_x, lo_y, cell, (x0, x1, y0, y1), margin + _SLACK)
     listed = (np.diff(cell_start) > 0) | (np.diff(cell_poly_start) > 0)
