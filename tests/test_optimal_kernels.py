@@ -66,7 +66,7 @@ def test_octree_nearest_in_state_cost_space_matches_a_linear_scan(seed):
     costs[:20] = 25.0  # past the cost axis: clamped into the top layer, still found
     links = NodeArrays(QUADTREE_NODE_SPEC, n)
     octree = _Octree(BOUNDS, int(rng.integers(2, 5)))
-    octree.ot[5] = 20.0
+    octree.ot[kernels.OT_COST_EXTENT] = 20.0
     active = rng.random(n) < 0.8
     tree = octree.struct(links)
     for i in np.flatnonzero(active):
@@ -100,8 +100,8 @@ def test_witness_nearest_finds_every_witness_within_a_cell():
     whead = np.full(nx * ny, -1, dtype=np.int64)
     wnext = np.full(300, -1, dtype=np.int64)
     for w in range(300):
-        ix = min(max(int((wpos[w, 0] - wmeta[0]) / cell), 0), nx - 1)
-        iy = min(max(int((wpos[w, 1] - wmeta[1]) / cell), 0), ny - 1)
+        ix = min(max(int((wpos[w, 0] - wmeta[kernels.GRID_X0]) / cell), 0), nx - 1)
+        iy = min(max(int((wpos[w, 1] - wmeta[kernels.GRID_Y0]) / cell), 0), ny - 1)
         wnext[w], whead[iy * nx + ix] = whead[iy * nx + ix], w
     for _ in range(400):
         q = [rng.uniform(BOUNDS[0], BOUNDS[1]), rng.uniform(BOUNDS[2], BOUNDS[3]), rng.uniform(-np.pi, np.pi)]
