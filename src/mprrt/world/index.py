@@ -5,7 +5,7 @@ margin? Only edges closer than the margin (plus their half-width) to a point's c
 no, so each cell lists exactly those, found once by measuring each edge against the cells
 near it. An occupancy grid needs no list: a summed-area table of its occupied cells bounds each
 index cell's clearance to it, and a point in a cell that bound cannot clear is tested exactly
-against the grid's rows (:func:`mprrt._core.kernels.grid_clear`). The check stays exact (the
+against the grid's rows (:func:`mprrt._core.collision.grid_clear`). The check stays exact (the
 same answer as :meth:`World.is_clear`), with no grid error to add to the margin.
 """
 
@@ -33,14 +33,14 @@ _SLACK = 1e-9
 
 @dataclass(frozen=True, eq=False)
 class CollisionIndex:
-    """Flat arrays for :func:`mprrt._core.kernels.point_clear`; see :func:`build_index`.
+    """Flat arrays for :func:`mprrt._core.collision.point_clear`; see :func:`build_index`.
 
     Attributes
     ----------
     margin : float
         The clearance the index answers for.
     grid : numpy.ndarray, shape (5,)
-        ``[x0, y0, cell, nx, ny]``.
+        ``[x0, y0, cell, nx, ny]`` (slots ``GRID_*`` of :mod:`mprrt._core.layout`).
     cell_start, cell_edges : numpy.ndarray of int
         CSR lists of edge indices per cell.
     edges, offsets : numpy.ndarray
@@ -59,11 +59,11 @@ class CollisionIndex:
         A lower bound of the clearance anywhere in each cell: a node whose cell's bound exceeds
         the margin by the primitives' reach needs no per-sample check at all.
     gmeta, grid_rows : numpy.ndarray
-        The occupancy grid as :func:`mprrt._core.kernels.grid_clear` reads it (see
-        :class:`mprrt._core.structs.CollisionGrid`); ``gmeta[3] == 0`` when there is none.
+        The occupancy grid as :func:`mprrt._core.collision.grid_clear` reads it (see
+        :class:`mprrt._core.structs.CollisionGrid`); its ``nx`` is 0 when there is none.
     cf, ci : numpy.ndarray
         All of the above but the grid packed into one float64 and one int64 array, as the kernels take it
-        (see the layout notes in :mod:`mprrt._core.kernels`); built with the index.
+        (slots ``CF_*`` and ``CI_*`` of :mod:`mprrt._core.layout`); built with the index.
     """
 
     margin: float
@@ -86,30 +86,36 @@ class CollisionIndex:
     ci: np.ndarray = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
+        from .._core import layout as L
+
+        head = np.zeros(L.CF_EDGES)
+        head[[L.CF_XMIN, L.CF_XMAX, L.CF_YMIN, L.CF_YMAX]] = self.bounds
+        head[L.CF_GRID : L.CF_GRID + L.GRID_SIZE] = self.grid
         cf = np.concatenate(
-            [
-                self.bounds,
-                self.grid,
-                self.edges.ravel(),
-                self.offsets,
-                self.poly_edges.ravel(),
-                self.cell_clearance,
-            ]
+            [head, self.edges.ravel(), self.offsets, self.poly_edges.ravel(), self.cell_clearance]
         ).astype(np.float64)
-        sections = [
-            self.cell_start,
-            self.cell_edges,
-            self.cell_state.astype(np.int64),
-            self.cell_poly_start,
-            self.cell_polys,
-            self.poly_start,
-        ]
-        header = 8  # kernels.I_HEADER: E, the start of each section, the clearances' start in cf
-        starts = header + np.cumsum([0] + [len(a) for a in sections[:-1]])
-        clearance_at = len(cf) - len(self.cell_clearance)
-        ci = np.concatenate([[len(self.edges)], starts, [clearance_at], *sections]).astype(np.int64)
+        sections = {  # in the order they are laid out
+            L.CI_CELL_START: self.cell_start,
+            L.CI_CELL_EDGES: self.cell_edges,
+            L.CI_CELL_STATE: self.cell_state.astype(np.int64),
+            L.CI_CELL_POLY_START: self.cell_poly_start,
+            L.CI_CELL_POLYS: self.cell_polys,
+            L.CI_POLY_START: self.poly_start,
+        }
+        header = np.zeros(L.CI_HEADER, dtype=np.int64)
+        header[L.CI_NEDGES] = len(self.edges)
+        header[list(sections)] = L.CI_HEADER + np.cumsum([0, *(len(a) for a in sections.values())][:-1])
+        header[L.CI_CELL_CLEARANCE] = len(cf) - len(self.cell_clearance)
+        ci = np.concatenate([header, *sections.values()]).astype(np.int64)
         object.__setattr__(self, "cf", np.ascontiguousarray(cf))
         object.__setattr__(self, "ci", np.ascontiguousarray(ci))
+
+    @property
+    def cell(self) -> float:
+        """The index's cell size."""
+        from .._core.layout import GRID_CELL
+
+        return float(self.grid[GRID_CELL])
 
     def packed(self) -> tuple[np.ndarray, np.ndarray]:
         """The packed arrays ``(cf, ci)``."""
@@ -124,7 +130,7 @@ class CollisionIndex:
 
     def is_clear(self, points: np.ndarray) -> np.ndarray:
         """Compiled check of ``points`` (M, 2): True where the clearance is at least ``margin``."""
-        from .._core.kernels import clear_points
+        from .._core.collision import clear_points
 
         pts = np.ascontiguousarray(points, dtype=np.float64).reshape(-1, 2)
         return clear_points(pts, self.struct)
@@ -250,6 +256,11 @@ def build_index(world, margin: float, min_cell: float = 0.0) -> CollisionIndex:
     ------
     mprrt.errors.InvalidInputError
         If ``margin`` is NaN or infinite.
+
+    Notes
+    -----
+    One function, not split into steps: split (edges, polygons, cell states) it built the
+    index of maze_large at margin 0.05 some 5 % slower (about 190 against 180 ms).
     """
     margin = float(margin)
     if not math.isfinite(margin):
@@ -328,12 +339,7 @@ def build_index(world, margin: float, min_cell: float = 0.0) -> CollisionIndex:
     clearance = np.minimum.reduce([lo_x - x0, x1 - hi_x, lo_y - y0, y1 - hi_y, edge_bound, grid_bound])
     clearance[blocked | np.isnan(clearance)] = -np.inf
 
-    if world.grid is None:
-        gmeta, rows = np.zeros(5), np.zeros(1, dtype=np.int32)
-    else:
-        g = world.grid
-        gmeta = np.array([g.origin[0], g.origin[1], g.resolution, g.shape[1], g.shape[0]], dtype=np.float64)
-        rows = g.row_counts
+    gmeta, rows = _occupancy(world)
     return CollisionIndex(
         margin=float(margin),
         gmeta=gmeta,
@@ -351,3 +357,18 @@ def build_index(world, margin: float, min_cell: float = 0.0) -> CollisionIndex:
         poly_edges=np.ascontiguousarray(world.polygon_edges, dtype=np.float64),
         cell_clearance=clearance,
     )
+
+
+def _occupancy(world) -> tuple[np.ndarray, np.ndarray]:
+    """The occupancy grid as the kernels read it: ``gmeta`` (a grid, slots ``GRID_*`` of
+    :mod:`mprrt._core.layout`; no columns when the world has no grid) and its row counts."""
+    from .._core import layout as L
+
+    gmeta = np.zeros(L.GRID_SIZE)
+    if world.grid is None:
+        return gmeta, np.zeros(1, dtype=np.int32)
+    g = world.grid
+    gmeta[L.GRID_X0], gmeta[L.GRID_Y0] = g.origin[0], g.origin[1]
+    gmeta[L.GRID_CELL] = g.resolution
+    gmeta[L.GRID_NX], gmeta[L.GRID_NY] = g.shape[1], g.shape[0]
+    return gmeta, g.row_counts
