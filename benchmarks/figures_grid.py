@@ -77,9 +77,7 @@ def measure(n: int, repeats: int, out: FilePath) -> dict:
         # Two frames: the scene with its background, and one more; the second costs a blit.
         "first_frame": first,
         "per_frame": (more - first) / 48,
-        "gif": best_of(
-            repeats, lambda: viz.animate_path(planned, out / "a.gif", max_frames=25)
-        ),
+        "gif": best_of(repeats, lambda: viz.animate_path(planned, out / "a.gif", max_frames=25)),
     }
 
 

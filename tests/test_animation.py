@@ -586,7 +586,9 @@ def test_bad_growth_parameters(car1, tmp_path, param, value):
 
 def test_not_a_path(car1, tmp_path):
     world, _, result = car1
-    with pytest.raises(mprrt.InvalidInputError, match=r"PlanResult \(from mprrt.plan or mprrt.load_plan\), got Tree"):
+    with pytest.raises(
+        mprrt.InvalidInputError, match=r"PlanResult \(from mprrt.plan or mprrt.load_plan\), got Tree"
+    ):
         viz.animate_path(result.tree, tmp_path / "a.gif")
     with pytest.raises(mprrt.InvalidInputError, match="path must be an mprrt Path"):
         viz.path_frame_poses(result)

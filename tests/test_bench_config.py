@@ -518,7 +518,10 @@ BAD = [
     ({"goal_tolerance": 0}, ["goal_tolerance", "got 0"]),
     ({"costs": {"reverse_penalty": 0}}, ["costs.reverse_penalty", "got 0"]),
     ({"costs": {"gear": 1}}, ["costs", "'gear'"]),
-    ({"costs": {"reverse_penalty": 1e7}}, ["costs", "reverse_penalty must be greater than 0 and at most 1e+06"]),
+    (
+        {"costs": {"reverse_penalty": 1e7}},
+        ["costs", "reverse_penalty must be greater than 0 and at most 1e+06"],
+    ),
     ({"costs": {"gear_change_penalty": 1e300}}, ["costs", "gear_change_penalty", "at most 1e+12"]),
     ({"report": {"times": [0.1, -1]}}, ["report.times[1]", "-1"]),
     ({"outputs": {"paths": 1}}, ["outputs.paths", "1"]),

@@ -57,7 +57,9 @@ def test_pick_scenario_refuses_a_missing_or_out_of_range_index(tmp_path):
     world = mprrt.load_map(MAZE, resolution=0.25)
     n = len(mprrt.load_scenarios(MAZE_SCEN))
     choices = f"{MAZE_SCEN} has {n} problems, 0 to {n - 1}"
-    with pytest.raises(mprrt.InvalidInputError, match=f"^scenario needs index N, the problem to plan: {choices}$"):
+    with pytest.raises(
+        mprrt.InvalidInputError, match=f"^scenario needs index N, the problem to plan: {choices}$"
+    ):
         mprrt.pick_scenario(MAZE_SCEN, None, world)
     with pytest.raises(mprrt.InvalidInputError, match=f"^index {n} is out of range: {choices}$"):
         mprrt.pick_scenario(MAZE_SCEN, n, world)
@@ -65,7 +67,9 @@ def test_pick_scenario_refuses_a_missing_or_out_of_range_index(tmp_path):
         mprrt.pick_scenario(MAZE_SCEN, -1, world, names=("--scenario", "--index"))
     empty = tmp_path / "empty.scen"
     empty.write_text("version 1\n")
-    with pytest.raises(mprrt.InvalidInputError, match=r"^scenario .*empty\.scen: the file holds no problems$"):
+    with pytest.raises(
+        mprrt.InvalidInputError, match=r"^scenario .*empty\.scen: the file holds no problems$"
+    ):
         mprrt.pick_scenario(empty, 0, world)
 
 
@@ -79,7 +83,9 @@ def test_pick_scenario_checks_the_map():
 
 def small_problem(start=None) -> mprrt.Problem:
     world = mprrt.load_map("maze_small")
-    return mprrt.Problem(world, mprrt.builtin_set("CAR1"), world.start if start is None else start, world.goal)
+    return mprrt.Problem(
+        world, mprrt.builtin_set("CAR1"), world.start if start is None else start, world.goal
+    )
 
 
 def test_plan_takes_a_planner_object_with_the_same_result_as_its_name():

@@ -283,7 +283,9 @@ def test_goal_reached_and_not_reached():
     report = validate_path(path, world, Robot.disc(R), goal=Goal([4.0, 1.0], 0.5, yaw=math.pi / 2))
     assert not report.ok and report.reached_goal is False
     assert "heading" in problems_text(report)
-    report = validate_path(path, world, Robot.disc(R), goal=Goal([4.0, 1.0], 0.5, yaw=0.2, yaw_tolerance=0.25))
+    report = validate_path(
+        path, world, Robot.disc(R), goal=Goal([4.0, 1.0], 0.5, yaw=0.2, yaw_tolerance=0.25)
+    )
     assert report.ok and report.reached_goal is True
 
 
@@ -302,10 +304,14 @@ def test_a_result_validates_as_its_path_in_its_problem():
     report = validate(result)
     assert report.ok, report.problems
     assert report.reached_goal is True
-    explicit = validate_path(result.path, problem.world, problem.robot, goal=problem.goal, start=problem.start)
+    explicit = validate_path(
+        result.path, problem.world, problem.robot, goal=problem.goal, start=problem.start
+    )
     assert report == explicit
     assert report.min_clearance >= 0.4  # the result's own robot, not the default disc
-    assert report == validate_path(result.path, problem.world, Robot.disc(0.4), goal=problem.goal, start=problem.start)
+    assert report == validate_path(
+        result.path, problem.world, Robot.disc(0.4), goal=problem.goal, start=problem.start
+    )
 
 
 def test_a_result_without_a_path_is_not_ok_and_names_its_status():
@@ -457,7 +463,9 @@ def test_document_and_path_give_the_same_clearance():
     d = make_doc(
         path, {"position": path.end[:2].tolist(), "tolerance": 0.5, "yaw": None, "yaw_tolerance": None}
     )
-    assert validate_document(d, world).min_clearance == pytest.approx(validate_path(path, world, Robot.disc(R)).min_clearance)
+    assert validate_document(d, world).min_clearance == pytest.approx(
+        validate_path(path, world, Robot.disc(R)).min_clearance
+    )
 
 
 def tamper(doc: dict, edit) -> dict:
@@ -620,7 +628,9 @@ def test_a_results_robot_that_is_not_a_robot_fails_closed():
     from types import SimpleNamespace
 
     path = Path.from_indices([1.0, 1.0, 0.0], straight_set(), [0])
-    problem = SimpleNamespace(world=open_world(), robot=0.5, goal=None, start=path.start, start_heading_free=False)
+    problem = SimpleNamespace(
+        world=open_world(), robot=0.5, goal=None, start=path.start, start_heading_free=False
+    )
     report = validate(SimpleNamespace(problem=problem, path=path))
     assert not report.ok and report.min_clearance == -math.inf
     assert "the robot must be a mprrt.Robot, got 0.5" in problems_text(report)

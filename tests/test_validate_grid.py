@@ -87,7 +87,9 @@ def test_arc_passing_a_cell_measures_to_the_arc_not_its_chord():
     # A cell [3.5, 3.75] x [1.75, 2] on the other side: the circle passes 0.25 from it at its
     # leftmost point (4, 2), which is not on this half of it, so the nearest arc point is an end.
     world = World([-10, 20, -10, 20], grid=one_cell_grid((40, 40), (14, 7), 0.25))
-    assert validate_path(path, world, Robot.disc(1e-12)).min_clearance == pytest.approx(math.hypot(1.25, 0.75), abs=1e-12)
+    assert validate_path(path, world, Robot.disc(1e-12)).min_clearance == pytest.approx(
+        math.hypot(1.25, 0.75), abs=1e-12
+    )
 
 
 def test_arc_bulging_through_a_cell_between_its_samples_is_caught():
@@ -130,7 +132,9 @@ def test_path_ending_inside_an_occupied_cell_fails_at_its_last_segment():
     # Straights of 1 from (0.5, 0.5): the third ends at (3.5, 0.5), inside cell (3, 0) = [3, 4] x [0, 1].
     world = World([-10, 10, -10, 10], grid=one_cell_grid((4, 8), (3, 0), 1.0))
     path = Path.from_indices([0.5, 0.5, 0.0], straight(1.0), [0, 0, 0])
-    assert validate_path(path, world, Robot.disc(1e-12)).min_clearance == 0.0  # as for a polygon: entering is touching
+    assert (
+        validate_path(path, world, Robot.disc(1e-12)).min_clearance == 0.0
+    )  # as for a polygon: entering is touching
     report = validate_path(path, world, Robot.disc(0.1))
     assert not report.ok
     assert "segment 2" in text(report) and "occupied cell (3, 0)" in text(report)

@@ -187,7 +187,9 @@ def path_from_document(doc: dict, source: str = "path file") -> Path | None:
     bad = [i for i in indices if not 0 <= i < len(pset)]
     if bad:
         raise InvalidInputError(f"{source}: segments use primitive indices {bad} outside 0..{len(pset) - 1}")
-    return Path.from_indices(start, pset, indices, cost_model=CostModel.from_document(doc.get("cost_model"), source))
+    return Path.from_indices(
+        start, pset, indices, cost_model=CostModel.from_document(doc.get("cost_model"), source)
+    )
 
 
 def _map_options(options: dict | None) -> dict:
@@ -365,7 +367,9 @@ def plan_from_document(
                       reverse_penalty=model.reverse_penalty, gear_change_penalty=model.gear_change_penalty)  # fmt: skip
     status = doc.get("status")
     status = Status(status) if status in {s.value for s in Status} else Status.FOUND
-    return PlanResult.from_path(path, problem, stats=_recorded_stats(doc), trace=_recorded_trace(doc), status=status)
+    return PlanResult.from_path(
+        path, problem, stats=_recorded_stats(doc), trace=_recorded_trace(doc), status=status
+    )
 
 
 def _recorded_goal(doc: dict, source: object) -> Goal:

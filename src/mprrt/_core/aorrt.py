@@ -32,7 +32,7 @@ def ot_rebuild(n_nodes, best_cost, poses, node_costs, cost_to_go, octree):
 
 
 @njit(cache=True)
-def aorrt_iterate(max_iteration, settings, prims, body, cost_to_go, tree, quad, octree, rng, counters):
+def aorrt_iterate(max_iteration, settings, prims, costs, body, cost_to_go, tree, quad, octree, rng, counters):
     """Run AO-RRT iterations until ``counters[C_ITER] == max_iteration``, the best path improves
     or no node can grow. Nodes are in the (x, y) quadtree until a path is known, then in the
     octree (rebuilt by :func:`ot_rebuild` at each improvement); both share the per-node links
@@ -85,7 +85,7 @@ def aorrt_iterate(max_iteration, settings, prims, body, cost_to_go, tree, quad, 
         if not edge_free(near, p, x, y, th, free_node, prims, body):
             continue
         nx_, ny_, nt = step_end(x, y, th, p, ends)
-        new_cost = node_costs[near] + step_cost(node_prims[near], p, prims)
+        new_cost = node_costs[near] + step_cost(node_prims[near], p, costs)
         if new_cost + heuristic_at(nx_, ny_, cost_to_go) >= best_cost:
             continue
         n = counters[C_NODES]

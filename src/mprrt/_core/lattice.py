@@ -117,7 +117,7 @@ def cells_rehash(ckeys, cvals, new_keys, new_vals):
 
 
 @njit(cache=True)
-def lattice_expand(max_iteration, settings, prims, body, cost_to_go, nodes, heap, counters):
+def lattice_expand(max_iteration, settings, prims, costs, body, cost_to_go, nodes, heap, counters):
     """Expand Hybrid A* nodes until ``counters[C_ITER] == max_iteration``, or the round ends
     (``counters[C_EXHAUSTED]``): a node in the goal is expanded (``counters[C_BEST]``,
     ``C_IMPROVED``), the open list empties, or its least key is no less than the incumbent.
@@ -177,7 +177,7 @@ def lattice_expand(max_iteration, settings, prims, body, cost_to_go, nodes, heap
             key = lattice_cell(ex, ey, et, directions[p], lmeta, lyaws)
             if key < 0:
                 continue
-            gn = g[node] + step_cost(node_prims[node], p, prims)
+            gn = g[node] + step_cost(node_prims[node], p, costs)
             slot = cell_slot(ckeys, key)
             m = cvals[slot] if ckeys[slot] == key else -1
             if m >= 0 and gn >= g[m] - 1e-9:

@@ -23,14 +23,12 @@ from .layout import (
     PACK_CF,
     PACK_CI,
     PACK_COARSE,
-    PACK_COSTS,
     PACK_COUNTS,
     PACK_COVER,
     PACK_DIRECTIONS,
     PACK_DISCS,
     PACK_EDGE,
     PACK_ENDS,
-    PACK_GEAR,
     PACK_GMETA,
     PACK_INNER,
     PACK_MARGIN,
@@ -84,8 +82,8 @@ def _unpack_table(f, i, spans):
     lo, hi = spans[PACK_SAMPLES, 0], spans[PACK_SAMPLES, 1]
     return PrimitiveTable(
         _rows_of(f, spans, PACK_ENDS, 3), f[lo:hi].reshape(n, (hi - lo) // (3 * n), 3), counts,
-        _span(f, spans, PACK_COSTS), f[spans[PACK_REACH, 0]], _span(i, spans, PACK_BIN_STARTS),
-        _span(f, spans, PACK_BIN_YAWS), _span(i, spans, PACK_DIRECTIONS), f[spans[PACK_GEAR, 0]],
+        f[spans[PACK_REACH, 0]], _span(i, spans, PACK_BIN_STARTS),
+        _span(f, spans, PACK_BIN_YAWS), _span(i, spans, PACK_DIRECTIONS),
     )  # fmt: skip
 
 

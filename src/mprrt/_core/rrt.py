@@ -96,11 +96,12 @@ def pick_root(n_roots, quad, rng):
 
 
 @njit(cache=True)
-def rrt_iterate(max_iteration, settings, prims, body, tree, quad, rng, counters):
+def rrt_iterate(max_iteration, settings, prims, costs, body, tree, quad, rng, counters):
     """Run Motion-Primitives-RRT iterations until ``counters[C_ITER] == max_iteration`` or a stop.
 
     ``settings`` is an :class:`~mprrt._core.structs.RRTSettings`, ``prims`` a
-    :class:`~mprrt._core.structs.PrimitiveTable`, ``body`` a ``Body``, ``tree`` an
+    :class:`~mprrt._core.structs.PrimitiveTable`, ``costs`` the problem's ``CostTable`` (what
+    each step costs), ``body`` a ``Body``, ``tree`` an
     ``RRTTree`` and ``quad`` the nearest-node ``QuadtreeArrays``. A node's ``free`` and
     ``used`` flags are by row within its heading bin. All state lives in the arrays, so a run
     can be continued by calling again with a larger ``max_iteration``; arrays must have room
@@ -211,7 +212,7 @@ def rrt_iterate(max_iteration, settings, prims, body, tree, quad, rng, counters)
                 continue
             parents[n] = near
             node_prims[n] = p
-            node_costs[n] = node_costs[near] + step_cost(parent_prim, p, prims)
+            node_costs[n] = node_costs[near] + step_cost(parent_prim, p, costs)
             counters[C_NODES] = n + 1
             # A repeat can never be the nearest node while its twin (lower index, same distance)
             # is searchable, and without retiring the twin always is: leave it out of the search.

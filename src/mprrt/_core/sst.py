@@ -158,7 +158,7 @@ def _set_node(n, x, y, th, parent, p, cost, poses, parents, node_prims, node_cos
 
 
 @njit(cache=True)
-def sst_iterate(max_iteration, settings, prims, body, cost_to_go, tree, quad, witnesses, rng, counters):
+def sst_iterate(max_iteration, settings, prims, costs, body, cost_to_go, tree, quad, witnesses, rng, counters):
     """Run SST iterations until ``counters[C_ITER] == max_iteration``, the best path improves
     (``counters[C_IMPROVED]`` is set) or no node can grow.
 
@@ -209,7 +209,7 @@ def sst_iterate(max_iteration, settings, prims, body, cost_to_go, tree, quad, wi
         if not edge_free(sel, p, x, y, th, free_node, prims, body):
             continue
         nx_, ny_, nt = step_end(x, y, th, p, ends)
-        new_cost = node_costs[sel] + step_cost(node_prims[sel], p, prims)
+        new_cost = node_costs[sel] + step_cost(node_prims[sel], p, costs)
         if new_cost + heuristic_at(nx_, ny_, cost_to_go) >= best_cost:
             continue
         # IsNodeLocallyTheBest(x_new, S, delta_s): a witness farther than delta_s is created.

@@ -43,12 +43,14 @@ def bin_rows(th, prims):
 
 
 @njit(cache=True, inline="always")
-def step_cost(parent_prim, p, prims):
-    """Cost of primitive ``p`` from a node reached by ``parent_prim`` (-1 at a root): its cost,
-    plus the gear-change penalty when the two drive in different directions."""
-    cost = prims.costs[p]
-    if parent_prim >= 0 and prims.directions[parent_prim] != prims.directions[p]:
-        cost += prims.gear
+def step_cost(parent_prim, p, costs):
+    """Cost of primitive ``p`` from a node reached by ``parent_prim`` (-1 at a root), under the
+    cost model ``costs`` (a :class:`~mprrt._core.structs.CostTable`): its cost, plus the
+    gear-change penalty when the two drive in different directions. The same sum as
+    :meth:`mprrt.planning.cost.CostModel.segment_costs`, one segment at a time."""
+    cost = costs.steps[p]
+    if parent_prim >= 0 and costs.directions[parent_prim] != costs.directions[p]:
+        cost += costs.gear
     return cost
 
 

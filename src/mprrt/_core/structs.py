@@ -22,6 +22,7 @@ __all__ = [
     "AORRTTree",
     "Body",
     "CollisionGrid",
+    "CostTable",
     "CostToGo",
     "Heap",
     "LatticeNodes",
@@ -39,22 +40,30 @@ __all__ = [
 
 class PrimitiveTable(NamedTuple):
     """The primitive set in the robot's frame: (P, 3) end poses, (P, S, 3) samples with their
-    (P,) int64 counts, (P,) costs (the problem's: reverse penalty applied), and the reach
-    (farthest sample from the start pose).
+    (P,) int64 counts, and the reach (farthest sample from the start pose).
 
     Which primitives apply at a node is looked up by its heading bin: the bin whose heading in
     ``bin_yaws`` (B,) is nearest the node's, and its rows ``bin_starts[b]`` to
     ``bin_starts[b + 1]`` (int64, (B + 1,)); a fixed set has one bin holding every row.
-    ``directions`` (P,) int64 are +1 or -1, and ``gear`` is the cost added when a primitive's
-    direction differs from that of the primitive that reached its node."""
+    ``directions`` (P,) int64 are +1 or -1. What a primitive costs is the :class:`CostTable`'s."""
 
     ends: np.ndarray
     samples: np.ndarray
     counts: np.ndarray
-    costs: np.ndarray
     reach: float
     bin_starts: np.ndarray
     bin_yaws: np.ndarray
+    directions: np.ndarray
+
+
+class CostTable(NamedTuple):
+    """The problem's cost model as the kernels add it up
+    (:meth:`mprrt.planning.cost.CostModel.table`): ``steps`` (P,) float64, each primitive's cost
+    under the model (its reverse penalty applied); ``directions`` (P,) int64, +1 or -1; and
+    ``gear``, the cost added when a primitive's direction differs from that of the primitive
+    that reached its node (:func:`mprrt._core.steps.step_cost`)."""
+
+    steps: np.ndarray
     directions: np.ndarray
     gear: float
 

@@ -35,12 +35,10 @@ _TABLE_FIELDS = (
     "ends",
     "samples",
     "counts",
-    "costs",
     "reach",
     "bin_starts",
     "bin_yaws",
     "directions",
-    "gear",
 )
 
 
@@ -97,12 +95,10 @@ def _pack(body, table) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     packer.put(L.PACK_ENDS, table.ends, "f")
     packer.put(L.PACK_SAMPLES, table.samples, "f")
     packer.put(L.PACK_COUNTS, table.counts, "i")
-    packer.put(L.PACK_COSTS, table.costs, "f")
     packer.put(L.PACK_REACH, [table.reach], "f")
     packer.put(L.PACK_BIN_STARTS, table.bin_starts, "i")
     packer.put(L.PACK_BIN_YAWS, table.bin_yaws, "f")
     packer.put(L.PACK_DIRECTIONS, table.directions, "i")
-    packer.put(L.PACK_GEAR, [table.gear], "f")
     return packer.buffers()
 
 

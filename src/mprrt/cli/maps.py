@@ -72,7 +72,9 @@ def _convert(args: argparse.Namespace) -> int:
     from .. import save_map
 
     if _MAP_SUFFIXES.get(FilePath(args.out).suffix.lower()) != "yaml":
-        raise InvalidInputError(f"--out {args.out!r}: maps convert writes YAML: end the file in .yaml or .yml")
+        raise InvalidInputError(
+            f"--out {args.out!r}: maps convert writes YAML: end the file in .yaml or .yml"
+        )
     world = load_given_map(args.map, args)
     if world.grid is not None:
         _claim_own_image(FilePath(args.out))

@@ -150,7 +150,9 @@ def run(args: argparse.Namespace) -> int:
     _write_outputs(args, result, files, outputs)
     written = [files["path"], *(f for f in outputs.written if f != files["path"])]  # the path file first
     # Loading the cached core takes a fraction of a second; only a real compile is worth a word.
-    compiled = f" (compiled the planning core first: {result.compile_s:.1f} s)" if result.compile_s > 1.0 else ""
+    compiled = (
+        f" (compiled the planning core first: {result.compile_s:.1f} s)" if result.compile_s > 1.0 else ""
+    )
     optimum = (
         ""
         if scenario is None

@@ -34,7 +34,9 @@ def _names(text: str | None, default: tuple[str, ...], option: str) -> tuple[str
         return default
     chosen = tuple(n.strip() for n in text.split(",") if n.strip())
     if not chosen:
-        raise InvalidInputError(f"{option} {text!r} names nothing: give comma-separated names, e.g. {default[0]}")
+        raise InvalidInputError(
+            f"{option} {text!r} names nothing: give comma-separated names, e.g. {default[0]}"
+        )
     return chosen
 
 

@@ -83,11 +83,11 @@ def rng_state(seed: int) -> np.ndarray:
 
 def primitive_table(problem):
     """The problem's primitive set as the kernels take it
-    (:class:`mprrt._core.structs.PrimitiveTable`): its arrays, the problem's costs (reverse
-    penalty applied) and gear-change penalty.
+    (:class:`mprrt._core.structs.PrimitiveTable`): its arrays. What the primitives cost is
+    the problem's cost model's (:meth:`~mprrt.planning.cost.CostModel.table`).
 
     The set's arrays are already contiguous and typed (see :class:`PrimitiveSet`), so this
-    copies nothing but the costs. Read-only arrays are passed as they are: numba types them
+    copies nothing. Read-only arrays are passed as they are: numba types them
     apart from writable ones, so every table has the same types (all read-only, from the set).
     """
     from .._core.structs import PrimitiveTable
@@ -97,12 +97,10 @@ def primitive_table(problem):
         np.ascontiguousarray(pset.ends, dtype=np.float64),
         np.ascontiguousarray(pset.samples, dtype=np.float64),
         np.ascontiguousarray(pset.counts, dtype=np.int64),
-        np.ascontiguousarray(problem.costs, dtype=np.float64),
         float(pset.reach),
         np.ascontiguousarray(pset.bin_starts, dtype=np.int64),
         np.ascontiguousarray(pset.bin_headings, dtype=np.float64),
         np.ascontiguousarray(pset.directions, dtype=np.int64),
-        float(problem.gear_change_penalty),
     )
 
 

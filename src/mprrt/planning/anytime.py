@@ -16,7 +16,7 @@ from .result import CostTrace, PlanStats, Termination
 from .run import Run
 
 if TYPE_CHECKING:
-    from .._core.structs import Body, CostToGo, PrimitiveTable
+    from .._core.structs import Body, CostTable, CostToGo, PrimitiveTable
 
 __all__ = ["UNREACHABLE", "SearchSetup", "run_anytime", "setup_search"]
 
@@ -31,11 +31,13 @@ UNREACHABLE = (
 @dataclass(frozen=True, eq=False)
 class SearchSetup:
     """What a search kernel needs of the problem, as the kernels take it: the body of the
-    validity checker, the primitive table, the cost-to-go bound and the usable roots."""
+    validity checker, the primitive table, the cost model's table, the cost-to-go bound and
+    the usable roots."""
 
     bounds: np.ndarray
     body: Body
     prims: PrimitiveTable
+    costs: CostTable
     heuristic: DistanceHeuristic
     start_unreachable: bool
     roots: np.ndarray
@@ -55,7 +57,8 @@ def setup_search(problem, heuristic_cell: float, stats: PlanStats) -> SearchSetu
     stats.details["heuristic_s"] = seconds["heuristic_s"]
     # The bound depends on the position alone, which every root of a free start heading shares.
     unreachable = not np.isfinite(heuristic.at(problem.start[None, :2])[0])
-    return SearchSetup(index.bounds, problem.checker.body, primitive_table(problem), heuristic,
+    costs = problem.cost_model.table(problem.primitives)
+    return SearchSetup(index.bounds, problem.checker.body, primitive_table(problem), costs, heuristic,
                        bool(unreachable), problem.clear_roots())  # fmt: skip
 
 

@@ -158,7 +158,7 @@ class AORRT(Planner):
             if counters[kernels.C_BEST] < 0:  # after a solution the links serve the octree
                 trees[0] = trees[0].deepened(nodes, n_nodes, s.bounds)
             quad = trees[0]
-            kernels.aorrt_iterate(target, settings, s.prims, s.body, s.cost_to_go, nodes.struct(AORRTTree),
+            kernels.aorrt_iterate(target, settings, s.prims, s.costs, s.body, s.cost_to_go, nodes.struct(AORRTTree),
                                   quad.struct(nodes), octree.struct(nodes), rng, counters)  # fmt: skip
             if counters[kernels.C_IMPROVED]:
                 # A cheaper path bounds the cost axis anew: nodes that cannot beat it leave.

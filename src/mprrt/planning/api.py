@@ -159,7 +159,9 @@ def plan(
     """
     if isinstance(planner, Planner):
         if options:
-            raise InvalidInputError(f"plan() takes options with a planner's name, not its object: {sorted(options)}")
+            raise InvalidInputError(
+                f"plan() takes options with a planner's name, not its object: {sorted(options)}"
+            )
         entry = entry_for(planner)
         planner_obj, name = planner, entry.name if entry is not None else planner.name
     else:

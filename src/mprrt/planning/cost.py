@@ -82,7 +82,9 @@ class CostModel:
     def __post_init__(self) -> None:
         # Frozen: the checked numbers replace the given ones through object.__setattr__.
         reverse = _penalty(self.reverse_penalty, "reverse_penalty", MAX_REVERSE_PENALTY, positive=True)
-        gear = _penalty(self.gear_change_penalty, "gear_change_penalty", MAX_GEAR_CHANGE_PENALTY, positive=False)
+        gear = _penalty(
+            self.gear_change_penalty, "gear_change_penalty", MAX_GEAR_CHANGE_PENALTY, positive=False
+        )
         object.__setattr__(self, "reverse_penalty", reverse)
         object.__setattr__(self, "gear_change_penalty", gear)
 
@@ -119,7 +121,9 @@ class CostModel:
                 or not math.isfinite(value)
                 or value < 0
             ):
-                raise InvalidInputError(f"{source}: field 'cost_model.{name}' must be a number >= 0, got {value!r}")
+                raise InvalidInputError(
+                    f"{source}: field 'cost_model.{name}' must be a number >= 0, got {value!r}"
+                )
             values[name] = float(value)
         if values["reverse_penalty"] <= 0:
             raise InvalidInputError(f"{source}: field 'cost_model.reverse_penalty' must be greater than 0")
@@ -178,6 +182,15 @@ class CostModel:
         total = float(self.primitive_costs(primitive_set)[idx].sum())
         changes = int(np.count_nonzero(np.diff(primitive_set.directions[idx]))) if len(idx) > 1 else 0
         return total + self.gear_change_penalty * changes if changes else total
+
+    def table(self, primitive_set):
+        """The model as the kernels take it: a :class:`mprrt._core.structs.CostTable` of the
+        set's :meth:`primitive_costs`, its directions and the gear-change penalty (read-only
+        arrays, as the set's are, so that every table has the same numba types)."""
+        from .._core.structs import CostTable
+
+        directions = np.ascontiguousarray(primitive_set.directions, dtype=np.int64)
+        return CostTable(self.primitive_costs(primitive_set), directions, float(self.gear_change_penalty))
 
     def cost_per_length(self, primitive_set) -> float:
         """The least cost per metre any primitive that moves has, 0.0 when none moves: the

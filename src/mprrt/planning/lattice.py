@@ -278,7 +278,7 @@ class _Search:
         nodes.reserve(int(counters[kernels.C_NODES]) + room)
         heap.reserve(int(counters[kernels.C_HEAP]) + room)
         table.reserve(int(counters[kernels.C_NODES]) + room)
-        kernels.lattice_expand(target, self.settings, s.prims, s.body, s.cost_to_go,
+        kernels.lattice_expand(target, self.settings, s.prims, s.costs, s.body, s.cost_to_go,
                                nodes.struct(LatticeNodes, ckeys=table.keys, cvals=table.values),
                                heap.struct(Heap), counters)  # fmt: skip
 

@@ -127,6 +127,7 @@ class MotionPrimitiveRRT(Planner):
         run.stats.details["prepare_s"] = seconds["index_s"]
         roots = problem.clear_roots()
         prims, body = primitive_table(problem), problem.checker.body
+        costs = problem.cost_model.table(problem.primitives)
         state = _TreeState(roots, prims, body, run, index.bounds, problem.primitives.max_bin_size)
         settings = RRTSettings(goal_array(goal), float(self.goal_bias), float(self.heading_weight),
                                bool(self.no_repeat), bool(self.retire_exhausted), bool(self.prune_duplicates),
@@ -140,8 +141,8 @@ class MotionPrimitiveRRT(Planner):
         def step(target: int) -> None:
             n_nodes = int(counters[kernels.C_NODES])
             state.reserve(n_nodes + target - int(counters[kernels.C_ITER]), n_nodes)
-            kernels.rrt_iterate(target, settings, prims, body, state.tree(), state.quad.struct(state.nodes), rng,
-                                counters)  # fmt: skip
+            kernels.rrt_iterate(target, settings, prims, costs, body, state.tree(), state.quad.struct(state.nodes),
+                                rng, counters)  # fmt: skip
 
         termination = run.loop(step, counters, stop_at_goal=not run.keep_going)
         frozen = state.freeze(int(counters[kernels.C_NODES]))

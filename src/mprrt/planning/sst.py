@@ -207,7 +207,7 @@ class StableSparseRRT(Planner):
             settings = SSTSettings(
                 goal, float(self.goal_bias), float(self.heading_weight), radii[0], radii[1]
             )
-            kernels.sst_iterate(target, settings, s.prims, s.body, s.cost_to_go, nodes.struct(SSTTree),
+            kernels.sst_iterate(target, settings, s.prims, s.costs, s.body, s.cost_to_go, nodes.struct(SSTTree),
                                 quad.struct(nodes), epochs.witness_set(witnesses), rng, counters)  # fmt: skip
 
         stats.details["epochs"] = 1

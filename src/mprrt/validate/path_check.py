@@ -297,7 +297,9 @@ def _start_problems(
     if given is None:
         given = _finite_pose(start)
     if given is None:
-        problems.append(f"start must be 3 finite numbers [x, y, yaw], or [x, y] for a free heading, got {start!r}")
+        problems.append(
+            f"start must be 3 finite numbers [x, y, yaw], or [x, y] for a free heading, got {start!r}"
+        )
         return
     if not finite:
         return
@@ -353,7 +355,9 @@ class _Chain:
         return chain
 
 
-def _link_problem(label: str, k: int, nodes: np.ndarray, prim: _Prim, atol: float, problems: list[str]) -> None:
+def _link_problem(
+    label: str, k: int, nodes: np.ndarray, prim: _Prim, atol: float, problems: list[str]
+) -> None:
     """Node ``k + 1`` must be where the primitive applied at node ``k`` ends."""
     end = _compose(nodes[k], prim.local_end())
     dpos, dyaw = _pose_error(nodes[k + 1], end)

@@ -290,8 +290,6 @@ def _robot_outline(ax: Axes, robot: Robot, pose: np.ndarray, color: str, *, zord
     return ax.add_patch(patch)
 
 
-
-
 # --- drawing on an axes -----------------------------------------------------------------------
 
 
@@ -341,8 +339,6 @@ def draw_world(ax: Axes, world: World, *, color: str = OBSTACLE_COLOR, pad: floa
     ax.set_xlim(xmin - margin, xmax + margin)
     ax.set_ylim(ymin - margin, ymax + margin)
     ax.set_aspect("equal", adjustable="box")
-
-
 
 
 def _draw_goal(ax: Axes, goal: Goal, arrow_len: float) -> list:
@@ -400,5 +396,3 @@ def _start_of(result: PlanResult) -> tuple[np.ndarray, bool]:
     if result.path is not None:
         return result.path.start, True
     return result.start, not result.problem.start_heading_free
-
-

@@ -143,4 +143,3 @@ def plot_map(
     """
     fig = render_map(world, title=title, size=size, dpi=dpi)
     return _save_png(fig, out, dpi)
-

@@ -71,7 +71,6 @@ def _quietest_corner(ax, result: PlanResult) -> str:
     return best
 
 
-
 def _check_result(result: object) -> PlanResult:
     from ..errors import InvalidInputError
     from ..planning.result import PlanResult
@@ -79,7 +78,6 @@ def _check_result(result: object) -> PlanResult:
     if not isinstance(result, PlanResult):
         raise InvalidInputError(f"result must be an mprrt PlanResult, got {type(result).__name__}")
     return result
-
 
 
 def _plan_title(result: PlanResult, pset: PrimitiveSet | None) -> str:
@@ -269,4 +267,3 @@ def plot_plan(
         dpi=dpi,
     )
     return _save_png(fig, out, dpi)
-

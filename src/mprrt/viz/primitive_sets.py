@@ -92,7 +92,6 @@ def _set_box(pset: PrimitiveSet) -> tuple[float, float, float, float]:
     return centre[0] - half, centre[0] + half, centre[1] - half, centre[1] + half
 
 
-
 def draw_primitive_set(
     ax: Axes,
     pset: PrimitiveSet,
@@ -160,7 +159,6 @@ def draw_primitive_set(
     ax.set_aspect("equal", adjustable="box")
     if title:
         ax.set_title(pset.name, fontsize=fontsize)
-
 
 
 def plot_primitive_set(

@@ -209,7 +209,9 @@ def render_path_animation(
     >>> len(anim.frames), anim.frames[0].shape
     (3, (80, 80, 3))
     """
-    scene, plan, fps = _scene(result, show_tree, fps, speed, turn_speed, size, dpi, max_frames, title, full_path)
+    scene, plan, fps = _scene(
+        result, show_tree, fps, speed, turn_speed, size, dpi, max_frames, title, full_path
+    )
     bar = progress_bar(len(plan.poses), "rendering", progress)
     frames = []
     try:
@@ -296,7 +298,9 @@ def animate_path(
     """
     target, ffmpeg = check_output(out)
     hold = non_negative(hold, "hold")
-    scene, plan, fps = _scene(result, show_tree, fps, speed, turn_speed, size, dpi, max_frames, title, full_path)
+    scene, plan, fps = _scene(
+        result, show_tree, fps, speed, turn_speed, size, dpi, max_frames, title, full_path
+    )
     n = len(plan.poses)
     write_frames(target, ffmpeg, ((scene.render(k), 1) for k in range(n)), n, fps=fps, width=scene.width,
                  height=scene.height, palette=scene.palette, hold=hold, progress=progress)  # fmt: skip
