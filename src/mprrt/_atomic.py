@@ -16,17 +16,17 @@ import secrets
 import signal
 import threading
 from collections.abc import Iterable, Iterator
-from pathlib import Path
+from pathlib import Path as FilePath
 
 from ._guard import check_output
 from .errors import InvalidInputError, MprrtError
 
 # Temporary files this process has made and not yet renamed or removed, with the pid that made
 # them (a forked child inherits the dict, not the files): what remove_temporaries() removes.
-_live: dict[Path, int] = {}
+_live: dict[FilePath, int] = {}
 
 
-def _temporary_beside(target: Path) -> Path:
+def _temporary_beside(target: FilePath) -> FilePath:
     """Create an empty temporary file beside ``target`` (same directory, so renaming is atomic).
 
     Its name is ``.<name>.<random><suffix>``: hidden, and with the suffix writers choose their
@@ -48,12 +48,12 @@ def _temporary_beside(target: Path) -> Path:
             raise
 
 
-def _remove_temporary(tmp: Path) -> None:
+def _remove_temporary(tmp: FilePath) -> None:
     tmp.unlink(missing_ok=True)
     _live.pop(tmp, None)
 
 
-def _rename(tmp: Path, target: Path) -> None:
+def _rename(tmp: FilePath, target: FilePath) -> None:
     os.replace(tmp, target)
     _live.pop(tmp, None)
 
@@ -72,7 +72,7 @@ def remove_temporaries() -> None:
             _live.pop(tmp, None)
 
 
-def _blame(exc: BaseException, target: Path) -> None:
+def _blame(exc: BaseException, target: FilePath) -> None:
     """Make ``exc`` name ``target`` instead of a temporary file of it (in place).
 
     A temporary file of ``target`` has ``.<name>.`` in its name: the one made here, and the one a
@@ -83,7 +83,7 @@ def _blame(exc: BaseException, target: Path) -> None:
     if isinstance(exc, OSError):
         for attr in ("filename", "filename2"):
             name = getattr(exc, attr)
-            base = None if name is None else Path(os.fsdecode(name)).name
+            base = None if name is None else FilePath(os.fsdecode(name)).name
             if base is not None and base.startswith(".") and marker in base:
                 setattr(exc, attr, str(target))
         if exc.filename is None and exc.errno is not None:  # (else str(exc) would lose its message)
@@ -96,17 +96,17 @@ def _blame(exc: BaseException, target: Path) -> None:
 
 
 @contextlib.contextmanager
-def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
+def atomic_path(path: str | os.PathLike) -> Iterator[FilePath]:
     """Yield a temporary path beside ``path``; on success it replaces ``path`` in one rename.
 
     If the body raises (KeyboardInterrupt included), the temporary file is removed and ``path``
     is left untouched. Errors name ``path``, not the temporary file. Within a command, ``path``
     is checked first as :func:`check_writable` does (never an input, never a file not named).
     """
-    target = Path(path)
+    target = FilePath(path)
     check_output(target)
     target.parent.mkdir(parents=True, exist_ok=True)
-    tmp_path: Path | None = None
+    tmp_path: FilePath | None = None
     try:
         tmp_path = _temporary_beside(target)
         yield tmp_path
@@ -126,7 +126,7 @@ def atomic_write_text(path: str | os.PathLike, text: str) -> None:
         tmp.write_text(text, encoding="utf-8")
 
 
-def check_writable(path: str | os.PathLike) -> Path:
+def check_writable(path: str | os.PathLike) -> FilePath:
     """Check that a file could be written at ``path`` now, without writing anything.
 
     ``path`` must not be a directory; its nearest existing ancestor must be a directory this
@@ -138,7 +138,7 @@ def check_writable(path: str | os.PathLike) -> Path:
     InvalidInputError
         Naming ``path``, and the ancestor at fault if that is the problem.
     """
-    target = Path(path)
+    target = FilePath(path)
     check_output(target)
     if target.is_dir():
         raise InvalidInputError(f"cannot write {str(target)!r}: it is a directory")
@@ -229,14 +229,14 @@ class OutputSet:
     """
 
     def __init__(self, targets: Iterable[str | os.PathLike]) -> None:
-        self._targets = [Path(t) for t in targets]
+        self._targets = [FilePath(t) for t in targets]
         if len(set(self._targets)) != len(self._targets):
             raise ValueError(f"an output is listed twice: {[str(t) for t in self._targets]}")
         for target in self._targets:
             check_writable(target)
-        self._staged: dict[Path, Path] = {}
-        self._made_dirs: list[Path] = []
-        self.written: list[Path] = []  # what commit put in place, in order
+        self._staged: dict[FilePath, FilePath] = {}
+        self._made_dirs: list[FilePath] = []
+        self.written: list[FilePath] = []  # what commit put in place, in order
 
     def __enter__(self) -> OutputSet:
         return self
@@ -248,18 +248,18 @@ class OutputSet:
             self.discard()
 
     @contextlib.contextmanager
-    def stage(self, target: str | os.PathLike) -> Iterator[Path]:
+    def stage(self, target: str | os.PathLike) -> Iterator[FilePath]:
         """Yield a temporary file beside ``target`` for the body to write ``target``'s content to.
 
         It has ``target``'s suffix, so writers that choose the format by suffix can take it as
         their output. If the body raises, the temporary file is removed; errors name ``target``.
         """
-        target = Path(target)
+        target = FilePath(target)
         if target not in self._targets:
             raise ValueError(f"{str(target)!r} is not one of this set's outputs")
         if target in self._staged:
             raise ValueError(f"{str(target)!r} is staged already")
-        tmp: Path | None = None
+        tmp: FilePath | None = None
         try:
             self._make_parents(target)
             tmp = _temporary_beside(target)
@@ -272,7 +272,7 @@ class OutputSet:
             raise
         self._staged[target] = tmp
 
-    def commit(self) -> list[Path]:
+    def commit(self) -> list[FilePath]:
         """Put every staged file in place, in the order of ``targets``; return their targets."""
         done = self.written
         try:
@@ -303,7 +303,7 @@ class OutputSet:
                 folder.rmdir()
         self._made_dirs.clear()
 
-    def _make_parents(self, target: Path) -> None:
+    def _make_parents(self, target: FilePath) -> None:
         missing = []
         parent = target.parent
         while not parent.exists() and parent != parent.parent:

@@ -18,7 +18,7 @@ import os
 import stat
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
-from pathlib import Path
+from pathlib import Path as FilePath
 
 from .errors import InvalidInputError
 
@@ -39,10 +39,10 @@ class OutputRefused(InvalidInputError):
 
 @dataclass
 class _Command:
-    named: set[Path]
-    named_dirs: tuple[Path, ...]
+    named: set[FilePath]
+    named_dirs: tuple[FilePath, ...]
     force: bool
-    inputs: dict[tuple[int, int], Path] = field(default_factory=dict)
+    inputs: dict[tuple[int, int], FilePath] = field(default_factory=dict)
     reading_outputs: int = 0  # > 0 inside not_inputs()
 
 
@@ -53,9 +53,9 @@ def _current() -> _Command | None:
     return _commands[-1] if _commands else None
 
 
-def _absolute(path: str | os.PathLike) -> Path:
+def _absolute(path: str | os.PathLike) -> FilePath:
     """``path`` made absolute with its folders' symlinks resolved, the last part kept as given."""
-    p = Path(os.path.abspath(os.fspath(path)))
+    p = FilePath(os.path.abspath(os.fspath(path)))
     try:
         return p.parent.resolve() / p.name
     except (OSError, RuntimeError):  # a symlink loop: compare as written
@@ -92,7 +92,7 @@ def note_input(path: str | os.PathLike, st: os.stat_result) -> None:
     """Remember that the running command read the file ``path``, whose status is ``st``."""
     command = _current()
     if command is not None and not command.reading_outputs:
-        command.inputs.setdefault((st.st_dev, st.st_ino), Path(path))
+        command.inputs.setdefault((st.st_dev, st.st_ino), FilePath(path))
 
 
 @contextlib.contextmanager
@@ -110,7 +110,7 @@ def not_inputs() -> Iterator[None]:
         command.reading_outputs -= 1
 
 
-def _identity(path: Path) -> tuple[int, int] | None:
+def _identity(path: FilePath) -> tuple[int, int] | None:
     try:
         st = os.stat(path)  # follows symlinks: a symlink to an input is the input
     except (OSError, ValueError):
@@ -118,7 +118,7 @@ def _identity(path: Path) -> tuple[int, int] | None:
     return st.st_dev, st.st_ino
 
 
-def _exists(path: Path) -> bool:
+def _exists(path: FilePath) -> bool:
     try:
         os.lstat(path)
     except (OSError, ValueError):
@@ -170,7 +170,7 @@ def name_output(path: str | os.PathLike) -> None:
         command.named.add(_absolute(path))
 
 
-def inputs() -> dict[tuple[int, int], Path]:
+def inputs() -> dict[tuple[int, int], FilePath]:
     """The inputs the running command has read so far, by identity (empty outside a command)."""
     command = _current()
     return {} if command is None else dict(command.inputs)

@@ -12,7 +12,7 @@ from __future__ import annotations
 import contextlib
 import os
 import stat
-from pathlib import Path
+from pathlib import Path as FilePath
 from typing import BinaryIO
 
 from . import _guard
@@ -69,7 +69,7 @@ def open_input(path: str | os.PathLike, kind: str, error: type[Exception]) -> Bi
         For a missing or unreadable file, or one that is not a regular file (a directory, a FIFO,
         a device, a socket): the message says which.
     """
-    p = Path(path)
+    p = FilePath(path)
     try:
         # Looked at before opening, so that no device is opened at all (opening some has effects).
         mode = os.stat(p).st_mode
@@ -108,7 +108,7 @@ def read_bytes(
 ) -> bytes:
     """The bytes of the regular file ``path``, at most ``limit`` (default :data:`MAX_FILE_BYTES`);
     ``error`` names the file if it cannot be read, is not a regular file, or is larger."""
-    p = Path(path)
+    p = FilePath(path)
     if limit is None:
         limit = MAX_FILE_BYTES
     chunks: list[bytes] = []

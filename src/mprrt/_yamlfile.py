@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import os
 import re
-from pathlib import Path
+from pathlib import Path as FilePath
 
 import yaml
 from yaml.composer import Composer
@@ -187,16 +187,16 @@ except ImportError:  # pragma: no cover - PyYAML built without libyaml
 LimitedLoader = limited_loader(CParser if CParser is not None else _PyParser)
 
 
-def input_path(value: object, what: str, error: type[Exception]) -> Path:
+def input_path(value: object, what: str, error: type[Exception]) -> FilePath:
     """``value`` as a :class:`~pathlib.Path`, or ``error`` saying a path was expected."""
     text = os.fspath(value) if isinstance(value, (str, os.PathLike)) else None
     if not isinstance(text, str):
         raise error(f"{what} must be a file path (str or os.PathLike), got {short_repr(value)}")
     if "\x00" in text:  # the system refuses such names with a ValueError, not an OSError
         raise error(f"{what} {text!r} contains a NUL character")
-    if not text.strip():  # Path("") is ".", the current folder: never what was meant
+    if not text.strip():  # FilePath("") is ".", the current folder: never what was meant
         raise error(f"{what} is empty: give a file path")
-    return Path(text)
+    return FilePath(text)
 
 
 def short_repr(value: object, limit: int = 60) -> str:
@@ -205,14 +205,14 @@ def short_repr(value: object, limit: int = 60) -> str:
     return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
-def read_bytes(path: Path, kind: str, error: type[Exception], **limit) -> bytes:
+def read_bytes(path: FilePath, kind: str, error: type[Exception], **limit) -> bytes:
     """The bytes of the regular file ``path``, at most ``MAX_FILE_BYTES`` (or ``limit=``, with
     ``limit_name=`` for the message); ``error`` names the file if it cannot be read, is not a
     regular file (a FIFO, a device) or is larger."""
     return _read_bytes(path, kind, error, **limit)
 
 
-def read_text(path: Path, kind: str, error: type[Exception], **limit) -> str:
+def read_text(path: FilePath, kind: str, error: type[Exception], **limit) -> str:
     """The UTF-8 text of ``path``; ``error`` names the file if it cannot be read or decoded.
     ``limit=`` and ``limit_name=`` as :func:`read_bytes`."""
     data = read_bytes(path, kind, error, **limit)
@@ -238,7 +238,7 @@ def check_depth(doc: object, where: str, error: type[Exception]) -> None:
             stack.extend((child, depth + 1) for child in children)
 
 
-def read_yaml(path: Path, kind: str, error: type[Exception], **limit) -> object:
+def read_yaml(path: FilePath, kind: str, error: type[Exception], **limit) -> object:
     """Parse the YAML file at ``path``; raise ``error`` naming it (``kind`` says what it is).
     ``limit=`` and ``limit_name=`` as :func:`read_bytes`."""
     return parse_yaml(read_text(path, kind, error, **limit), str(path), error)

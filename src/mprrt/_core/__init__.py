@@ -26,7 +26,7 @@ import pickle
 import tempfile
 import traceback
 from collections.abc import Iterable
-from pathlib import Path
+from pathlib import Path as FilePath
 
 __all__ = [
     "CACHE_ERRORS",
@@ -38,10 +38,10 @@ __all__ = [
     "sources_stamp",
 ]
 
-_HERE = Path(__file__).resolve().parent
+_HERE = FilePath(__file__).resolve().parent
 
 
-def _writable(folder: Path) -> bool:
+def _writable(folder: FilePath) -> bool:
     try:
         folder.mkdir(parents=True, exist_ok=True)
         probe = folder / f".mprrt-probe-{os.getpid()}"
@@ -52,17 +52,17 @@ def _writable(folder: Path) -> bool:
         return False
 
 
-def _user_folders() -> list[Path]:
+def _user_folders() -> list[FilePath]:
     folders = []
     try:
-        folders.append(Path.home() / ".cache" / "mprrt" / "numba")
+        folders.append(FilePath.home() / ".cache" / "mprrt" / "numba")
     except RuntimeError:  # no home folder to be found
         pass
-    folders.append(Path(tempfile.gettempdir()) / "mprrt-numba")
+    folders.append(FilePath(tempfile.gettempdir()) / "mprrt-numba")
     return folders
 
 
-def choose_cache_dir(configured: str, package_cache: Path, fallbacks: Iterable[Path]) -> str | None:
+def choose_cache_dir(configured: str, package_cache: FilePath, fallbacks: Iterable[FilePath]) -> str | None:
     """The cache folder to give numba, or ``None`` to leave numba's choice alone.
 
     Parameters
@@ -78,7 +78,7 @@ def choose_cache_dir(configured: str, package_cache: Path, fallbacks: Iterable[P
 
     Examples
     --------
-    >>> choose_cache_dir("/my/cache", Path("/nowhere"), []) is None
+    >>> choose_cache_dir("/my/cache", FilePath("/nowhere"), []) is None
     True
     """
     if configured:
@@ -94,7 +94,7 @@ def choose_cache_dir(configured: str, package_cache: Path, fallbacks: Iterable[P
 def _configure_cache() -> None:
     from numba import config
 
-    chosen = choose_cache_dir(config.CACHE_DIR, Path(__file__).parent / "__pycache__", _user_folders())
+    chosen = choose_cache_dir(config.CACHE_DIR, FilePath(__file__).parent / "__pycache__", _user_folders())
     if chosen is not None:
         # Read when each @njit(cache=True) function is defined, so before the kernels load;
         # numba keeps a value set here across its config reloads unless NUMBA_* variables change.
@@ -161,7 +161,7 @@ def _stamp_kernels_with_the_package() -> None:
         @classmethod
         def from_function(cls, py_func, py_file):
             try:
-                if Path(py_file).resolve().parent != _HERE:
+                if FilePath(py_file).resolve().parent != _HERE:
                     return None
             except (OSError, TypeError, ValueError):
                 return None
@@ -216,7 +216,7 @@ def is_cache_error(exc: BaseException) -> bool:
     )
 
 
-def damaged_files(exc: BaseException) -> list[Path] | None:
+def damaged_files(exc: BaseException) -> list[FilePath] | None:
     """The cache files of the one kernel whose cache numba was reading when it raised ``exc``
     (its index, ``<module>.<name>-<line>.pyXY.nbi``, and its data files, ``...<n>.nbc``), or
     ``None`` when the traceback does not tell which (then only :func:`clear_cache` will do).
@@ -235,7 +235,7 @@ def damaged_files(exc: BaseException) -> list[Path] | None:
             and isinstance(index, str)
             and index.endswith(".nbi")
         ):
-            index_path = Path(index)
+            index_path = FilePath(index)
             base = glob.escape(index_path.name[: -len(".nbi")])
             data = sorted(index_path.parent.glob(f"{base}.*.nbc"))
             return [index_path, *data]
@@ -247,7 +247,7 @@ def _kernel_modules() -> list[str]:
     return sorted(path.stem for path in _HERE.glob("*.py") if path.stem != "__init__")
 
 
-def cache_folders() -> list[Path]:
+def cache_folders() -> list[FilePath]:
     """The folders numba keeps the kernels' compiled code in (empty when nothing is cached, as
     with ``NUMBA_DISABLE_JIT=1``)."""
     import importlib
@@ -260,10 +260,10 @@ def cache_folders() -> list[Path]:
         folders.update(
             obj.stats.cache_path for obj in vars(module).values() if is_jitted(obj) and obj.stats.cache_path
         )
-    return sorted(Path(f) for f in folders)
+    return sorted(FilePath(f) for f in folders)
 
 
-def clear_cache() -> list[Path]:
+def clear_cache() -> list[FilePath]:
     """Delete the kernels' cache files (``<module>.*.nbi``, ``<module>.*.nbc`` for each module of
     the package), numba's documented way to clear a cache; the kernels are compiled and saved
     again when next needed. Returns the files deleted."""

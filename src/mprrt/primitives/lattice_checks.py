@@ -15,7 +15,7 @@ from __future__ import annotations
 import math
 import os
 import re
-from pathlib import Path
+from pathlib import Path as FilePath
 
 import numpy as np
 
@@ -56,7 +56,7 @@ MAX_COORDINATE = MAX_LENGTH
 _TWO_PI = 2.0 * math.pi
 
 
-def read_lattice_text(path: str | os.PathLike, kind: str) -> tuple[Path, str]:
+def read_lattice_text(path: str | os.PathLike, kind: str) -> tuple[FilePath, str]:
     """The path and the UTF-8 text of a lattice file, at most :data:`MAX_LATTICE_FILE_BYTES`.
 
     Raises

@@ -127,8 +127,8 @@ def load_nav2_lattice(
 
     Examples
     --------
-    >>> from pathlib import Path
-    >>> here = Path(__file__).parents[3] / "tests" / "data" / "primitives"
+    >>> import pathlib
+    >>> here = pathlib.Path(__file__).parents[3] / "tests" / "data" / "primitives"
     >>> s = load_nav2_lattice(here / "ackermann_0.5m_5cm.json")
     >>> len(s), s.n_bins, s.resolution, s.names[:2]
     (72, 16, 0.05, ['h0_t0', 'h0_t1'])

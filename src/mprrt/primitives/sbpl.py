@@ -192,8 +192,8 @@ def load_sbpl_mprim(
 
     Examples
     --------
-    >>> from pathlib import Path
-    >>> here = Path(__file__).parents[3] / "tests" / "data" / "primitives"
+    >>> import pathlib
+    >>> here = pathlib.Path(__file__).parents[3] / "tests" / "data" / "primitives"
     >>> s = load_sbpl_mprim(here / "pr2.mprim")
     >>> len(s), s.n_bins, s.max_bin_size, s.resolution, s.names[:3]
     (112, 16, 7, 0.025, ['h0_p0', 'h0_p1', 'h0_p2'])

@@ -250,15 +250,15 @@ def polylines_path(polylines: Sequence[np.ndarray]):
     the same tree's 640,000 edges took ten: the collection pays for a Path object, a transform
     and a stroke a line. The colour is opaque, so where edges overlap the picture is the same.
     """
-    from matplotlib.path import Path
+    from matplotlib.path import Path as MplPath
 
     if not len(polylines):
-        return Path(np.zeros((0, 2)))
+        return MplPath(np.zeros((0, 2)))
     vertices = np.concatenate(polylines)
-    codes = np.full(len(vertices), Path.LINETO, dtype=Path.code_type)
+    codes = np.full(len(vertices), MplPath.LINETO, dtype=MplPath.code_type)
     starts = np.cumsum([0] + [len(line) for line in polylines[:-1]])
-    codes[starts] = Path.MOVETO
-    return Path(vertices, codes)
+    codes[starts] = MplPath.MOVETO
+    return MplPath(vertices, codes)
 
 
 def tree_artist(polylines: Sequence[np.ndarray], color: str, linewidth: float, **style):

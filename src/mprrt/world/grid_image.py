@@ -15,7 +15,7 @@ import io
 import re
 import warnings
 from dataclasses import dataclass
-from pathlib import Path
+from pathlib import Path as FilePath
 
 import numpy as np
 
@@ -50,7 +50,7 @@ class GreyImage:
     mode: str
 
 
-def read_bytes(path: Path, kind: str) -> bytes:
+def read_bytes(path: FilePath, kind: str) -> bytes:
     """The bytes of ``path``, at most ``MAX_FILE_BYTES``; a :class:`MapFormatError` names the file."""
     return _read_bytes(path, kind, MapFormatError)
 
@@ -71,7 +71,7 @@ def _luma(rgb: np.ndarray) -> np.ndarray:
     return out
 
 
-def _decode(image, path: Path) -> GreyImage:
+def _decode(image, path: FilePath) -> GreyImage:
     """Grey levels and alpha of an opened Pillow image, by its mode."""
     mode = image.mode
     if mode in ("I;16", "I;16L", "I;16B", "I;16N", "I"):
@@ -105,7 +105,7 @@ def _decode(image, path: Path) -> GreyImage:
     return GreyImage(_luma(pixels[..., :3]), alpha, mode)
 
 
-def read_grey_image(path: str | Path, kind: str = "map image") -> GreyImage:
+def read_grey_image(path: str | FilePath, kind: str = "map image") -> GreyImage:
     """Read an image file (PGM P2/P5 at 8 or 16 bits, PNG grey, RGB, RGBA, LA or palette, or any
     other format Pillow reads) as grey levels and alpha, row 0 at the top.
 
@@ -126,7 +126,7 @@ def read_grey_image(path: str | Path, kind: str = "map image") -> GreyImage:
         truncated or corrupt, or of more than ``MAX_GRID_CELLS`` pixels (refused from its header,
         before decoding).
     """
-    p = Path(path)
+    p = FilePath(path)
     data = read_bytes(p, kind)
     if not data:
         raise MapFormatError(f"{p}: {kind} is an empty file")
@@ -172,7 +172,7 @@ def _reason(exc: Exception) -> str:
     return text or type(exc).__name__
 
 
-def read_grid_png(path: str | Path) -> np.ndarray:
+def read_grid_png(path: str | FilePath) -> np.ndarray:
     """The occupied cells of a grid image in the project's format: dark pixels (grey below 128)
     are occupied, light ones free; image row 0 is the top of the map.
 
@@ -185,7 +185,7 @@ def read_grid_png(path: str | Path) -> np.ndarray:
     return np.ascontiguousarray((image.grey < 128)[::-1])
 
 
-def write_grid_png(occupied: np.ndarray, path: str | Path) -> None:
+def write_grid_png(occupied: np.ndarray, path: str | FilePath) -> None:
     """Write occupied cells (row 0 the bottom of the map) as an 8-bit grey PNG: black occupied,
     white free, image row 0 the top of the map. Writes ``path`` directly: callers stage it."""
     from PIL import Image

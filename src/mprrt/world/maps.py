@@ -27,7 +27,7 @@ from __future__ import annotations
 import os
 from collections.abc import Iterable
 from importlib import resources
-from pathlib import Path
+from pathlib import Path as FilePath
 
 import numpy as np
 import yaml
@@ -75,7 +75,7 @@ def _names(keys: Iterable[object]) -> list[str]:
     return sorted(k if isinstance(k, str) else repr(k) for k in keys)
 
 
-def _grid_from_block(block: object, source: str, base_dir: Path | None) -> OccupancyGrid:
+def _grid_from_block(block: object, source: str, base_dir: FilePath | None) -> OccupancyGrid:
     """The ``grid:`` block of a map document; errors name ``source`` and the field."""
     if not isinstance(block, dict) or not {"image", "resolution", "origin"} <= set(block):
         raise MapFormatError(
@@ -101,7 +101,7 @@ def _grid_from_block(block: object, source: str, base_dir: Path | None) -> Occup
         raise MapFormatError(
             f"{source}: field 'grid.size' must be [width, height] in cells, got {short_repr(size)}"
         )
-    path = Path(image)
+    path = FilePath(image)
     if not path.is_absolute() and base_dir is not None:
         path = base_dir / path
     occupied = read_grid_png(path)
@@ -142,7 +142,7 @@ def map_from_dict(
         raise MapFormatError(f"{source}: missing field 'bounds' ([xmin, xmax, ymin, ymax])")
     grid = None
     if doc.get("grid") is not None:
-        grid = _grid_from_block(doc["grid"], source, None if base_dir is None else Path(base_dir))
+        grid = _grid_from_block(doc["grid"], source, None if base_dir is None else FilePath(base_dir))
     for key in ("bounds", "start", "goal", "polygons"):
         no_bools(doc.get(key), f"{source}: field '{key}'", error=MapFormatError)
     walls = []
@@ -224,7 +224,7 @@ def load_vertex_file(path: str | os.PathLike, half_width: float, *, name: str | 
         raise MapFormatError(f"{p}: {exc}") from None
 
 
-def save_vertex_file(world: World, path: str | os.PathLike) -> Path:
+def save_vertex_file(world: World, path: str | os.PathLike) -> FilePath:
     """Write ``world``'s wall in the paper's raw vertex format, atomically.
 
     The format holds one closed polyline and nothing else: one ``x y`` vertex a line, the first
@@ -277,7 +277,7 @@ def save_vertex_file(world: World, path: str | os.PathLike) -> Path:
     rows = "".join(f"{x!r} {y!r}\n" for x, y in pts[:-1].tolist())
     notes = [f"half_width {wall.half_width!r}", f"bounds {world.bounds.tolist()}"]
     notes += [f"{k} {v.tolist()}" for k, v in (("start", world.start), ("goal", world.goal)) if v is not None]
-    target = Path(path)
+    target = FilePath(path)
     atomic_write_text(target, f"# {world.name}: {', '.join(notes)}\n{rows}")
     return target
 
@@ -382,7 +382,7 @@ def _check_options(text: str, suffix: str, movingai: bool, half_width: float | N
         check_unknown(unknown)
 
 
-def _load_yaml_map(p: Path, text: str, unknown: str | None) -> World:
+def _load_yaml_map(p: FilePath, text: str, unknown: str | None) -> World:
     """A YAML map file: the project's own format, or a ROS map_server map."""
     doc = read_yaml(p, "map file", MapFormatError)
     keys = set(doc) if isinstance(doc, dict) else set()
@@ -400,7 +400,7 @@ def _load_yaml_map(p: Path, text: str, unknown: str | None) -> World:
     return map_from_dict(doc, str(p), default_name=p.stem, base_dir=p.parent)
 
 
-def _starts_like_yaml(p: Path) -> bool:
+def _starts_like_yaml(p: FilePath) -> bool:
     """Whether a file's first line is YAML's (a ``key:``, ``---`` or a comment), which a MovingAI
     header line (``type octile``) never is. False when it cannot be read: the loader says why."""
     try:
@@ -420,14 +420,14 @@ def _refuse_unknown(unknown: str | None, text: str) -> None:
         )
 
 
-def _is_file(p: Path) -> bool:
+def _is_file(p: FilePath) -> bool:
     try:
         return p.exists()
     except (OSError, ValueError):  # a name too long for the system, say: then it is not a file
         return False
 
 
-def own_grid_image(path: str | os.PathLike) -> Path | None:
+def own_grid_image(path: str | os.PathLike) -> FilePath | None:
     """The image file that the mprrt map YAML at ``path`` names in its ``grid`` block, or None
     (no such file, not readable, not an mprrt map, no grid).
 
@@ -437,7 +437,7 @@ def own_grid_image(path: str | os.PathLike) -> Path | None:
     """
     from .._guard import not_inputs
 
-    p = Path(path)
+    p = FilePath(path)
     try:
         with not_inputs():
             doc = read_yaml(p, "map file", MapFormatError)
@@ -447,10 +447,10 @@ def own_grid_image(path: str | os.PathLike) -> Path | None:
     image = grid.get("image") if isinstance(grid, dict) else None
     if not isinstance(image, str) or not image.strip() or "\x00" in image:
         return None
-    return Path(image) if Path(image).is_absolute() else p.parent / image
+    return FilePath(image) if FilePath(image).is_absolute() else p.parent / image
 
 
-def save_map(world: World, path: str | os.PathLike) -> Path:
+def save_map(world: World, path: str | os.PathLike) -> FilePath:
     """Write ``world`` as a YAML map file, atomically; a grid goes to a PNG beside it.
 
     Parameters
@@ -488,7 +488,7 @@ def save_map(world: World, path: str | os.PathLike) -> Path:
     >>> np.array_equal(back.grid.occupied, grid.occupied), back.bounds.tolist()
     (True, [1.0, 2.5, 2.0, 3.5])
     """
-    target = Path(path)
+    target = FilePath(path)
     doc = world.to_dict()
     grid = world.grid
     if grid is None:

@@ -30,7 +30,7 @@ import math
 import os
 import re
 from dataclasses import dataclass
-from pathlib import Path
+from pathlib import Path as FilePath
 
 import numpy as np
 
@@ -344,7 +344,7 @@ def load_scenarios(path: str | os.PathLike) -> list[Scenario]:
     return out
 
 
-def _scenario_version(lines: list[str], p: Path) -> tuple[int, int]:
+def _scenario_version(lines: list[str], p: FilePath) -> tuple[int, int]:
     """The file's version (0 without a version line) and the index of its first problem's line."""
     first = next((i for i, line in enumerate(lines) if line.strip()), None)
     if first is None or lines[first].split()[0] != "version":

@@ -34,7 +34,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from pathlib import Path
+from pathlib import Path as FilePath
 
 import numpy as np
 
@@ -204,7 +204,7 @@ def check_unknown(unknown: object) -> str:
     return unknown  # type: ignore[return-value]
 
 
-def load_ros_map(path: str | Path, *, unknown: str = "occupied", doc: object = None) -> World:
+def load_ros_map(path: str | FilePath, *, unknown: str = "occupied", doc: object = None) -> World:
     """Load a ROS map_server map: its YAML and the image it names.
 
     Parameters
@@ -250,7 +250,7 @@ def load_ros_map(path: str | Path, *, unknown: str = "occupied", doc: object = N
     if doc is None:
         doc = read_yaml(p, "map file", MapFormatError)
     meta = _metadata(doc, source)
-    image_path = Path(meta["image"])
+    image_path = FilePath(meta["image"])
     if not image_path.is_absolute():
         image_path = p.parent / image_path
     image = read_grey_image(image_path)
