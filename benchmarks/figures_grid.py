@@ -27,7 +27,7 @@ import numpy as np
 import mprrt
 from mprrt import viz
 from mprrt.planning.result import Path
-from mprrt.world.grid import OccupancyGrid
+from mprrt.world.occupancy import OccupancyGrid
 from timing import best_of
 
 SIZES = [1000, 2000, 4000]

@@ -10,7 +10,7 @@ import mprrt
 from mprrt import viz
 from mprrt.planning.result import Path, PlanResult, PlanStats, Status, Tree
 from mprrt.viz import figures
-from mprrt.world.grid import OccupancyGrid
+from mprrt.world.occupancy import OccupancyGrid
 
 OBSTACLE = figures.OBSTACLE_COLOR
 

@@ -15,11 +15,11 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from mprrt.world import World
-from mprrt.world.grid import OccupancyGrid
+from mprrt.world.occupancy import OccupancyGrid
 
 TOL = 1e-9
 # Below this many points World.clearance measures each point in a window around it; above it,
-# through the grid's k-d tree (mprrt.world.grid._DIRECT_POINTS). Both paths are tested.
+# through the grid's k-d tree (mprrt.world.occupancy._DIRECT_POINTS). Both paths are tested.
 DIRECT = 64
 
 

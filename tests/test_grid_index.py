@@ -11,7 +11,7 @@ from mprrt import Problem, Robot, builtin_set
 from mprrt._core import kernels
 from mprrt.errors import MapFormatError
 from mprrt.world import Wall, World
-from mprrt.world.grid import OccupancyGrid
+from mprrt.world.occupancy import OccupancyGrid
 
 
 def _random_grid(rng, ny=None, nx=None, density=None):

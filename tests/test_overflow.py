@@ -16,7 +16,7 @@ import pytest
 import mprrt
 from mprrt import validate_path
 from mprrt._core import kernels
-from mprrt._core.structs import Body, CollisionGrid
+from mprrt._core.structs import Body, PackedIndex
 from mprrt.cli import main
 from mprrt.errors import InvalidInputError, MapFormatError
 from mprrt.planning import Goal, Path, Problem
@@ -173,7 +173,7 @@ def test_point_clear_kernel_fails_closed(compiled):
     cf, ci = (a.copy() for a in world.collision_index(margin).packed())
     point_clear = kernels.point_clear if compiled else kernels.point_clear.py_func
     pts = [(5.0, 5.7), (5.0, 5.6), (np.nan, 2.0), (2.0, np.nan), (np.inf, 2.0), (2.0, -np.inf), (5.0, 2.0)]
-    assert [point_clear(x, y, CollisionGrid(cf, ci, margin)) for x, y in pts] == [
+    assert [point_clear(x, y, PackedIndex(cf, ci, margin)) for x, y in pts] == [
         True,
         False,
         False,
@@ -182,16 +182,16 @@ def test_point_clear_kernel_fails_closed(compiled):
         False,
         True,
     ]
-    assert not point_clear(5.0, 2.0, CollisionGrid(cf, ci, math.nan))
+    assert not point_clear(5.0, 2.0, PackedIndex(cf, ci, math.nan))
     # The wall's ends pushed to 1e154: (5, 5.7) is still 0.6 away, but that overflows.
     cf[kernels.CF_EDGES : kernels.CF_EDGES + 4] = [-HUGE, 5.0, HUGE, 5.0]
-    assert not point_clear(5.0, 5.7, CollisionGrid(cf, ci, margin))
-    assert point_clear(5.0, 2.0, CollisionGrid(cf, ci, margin))  # a cell listing nothing needs no distance
+    assert not point_clear(5.0, 5.7, PackedIndex(cf, ci, margin))
+    assert point_clear(5.0, 2.0, PackedIndex(cf, ci, margin))  # a cell listing nothing needs no distance
     seg = kernels.point_segment_distance if compiled else kernels.point_segment_distance.py_func
     assert math.isnan(seg(5.0, 5.0, 0.0, 0.0, 1e200, 1e200))
     assert seg(5.0, 5.0, 0.0, 4.0, 10.0, 4.0) == pytest.approx(1.0)
     clear_points = kernels.clear_points if compiled else kernels.clear_points.py_func
-    assert clear_points(np.array([[5.0, 5.7], [5.0, 2.0]]), CollisionGrid(cf, ci, margin)).tolist() == [
+    assert clear_points(np.array([[5.0, 5.7], [5.0, 2.0]]), PackedIndex(cf, ci, margin)).tolist() == [
         False,
         True,
     ]
@@ -208,10 +208,10 @@ def test_polygon_and_reach_kernels_fail_closed(compiled):
     world = World([0, 10, 0, 10])
     cf, ci = (a.copy() for a in world.collision_index(0.55).packed())
     surely = k(kernels.surely_clear_within)
-    grid = CollisionGrid(cf, ci, 0.55)
+    grid = PackedIndex(cf, ci, 0.55)
     assert surely(5.0, 5.0, 1.0, grid)
     assert not surely(math.nan, 5.0, 1.0, grid)
-    assert not surely(5.0, 5.0, 1.0, CollisionGrid(cf, ci, math.nan))
+    assert not surely(5.0, 5.0, 1.0, PackedIndex(cf, ci, math.nan))
     cf[ci[kernels.CI_CELL_CLEARANCE] :] = math.nan
     assert not surely(5.0, 5.0, 1.0, grid)
     prims = primitive_table(Problem(world, builtin_set("CAR1"), [5, 5, 0], [6, 6]))

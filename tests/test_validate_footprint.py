@@ -33,7 +33,7 @@ from mprrt.validate import FORMAT, footprint, validate, validate_document
 from mprrt.validate.footprint import _footprint_problems, _read_vertices
 from mprrt.validate.motions import _Prim, _prim_from_object
 from mprrt.world import Wall, World
-from mprrt.world.grid import OccupancyGrid
+from mprrt.world.occupancy import OccupancyGrid
 
 CAR = [[-0.3, -0.3], [0.9, -0.3], [0.9, 0.3], [-0.3, 0.3]]
 STEP = 2e-3  # dense sampling: largest body-point travel between consecutive dense poses

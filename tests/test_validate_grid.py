@@ -15,11 +15,11 @@ import mprrt
 from mprrt import Robot, validate_path
 from mprrt.planning import Path
 from mprrt.primitives import MotionPrimitive, PrimitiveSet
-from mprrt.validate import grid as validator_grid
+from mprrt.validate import occupancy as validator_grid
 from mprrt.validate.clearance import _Obstacles
 from mprrt.validate.motions import _Motion
 from mprrt.world import Wall, World
-from mprrt.world.grid import OccupancyGrid
+from mprrt.world.occupancy import OccupancyGrid
 
 R = 0.5
 TOL = 1e-9

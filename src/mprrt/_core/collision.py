@@ -4,7 +4,7 @@ the robot's body, and a motion (a primitive's samples), certified as argued in
 
 The index travels as two flat arrays, ``cf`` and ``ci`` (their slots are named in
 :mod:`mprrt._core.layout`; built by :mod:`mprrt.world.index`), the occupancy grid as its
-``gmeta`` and per-row counts, grouped in a :class:`~mprrt._core.structs.CollisionGrid`; the
+``gmeta`` and per-row counts, grouped in a :class:`~mprrt._core.structs.PackedIndex`; the
 body is a :class:`~mprrt._core.structs.Body`. Every test fails closed: a NaN fails it.
 """
 

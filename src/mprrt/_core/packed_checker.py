@@ -42,7 +42,7 @@ from .layout import (
     PACK_USE_INNER,
 )
 from .steps import bin_rows
-from .structs import Body, CollisionGrid, PrimitiveTable
+from .structs import Body, PackedIndex, PrimitiveTable
 
 
 @njit(cache=True)
@@ -53,7 +53,7 @@ def _span(buffer, spans, slot):
 @njit(cache=True)
 def _grid(f, i, r, spans, g):
     k = PACK_PER_GRID * g
-    return CollisionGrid(
+    return PackedIndex(
         _span(f, spans, k + PACK_CF), _span(i, spans, k + PACK_CI), f[spans[k + PACK_MARGIN, 0]],
         _span(f, spans, k + PACK_GMETA), _span(r, spans, k + PACK_ROWS),
     )  # fmt: skip

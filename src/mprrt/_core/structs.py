@@ -21,7 +21,7 @@ __all__ = [
     "AORRTSettings",
     "AORRTTree",
     "Body",
-    "CollisionGrid",
+    "PackedIndex",
     "CostTable",
     "CostToGo",
     "Heap",
@@ -74,7 +74,7 @@ _NO_GRID_META = np.zeros(5)
 _NO_GRID_ROWS = np.zeros(1, dtype=np.int32)
 
 
-class CollisionGrid(NamedTuple):
+class PackedIndex(NamedTuple):
     """The world's collision index packed into one float64 (``cf``) and one int64 (``ci``)
     array (their slots in :mod:`mprrt._core.layout`), answering "clear by ``margin``?"; with the
     occupancy grid's ``gmeta`` ``[x0, y0, resolution, nx, ny]`` (nx = 0: no grid) and ``rows``,
@@ -101,12 +101,12 @@ class Body(NamedTuple):
     fails; all in the robot's frame, (G, 2), (G + 1,) int64 and (K, 2). A disc has no pieces
     (shapes (0, 2), (1,), (0, 2)), no covering discs, and shares ``outer`` everywhere."""
 
-    outer: CollisionGrid
-    inner: CollisionGrid
-    cover: CollisionGrid
+    outer: PackedIndex
+    inner: PackedIndex
+    cover: PackedIndex
     discs: np.ndarray
-    coarse: CollisionGrid
-    edge: CollisionGrid
+    coarse: PackedIndex
+    edge: PackedIndex
     centres: np.ndarray
     starts: np.ndarray
     points: np.ndarray
@@ -131,7 +131,7 @@ class CostToGo(NamedTuple):
     meta: np.ndarray
     cval: np.ndarray
     ctest: np.ndarray
-    grid: CollisionGrid
+    grid: PackedIndex
     moves: np.ndarray
     mcost: np.ndarray
     dist: np.ndarray

@@ -1,7 +1,7 @@
 """Certified clearance of motions: the world's obstacles, as shapely geometries and edge arrays.
 
 Walls, polygons and bounds are measured here; an occupancy grid, too large to turn into
-geometries, is searched around each motion by :mod:`mprrt.validate.grid`.
+geometries, is searched around each motion by :mod:`mprrt.validate.occupancy`.
 """
 
 from __future__ import annotations
@@ -14,8 +14,8 @@ import numpy as np
 import shapely
 
 from .geometry import _arc_extent, _arc_segment
-from .grid import _Grid
 from .motions import _Motion
+from .occupancy import _Grid
 from .report import SLACK
 
 if TYPE_CHECKING:

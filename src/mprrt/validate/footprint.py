@@ -19,7 +19,7 @@ vertices give the footprint's distance to the bounds). Obstacles that cannot be 
 skipped with a cheap bound: no body point is farther than ``R`` from the reference point, so
 ``dist(F(q), o) >= dist(reference point, o) - R``. An occupancy grid is searched in a window of
 cells around each stretch of motion grown until no cell outside it can be nearest, as in
-:mod:`mprrt.validate.grid`; past about 1M cells the window stops, and its reach minus ``R``
+:mod:`mprrt.validate.occupancy`; past about 1M cells the window stops, and its reach minus ``R``
 (a lower bound) stands in for the farther cells.
 
 The certificate

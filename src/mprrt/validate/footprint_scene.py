@@ -13,7 +13,7 @@ import shapely
 
 from .footprint_shape import _reach
 from .geometry import _point_segment
-from .grid import _FIRST_REACH, _MAX_WINDOW_CELLS, _Grid, _Rects
+from .occupancy import _FIRST_REACH, _MAX_WINDOW_CELLS, _Grid, _Rects
 from .report import SLACK
 
 if TYPE_CHECKING:

@@ -68,7 +68,7 @@ def render_map(
     Examples
     --------
     >>> import mprrt
-    >>> from mprrt.world.grid import OccupancyGrid
+    >>> from mprrt.world.occupancy import OccupancyGrid
     >>> cells = np.zeros((40, 60), dtype=bool)
     >>> cells[10:30, 28:31] = True
     >>> world = mprrt.World(None, grid=OccupancyGrid(cells, 0.5, [0.0, 0.0]), name="room")

@@ -3,7 +3,7 @@ PNG, and the world a grid of cells makes.
 
 Image files are input like any other, so hostile ones must fail as a :class:`MapFormatError`
 naming the file, quickly and in little memory: the file is read with a size limit, the image's
-size is checked against :data:`~mprrt.world.grid.MAX_GRID_CELLS` from its header before any
+size is checked against :data:`~mprrt.world.occupancy.MAX_GRID_CELLS` from its header before any
 pixel is decoded (Pillow opens lazily), and whatever Pillow raises on a truncated or garbled
 file becomes one line naming the file. Pillow is imported when an image is read or written,
 not with :mod:`mprrt`.
@@ -21,7 +21,7 @@ import numpy as np
 
 from .._yamlfile import read_bytes as _read_bytes
 from ..errors import MapFormatError
-from .grid import MAX_GRID_CELLS, OccupancyGrid
+from .occupancy import MAX_GRID_CELLS, OccupancyGrid
 from .world import BOUNDS_LIMIT, World
 
 __all__ = ["GreyImage", "grid_world", "read_bytes", "read_grey_image", "read_grid_png", "write_grid_png"]
@@ -179,7 +179,7 @@ def read_grid_png(path: str | FilePath) -> np.ndarray:
     Returns
     -------
     numpy.ndarray of bool, shape (ny, nx)
-        Row 0 the bottom of the map, as :class:`~mprrt.world.grid.OccupancyGrid` takes it.
+        Row 0 the bottom of the map, as :class:`~mprrt.world.occupancy.OccupancyGrid` takes it.
     """
     image = read_grey_image(path, "grid image")
     return np.ascontiguousarray((image.grey < 128)[::-1])

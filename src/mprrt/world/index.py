@@ -60,7 +60,7 @@ class CollisionIndex:
         the margin by the primitives' reach needs no per-sample check at all.
     gmeta, grid_rows : numpy.ndarray
         The occupancy grid as :func:`mprrt._core.collision.grid_clear` reads it (see
-        :class:`mprrt._core.structs.CollisionGrid`); its ``nx`` is 0 when there is none.
+        :class:`mprrt._core.structs.PackedIndex`); its ``nx`` is 0 when there is none.
     cf, ci : numpy.ndarray
         All of the above but the grid packed into one float64 and one int64 array, as the kernels take it
         (slots ``CF_*`` and ``CI_*`` of :mod:`mprrt._core.layout`); built with the index.
@@ -123,10 +123,10 @@ class CollisionIndex:
 
     @property
     def struct(self):
-        """The index as the kernels take it: a :class:`mprrt._core.structs.CollisionGrid`."""
-        from .._core.structs import CollisionGrid
+        """The index as the kernels take it: a :class:`mprrt._core.structs.PackedIndex`."""
+        from .._core.structs import PackedIndex
 
-        return CollisionGrid(self.cf, self.ci, self.margin, self.gmeta, self.grid_rows)
+        return PackedIndex(self.cf, self.ci, self.margin, self.gmeta, self.grid_rows)
 
     def is_clear(self, points: np.ndarray) -> np.ndarray:
         """Compiled check of ``points`` (M, 2): True where the clearance is at least ``margin``."""

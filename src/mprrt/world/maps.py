@@ -37,9 +37,9 @@ from .._checks import no_bools
 from .._inputs import open_input
 from .._yamlfile import input_path, parse_yaml, read_text, read_yaml, short_repr
 from ..errors import InvalidInputError, MapFormatError
-from .grid import OccupancyGrid
 from .grid_image import read_grid_png, write_grid_png
 from .movingai import load_movingai_map
+from .occupancy import OccupancyGrid
 from .ros_map import ROS_KEYS, check_unknown, is_ros_map, load_ros_map
 from .world import Wall, World
 

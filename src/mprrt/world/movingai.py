@@ -36,8 +36,8 @@ import numpy as np
 
 from .._yamlfile import input_path, read_text, short_repr
 from ..errors import InvalidInputError, MapFormatError
-from .grid import MAX_GRID_CELLS
 from .grid_image import grid_world
+from .occupancy import MAX_GRID_CELLS
 from .world import World
 
 __all__ = ["FREE_CHARS", "OBSTACLE_CHARS", "Scenario", "cell_centre", "load_movingai_map", "load_scenarios"]

@@ -12,7 +12,7 @@ from .._checks import finite_array, positive_float
 from .._lru import LRUCache
 from ..errors import MapFormatError
 from .geometry import point_segment_distance, points_in_polygons
-from .grid import BOUNDS_LIMIT, OccupancyGrid
+from .occupancy import BOUNDS_LIMIT, OccupancyGrid
 
 __all__ = ["BOUNDS_LIMIT", "COORDINATE_LIMIT", "REACH_FACTOR", "Wall", "World"]
 

@@ -1,7 +1,7 @@
 """Certified clearance of motions to an occupancy grid, each occupied cell a closed square.
 
 Independent of the planner's grid code: the grid is read through ``occupied``, ``resolution``
-and ``origin`` only, and nothing of :class:`mprrt.world.grid.OccupancyGrid`'s own distances, the
+and ``origin`` only, and nothing of :class:`mprrt.world.occupancy.OccupancyGrid`'s own distances, the
 collision index or the compiled core is used.
 
 How a motion is measured
