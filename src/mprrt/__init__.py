@@ -15,6 +15,7 @@ True
 from .errors import InvalidInputError, MapFormatError, MprrtError, PrimitiveError
 from .pathfile import load_plan, save_plan
 from .planning import (
+    CostModel,
     CostTrace,
     Goal,
     Path,
@@ -63,6 +64,7 @@ __version__ = "0.1.0"
 __all__ = [
     "BUILTIN_MAPS",
     "BUILTIN_SETS",
+    "CostModel",
     "CostTrace",
     "Goal",
     "InvalidInputError",

@@ -11,6 +11,7 @@ from .api import (
     make_planner,
     plan,
 )
+from .cost import CostModel
 from .heuristic import DistanceHeuristic
 from .lattice import HybridAStar
 from .problem import FREE_START_HEADINGS, MAX_START_HEADINGS, Goal, Problem
@@ -29,6 +30,7 @@ __all__ = [
     "MAX_START_HEADINGS",
     "PLANNERS",
     "REGISTRY",
+    "CostModel",
     "CostTrace",
     "DistanceHeuristic",
     "Goal",
