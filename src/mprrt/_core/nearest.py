@@ -58,36 +58,46 @@ def _leaf_of(x, y, qt):
 
 
 @njit(cache=True, inline="always")
+def _link(node, leaf, tree):
+    """Put ``node`` at the head of ``leaf``'s list (a quadtree's or an octree's: the same links)."""
+    tree.leaf[node] = leaf
+    tree.prev[node] = -1
+    tree.next[node] = tree.head[leaf]
+    if tree.head[leaf] >= 0:
+        tree.prev[tree.head[leaf]] = node
+    tree.head[leaf] = node
+
+
+@njit(cache=True, inline="always")
+def _unlink(node, leaf, tree):
+    """Take ``node`` out of ``leaf``'s list and mark it out of the tree."""
+    nxt, prv = tree.next, tree.prev
+    if prv[node] >= 0:
+        nxt[prv[node]] = nxt[node]
+    else:
+        tree.head[leaf] = nxt[node]
+    if nxt[node] >= 0:
+        prv[nxt[node]] = prv[node]
+    tree.leaf[node] = -1
+
+
+@njit(cache=True, inline="always")
 def qt_insert(node, x, y, quad):
     qt = quad.params
     counts = quad.counts
-    head = quad.head
-    nxt = quad.next
-    prv = quad.prev
-    leaf_of = quad.leaf
     depth = int(qt[QT_DEPTH])
     ix, iy = _leaf_of(x, y, qt)
     for level in range(depth + 1):
         shift = depth - level
         counts[_level_offset(level) + (iy >> shift) * (1 << level) + (ix >> shift)] += 1
-    leaf = iy * (1 << depth) + ix
-    leaf_of[node] = leaf
-    prv[node] = -1
-    nxt[node] = head[leaf]
-    if head[leaf] >= 0:
-        prv[head[leaf]] = node
-    head[leaf] = node
+    _link(node, iy * (1 << depth) + ix, quad)
 
 
 @njit(cache=True, inline="always")
 def qt_remove(node, quad):
     counts = quad.counts
-    head = quad.head
-    nxt = quad.next
-    prv = quad.prev
-    leaf_of = quad.leaf
     depth = int(quad.params[QT_DEPTH])
-    leaf = leaf_of[node]
+    leaf = quad.leaf[node]
     if leaf < 0:
         return
     side = 1 << depth
@@ -96,13 +106,7 @@ def qt_remove(node, quad):
     for level in range(depth + 1):
         shift = depth - level
         counts[_level_offset(level) + (iy >> shift) * (1 << level) + (ix >> shift)] -= 1
-    if prv[node] >= 0:
-        nxt[prv[node]] = nxt[node]
-    else:
-        head[leaf] = nxt[node]
-    if nxt[node] >= 0:
-        prv[nxt[node]] = prv[node]
-    leaf_of[node] = -1
+    _unlink(node, leaf, quad)
 
 
 @njit(cache=True)
@@ -378,10 +382,6 @@ def _ot_leaf_of(x, y, c, ot):
 def ot_insert(node, x, y, c, octree):
     ot = octree.params
     counts = octree.counts
-    head = octree.head
-    nxt = octree.next
-    prv = octree.prev
-    leaf_of = octree.leaf
     depth = int(ot[OT_DEPTH])
     ix, iy, ic = _ot_leaf_of(x, y, c, ot)
     for level in range(depth + 1):
@@ -389,23 +389,13 @@ def ot_insert(node, x, y, c, octree):
         side = 1 << level
         counts[_ot_level_offset(level) + ((ic >> sh) * side + (iy >> sh)) * side + (ix >> sh)] += 1
     side = 1 << depth
-    leaf = (ic * side + iy) * side + ix
-    leaf_of[node] = leaf
-    prv[node] = -1
-    nxt[node] = head[leaf]
-    if head[leaf] >= 0:
-        prv[head[leaf]] = node
-    head[leaf] = node
+    _link(node, (ic * side + iy) * side + ix, octree)
 
 
 @njit(cache=True, inline="always")
 def ot_remove(node, octree):
     counts = octree.counts
-    head = octree.head
-    nxt = octree.next
-    prv = octree.prev
-    leaf_of = octree.leaf
-    leaf = leaf_of[node]
+    leaf = octree.leaf[node]
     if leaf < 0:
         return
     depth = int(octree.params[OT_DEPTH])
@@ -417,13 +407,7 @@ def ot_remove(node, octree):
         sh = depth - level
         s = 1 << level
         counts[_ot_level_offset(level) + ((ic >> sh) * s + (iy >> sh)) * s + (ix >> sh)] -= 1
-    if prv[node] >= 0:
-        nxt[prv[node]] = nxt[node]
-    else:
-        head[leaf] = nxt[node]
-    if nxt[node] >= 0:
-        prv[nxt[node]] = prv[node]
-    leaf_of[node] = -1
+    _unlink(node, leaf, octree)
 
 
 @njit(cache=True, inline="always")
