@@ -5,6 +5,7 @@ import ast
 import importlib.util
 import os
 import pickle
+import re
 import subprocess
 import sys
 import warnings
@@ -52,6 +53,31 @@ def test_core_is_a_leaf():
         for name in mprrt_imports(path.read_text(), "mprrt._core"):
             ok = name == "mprrt._core" or name.startswith("mprrt._core.") or name == "mprrt.errors"
             assert ok, f"{path.name} imports {name}: _core may import only itself and mprrt.errors"
+
+
+def test_every_kernel_module_sets_the_cache_up_before_its_kernels():
+    # numba reads the cache folder and the locators when a function is decorated: a module that
+    # took njit from numba itself could define its kernels before _jit set the cache up.
+    for path in sorted(CORE.glob("*.py")):
+        source = path.read_text()
+        if re.search(r"^@njit", source, re.MULTILINE):
+            assert "from ._jit import njit" in source, f"{path.name} must take njit from _jit"
+            assert "from numba import njit" not in source, path.name
+
+
+def test_a_collision_index_loads_no_numba():
+    # The index fills the kernels' arrays at the slots _core.layout names; importing that must
+    # not load numba (0.3 s) for a map that is only shown, converted or validated.
+    code = (
+        "import sys, mprrt\n"
+        "world = mprrt.load_map('tests/data/maps/depot.yaml')\n"
+        "world.collision_index(0.3)\n"
+        "import mprrt._core.layout, mprrt._core.structs\n"
+        "assert 'numba' not in sys.modules, 'numba loaded'\n"
+        "import mprrt._core.kernels\n"
+        "assert 'numba' in sys.modules\n"
+    )
+    subprocess.run([sys.executable, "-c", code], check=True, cwd=CORE.parents[2])
 
 
 def test_the_sources_stamp_covers_every_module_of_the_core(tmp_path, monkeypatch):

@@ -1,5 +1,7 @@
 """The compiled planning core (numba), a leaf: nothing here imports the rest of mprrt but
-:mod:`mprrt.errors`. Import it only when planning: it loads numba.
+:mod:`mprrt.errors`. This package and :mod:`~mprrt._core.layout` load no numba, so that code
+that only fills the kernels' arrays (the collision index) does not pay for it; each kernel
+module takes ``njit`` from :mod:`mprrt._core._jit`, which sets numba's cache up first.
 
 The kernels live in modules by concept (listed in :mod:`mprrt._core.kernels`, which re-exports
 them all), the numbers' places in the shared flat arrays in :mod:`mprrt._core.layout`.
@@ -7,7 +9,7 @@ them all), the numbers' places in the shared flat arrays in :mod:`mprrt._core.la
 Compiled code is cached on disk (``@njit(cache=True)``). Numba's own rules pick the folder: the
 folder ``NUMBA_CACHE_DIR`` names when it is set, otherwise the ``__pycache__`` folder beside
 the kernels. When that folder cannot be written (a read-only install) and the user chose no
-folder, importing this package points numba at ``~/.cache/mprrt/numba`` (or a temporary folder)
+folder, importing a kernel module points numba at ``~/.cache/mprrt/numba`` (or a temporary folder)
 through ``numba.config.CACHE_DIR``, before any kernel is defined; the environment is left
 alone. Numba checks a cached kernel against its own source file only, and the kernels inline
 one another across modules; so each kernel here is stamped with all of the package's sources
@@ -101,8 +103,6 @@ def _configure_cache() -> None:
         config.CACHE_DIR = chosen
 
 
-_configure_cache()
-
 
 def sources_stamp() -> str:
     """A digest of the source of every module of this package: what numba checks a kernel's
@@ -174,8 +174,6 @@ def _stamp_kernels_with_the_package() -> None:
 
     classes.insert(0, PackageStampLocator)
 
-
-_stamp_kernels_with_the_package()
 
 #: What numba raises when it reads a damaged cache file. Its index (``.nbi``) and data (``.nbc``)
 #: files are pickles (``numba/core/caching.py``, ``IndexDataCacheFile._load_index`` and

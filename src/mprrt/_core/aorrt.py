@@ -9,8 +9,8 @@ a cheaper path.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
+from ._jit import njit
 from .collision import edge_free, surely_clear_within
 from .cost_to_go import heuristic_at
 from .layout import C_BEST, C_CHECKS, C_EXHAUSTED, C_IMPROVED, C_ITER, C_NODES

@@ -13,8 +13,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
+from ._jit import njit
 from .geometry import point_segment_distance
 from .layout import (
     CF_EDGES,

@@ -14,8 +14,8 @@ three buckets on: four in a ring. Each bucket is a doubly linked list through ``
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
+from ._jit import njit
 from .collision import point_clear
 from .layout import (
     CTG_BUCKET,

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 
-from numba import njit
+from ._jit import njit
 
 TWO_PI = 2.0 * math.pi
 

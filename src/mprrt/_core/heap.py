@@ -7,7 +7,7 @@ machine.
 
 from __future__ import annotations
 
-from numba import njit
+from ._jit import njit
 
 
 @njit(cache=True, inline="always")

@@ -13,8 +13,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
+from ._jit import njit
 from .collision import primitive_free, surely_clear_within
 from .cost_to_go import ctg_advance, ctg_bound, ctg_cell
 from .geometry import TWO_PI, wrap

@@ -12,8 +12,7 @@ from __future__ import annotations
 
 import math
 
-from numba import njit
-
+from ._jit import njit
 from .collision import pose_clear, primitive_free
 from .geometry import wrap
 from .layout import (

@@ -9,7 +9,8 @@ two outputs (``tests/test_core.py``). The state is a uint64[4] array; seeding is
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from ._jit import njit
 
 _MASK32 = np.uint64(0xFFFFFFFF)
 _U5 = np.uint64(5)

@@ -8,8 +8,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
+from ._jit import njit
 from .collision import primitive_free, surely_clear_within
 from .geometry import wrap
 from .layout import (

@@ -10,8 +10,8 @@ never less than the planar distance) is in the 3 x 3 cells around it.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
+from ._jit import njit
 from .collision import edge_free, surely_clear_within
 from .cost_to_go import heuristic_at
 from .geometry import se2_distance

@@ -8,8 +8,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
+from ._jit import njit
 from .geometry import TWO_PI, wrap
 from .layout import (
     CF_XMAX,
