@@ -103,7 +103,6 @@ def _configure_cache() -> None:
         config.CACHE_DIR = chosen
 
 
-
 def sources_stamp() -> str:
     """A digest of the source of every module of this package: what numba checks a kernel's
     cache against, in place of the kernel's own file.
