@@ -16,11 +16,11 @@ from typing import ClassVar
 
 import numpy as np
 
+from . import shared_options as shared
 from ._common import QUADTREE_NODE_SPEC, NodeArrays, Quadtree, goal_array, rng_state
 from .anytime import UNREACHABLE, run_anytime, setup_search
 from .base import Planner
-from .heuristic import DEFAULT_HEURISTIC_CELL
-from .options import Boolean, Interval, option
+from .options import Interval, option
 from .problem import Problem
 from .result import PlanResult, Tree
 from .run import Run
@@ -70,38 +70,16 @@ class AORRT(Planner):
     tuning radii, which makes it a fair, parameter-light contrast to SST.
     """
 
-    heading_weight: float = option(
-        0.2,
-        Interval.at_least(0.0),
-        "metres per radian of heading difference in the state distance |dxy| + w |dtheta|",
-        label="heading weight",
-    )
+    heading_weight: float = shared.state_heading_weight()
     cost_weight: float = option(
         1.0,
         Interval.at_least(0.0),
         "metres of state distance per unit of cost difference in the state-cost metric",
         label="cost weight",
     )
-    goal_bias: float = option(
-        0.05,
-        Interval(0.0, 1.0, closed="left"),
-        "probability of sampling the goal",
-        label="goal bias",
-    )
-    heuristic_cell: float = option(
-        DEFAULT_HEURISTIC_CELL,
-        Interval.positive(),
-        "largest cell of the obstacle-aware cost-to-go lower bound (smaller: a quarter of the "
-        "robot's inscribed radius)",
-        label="heuristic cell",
-    )
-    lattice_seed: bool = option(
-        False,
-        Boolean(),
-        "start from the anytime lattice's first path (epsilon 3), so that pruning bites at once: "
-        "for large maps",
-        label="lattice seed",
-    )
+    goal_bias: float = shared.goal_bias(0.05)
+    heuristic_cell: float = shared.heuristic_cell()
+    lattice_seed: bool = shared.lattice_seed()
     name: str = "ao-rrt"
     kernels: ClassVar[str] = "ao-rrt"
 

@@ -18,10 +18,10 @@ from typing import ClassVar
 import numpy as np
 
 from ..errors import InvalidInputError
+from . import shared_options as shared
 from ._common import NodeArrays, goal_array
 from .anytime import UNREACHABLE, run_anytime, setup_search
 from .base import Planner
-from .heuristic import DEFAULT_HEURISTIC_CELL
 from .options import Integer, Interval, option
 from .problem import Problem, free_start_poses
 from .result import PlanResult, Tree
@@ -99,13 +99,7 @@ class HybridAStar(Planner):
         "heading cells per full turn; bin 0 is centred on the start heading",
         label="heading bins",
     )
-    heuristic_cell: float = option(
-        DEFAULT_HEURISTIC_CELL,
-        Interval.positive(),
-        "largest cell of the obstacle-aware cost-to-go lower bound (smaller: a quarter of the "
-        "robot's inscribed radius)",
-        label="heuristic cell",
-    )
+    heuristic_cell: float = shared.heuristic_cell()
     epsilon: float = option(
         1.0,
         Interval.at_least(1.0),

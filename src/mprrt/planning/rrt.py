@@ -18,6 +18,7 @@ from typing import ClassVar
 
 import numpy as np
 
+from . import shared_options as shared
 from ._common import (
     QUADTREE_NODE_SPEC,
     NodeArrays,
@@ -75,12 +76,7 @@ class MotionPrimitiveRRT(Planner):
     every root, use them all too.
     """
 
-    goal_bias: float = option(
-        0.1,
-        Interval(0.0, 1.0, closed="left"),
-        "probability of sampling the goal",
-        label="goal bias",
-    )
+    goal_bias: float = shared.goal_bias(0.1)
     no_repeat: bool = option(
         True,
         Boolean(),

@@ -21,11 +21,11 @@ from typing import ClassVar
 
 import numpy as np
 
+from . import shared_options as shared
 from ._common import QUADTREE_NODE_SPEC, NodeArrays, Quadtree, goal_array, rng_state
 from .anytime import UNREACHABLE, run_anytime, setup_search
 from .base import Planner
-from .heuristic import DEFAULT_HEURISTIC_CELL
-from .options import Boolean, Interval, option
+from .options import Interval, option
 from .problem import Problem
 from .result import PlanResult, Tree
 from .run import Run
@@ -99,25 +99,9 @@ class StableSparseRRT(Planner):
         "smaller is closer to the optimum, and slower",
         label="witness radius",
     )
-    heading_weight: float = option(
-        0.2,
-        Interval.at_least(0.0),
-        "metres per radian of heading difference in the state distance |dxy| + w |dtheta|",
-        label="heading weight",
-    )
-    goal_bias: float = option(
-        0.05,
-        Interval(0.0, 1.0, closed="left"),
-        "probability of sampling the goal",
-        label="goal bias",
-    )
-    heuristic_cell: float = option(
-        DEFAULT_HEURISTIC_CELL,
-        Interval.positive(),
-        "largest cell of the obstacle-aware cost-to-go lower bound (smaller: a quarter of the "
-        "robot's inscribed radius)",
-        label="heuristic cell",
-    )
+    heading_weight: float = shared.state_heading_weight()
+    goal_bias: float = shared.goal_bias(0.05)
+    heuristic_cell: float = shared.heuristic_cell()
     shrink: float = option(
         0.5,
         Interval(0.0, 1.0, closed="neither"),
@@ -130,13 +114,7 @@ class StableSparseRRT(Planner):
         "smallest witness radius: the radii stop shrinking there and the run ends",
         label="smallest witness radius",
     )
-    lattice_seed: bool = option(
-        False,
-        Boolean(),
-        "start from the anytime lattice's first path (epsilon 3), so that pruning bites at once: "
-        "for large maps",
-        label="lattice seed",
-    )
+    lattice_seed: bool = shared.lattice_seed()
     name: str = "sst"
     kernels: ClassVar[str] = "sst"
 
